@@ -1,0 +1,198 @@
+"""The GPU buffers of the simulation as numpy dtypes, defined once.
+
+Each dtype mirrors a WGSL struct of ``wgsl/common.wgsl``; ``tests/test_layout.py`` parses the
+WGSL and checks sizes and offsets against these dtypes with WGSL's alignment rules
+(:func:`wgsl_struct_layout`).
+
+Buffers (all sized for ``capacity`` particles unless noted):
+
+- ParticlePool: ``PARTICLE_DTYPE`` per slot; a slot keeps its particle from emission to death.
+- ParticlePoolSorted: the same records in grid order.
+- DeadList: u32 slot indices; ``Counters.dead`` says how many are valid.
+- GridList: two u32 arrays, keys (cell index) and values (ParticlePool slot); ``Counters.grid``.
+- SortList: two u32 arrays for drawing (key = mapped depth, value = slot); ``Counters.sort``.
+- StartIndexList: per grid cell a (start, end) pair of GridList indices, end exclusive.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+_V3 = ("<f4", (3,))
+
+PARTICLE_DTYPE = np.dtype(
+    [
+        ("position", *_V3),
+        ("density", "<f4"),
+        ("velocity", *_V3),
+        ("pressure", "<f4"),
+        ("force", *_V3),
+        ("lifetime", "<f4"),
+    ]
+)
+assert PARTICLE_DTYPE.itemsize == 48
+
+COUNTERS_DTYPE = np.dtype(
+    [
+        ("dead", "<u4"),
+        ("grid", "<u4"),
+        ("sort", "<u4"),
+        ("emit_take", "<u4"),
+        ("emit_base", "<u4"),
+        ("emitted", "<u4"),
+        ("killed", "<u4"),
+        ("_pad0", "<u4"),
+        ("grid_dispatch", "<u4", (4,)),
+    ]
+)
+
+SIM_UNIFORMS_DTYPE = np.dtype(
+    [
+        ("domain_min", *_V3),
+        ("cell_size", "<f4"),
+        ("domain_max", *_V3),
+        ("particle_mass", "<f4"),
+        ("grid_dims", "<u4", (3,)),
+        ("num_cells", "<u4"),
+        ("gravity", *_V3),
+        ("dt", "<f4"),
+        ("wind", *_V3),
+        ("rest_density", "<f4"),
+        ("stiffness", "<f4"),
+        ("viscosity", "<f4"),
+        ("buoyancy", "<f4"),
+        ("restitution", "<f4"),
+        ("h", "<f4"),
+        ("h2", "<f4"),
+        ("poly6", "<f4"),
+        ("spiky_grad", "<f4"),
+        ("visc_lap", "<f4"),
+        ("capacity", "<u4"),
+        ("sphere_count", "<u4"),
+        ("flags", "<u4"),
+        ("emitter_center", *_V3),
+        ("emitter_radius", "<f4"),
+        ("emitter_velocity", *_V3),
+        ("emit_jitter", "<f4"),
+        ("emitter_u", *_V3),
+        ("lifetime", "<f4"),
+        ("emitter_v", *_V3),
+        ("lifetime_jitter", "<f4"),
+        ("emit_count", "<u4"),
+        ("emit_serial", "<u4"),
+        ("seed", "<u4"),
+        ("emit_layer_points", "<u4"),
+        ("emit_age0", "<f4"),
+        ("emit_layer_interval", "<f4"),
+        ("_pad1", "<f4"),
+        ("_pad2", "<f4"),
+    ]
+)
+
+#: Bit flags of ``SimUniforms.flags`` (same values as in common.wgsl).
+FLAG_OPEN_TOP = 1
+FLAG_CLAMP_PRESSURE = 2
+
+#: A sphere obstacle on the GPU: centre xyz (world m) and radius (m) in one vec4.
+SPHERE_DTYPE = np.dtype([("center", *_V3), ("radius", "<f4")])
+
+#: StartIndexList entry.
+CELL_RANGE_DTYPE = np.dtype([("start", "<u4"), ("end", "<u4")])
+
+
+def counters_offset(name: str) -> int:
+    """Byte offset of a counter in the Counters buffer."""
+    return COUNTERS_DTYPE.fields[name][1]
+
+
+# --------------------------------------------------------------------------------------------
+# WGSL struct layout, by the rules of the WGSL spec (section "Alignment and Size").
+
+_SCALARS = {"f32": 4, "u32": 4, "i32": 4, "f16": 2}
+
+
+def _type_layout(text: str, structs: dict[str, tuple[int, int]]) -> tuple[int, int]:
+    """(align, size) of a WGSL type expression."""
+    text = text.strip()
+    if text in _SCALARS:
+        return _SCALARS[text], _SCALARS[text]
+    match = re.fullmatch(r"atomic<\s*(\w+)\s*>", text)
+    if match:
+        return _type_layout(match.group(1), structs)
+    match = re.fullmatch(r"vec([234])<\s*(\w+)\s*>", text) or re.fullmatch(
+        r"vec([234])([fiu])", text
+    )
+    if match:
+        n = int(match.group(1))
+        scalar = {"f": "f32", "i": "i32", "u": "u32"}.get(match.group(2), match.group(2))
+        s = _SCALARS[scalar]
+        return (2 * s if n == 2 else 4 * s), n * s
+    match = re.fullmatch(r"mat([234])x([234])<\s*f32\s*>", text)
+    if match:
+        cols, rows = int(match.group(1)), int(match.group(2))
+        col_align, _ = _type_layout(f"vec{rows}<f32>", structs)
+        return col_align, cols * col_align
+    match = re.fullmatch(r"array<\s*(.+?)\s*,\s*(\d+)u?\s*>", text)
+    if match:
+        align, size = _type_layout(match.group(1), structs)
+        stride = -(-size // align) * align
+        return align, stride * int(match.group(2))
+    if text in structs:
+        return structs[text]
+    raise ValueError(f"unsupported WGSL type in layout check: {text!r}")
+
+
+def wgsl_struct_layout(code: str, name: str) -> tuple[int, dict[str, tuple[int, int]]]:
+    """Size of struct ``name`` in WGSL source ``code`` and {field: (offset, size)}.
+
+    Handles scalars, vectors, matrices, atomics, fixed arrays and nested structs defined in the
+    same source: enough for the host-shared structs of this project.
+    """
+    structs: dict[str, tuple[int, int]] = {}
+    fields_of: dict[str, dict[str, tuple[int, int]]] = {}
+    sizes: dict[str, int] = {}
+    stripped = re.sub(r"//[^\n]*", "", code)
+    for match in re.finditer(r"struct\s+(\w+)\s*\{(.*?)\}", stripped, re.S):
+        sname, body = match.group(1), match.group(2)
+        offset, struct_align = 0, 1
+        fields: dict[str, tuple[int, int]] = {}
+        # Fields are separated by commas at the top level of the body (not inside <...>).
+        depth, current, parts = 0, "", []
+        for ch in body:
+            if ch == "<":
+                depth += 1
+            elif ch == ">":
+                depth -= 1
+            if ch == "," and depth == 0:
+                parts.append(current)
+                current = ""
+            else:
+                current += ch
+        parts.append(current)
+        for part in parts:
+            part = re.sub(r"@\w+\([^)]*\)", "", part).strip()
+            if not part:
+                continue
+            fname, ftype = (s.strip() for s in part.split(":", 1))
+            align, size = _type_layout(ftype, structs)
+            offset = -(-offset // align) * align
+            fields[fname] = (offset, size)
+            offset += size
+            struct_align = max(struct_align, align)
+        size = -(-offset // struct_align) * struct_align
+        structs[sname] = (struct_align, size)
+        fields_of[sname] = fields
+        sizes[sname] = size
+    if name not in structs:
+        raise KeyError(f"struct {name} not found in WGSL source")
+    return sizes[name], fields_of[name]
+
+
+def dtype_layout(dtype: np.dtype) -> tuple[int, dict[str, tuple[int, int]]]:
+    """The same description for a numpy structured dtype."""
+    fields = {
+        fname: (offset, dt.itemsize) for fname, (dt, offset, *_) in dtype.fields.items()
+    }
+    return dtype.itemsize, fields

@@ -1,0 +1,39 @@
+"""Every host-shared struct: the numpy dtype and the WGSL struct agree on size and offsets."""
+
+import pytest
+
+from pywgsmoke import layout
+from pywgsmoke.gpu import load_source
+
+STRUCTS = [
+    ("Particle", layout.PARTICLE_DTYPE),
+    ("Counters", layout.COUNTERS_DTYPE),
+    ("SimUniforms", layout.SIM_UNIFORMS_DTYPE),
+]
+
+
+@pytest.mark.parametrize("name,dtype", STRUCTS, ids=[s[0] for s in STRUCTS])
+def test_dtype_matches_wgsl(name, dtype):
+    code = load_source("common.wgsl").code
+    wgsl_size, wgsl_fields = layout.wgsl_struct_layout(code, name)
+    np_size, np_fields = layout.dtype_layout(dtype)
+    assert list(wgsl_fields) == list(np_fields), "field names or order differ"
+    assert wgsl_fields == np_fields
+    assert wgsl_size == np_size
+
+
+def test_particle_is_twelve_floats():
+    assert layout.PARTICLE_DTYPE.itemsize == 12 * 4
+
+
+def test_layout_rules_catch_a_misaligned_vec3():
+    # A vec3 after a lone f32 is aligned to 16 in WGSL: the checker must see that.
+    size, fields = layout.wgsl_struct_layout("struct S { a: f32, b: vec3<f32>, }", "S")
+    assert fields["b"] == (16, 12)
+    assert size == 32
+
+
+def test_wgsl_flags_match_python():
+    code = load_source("common.wgsl").code
+    assert f"FLAG_OPEN_TOP: u32 = {layout.FLAG_OPEN_TOP}u" in code
+    assert f"FLAG_CLAMP_PRESSURE: u32 = {layout.FLAG_CLAMP_PRESSURE}u" in code
