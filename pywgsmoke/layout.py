@@ -44,9 +44,15 @@ COUNTERS_DTYPE = np.dtype(
         ("emitted", "<u4"),
         ("killed", "<u4"),
         ("_pad0", "<u4"),
-        ("grid_dispatch", "<u4", (4,)),
     ]
 )
+
+DISPATCH_ARGS_DTYPE = np.dtype([("x", "<u4"), ("y", "<u4"), ("z", "<u4"), ("count", "<u4")])
+
+#: Invocations per workgroup of the simulation kernels (SIM_WORKGROUP in common.wgsl).
+SIM_WORKGROUP = 64
+#: WebGPU's limit of workgroups per dispatch dimension; wider dispatches fold into y.
+MAX_GROUPS_X = 65535
 
 SIM_UNIFORMS_DTYPE = np.dtype(
     [
@@ -86,7 +92,7 @@ SIM_UNIFORMS_DTYPE = np.dtype(
         ("emit_layer_points", "<u4"),
         ("emit_age0", "<f4"),
         ("emit_layer_interval", "<f4"),
-        ("_pad1", "<f4"),
+        ("emit_spacing", "<f4"),
         ("_pad2", "<f4"),
     ]
 )

@@ -8,6 +8,7 @@ from pywgsmoke.gpu import load_source
 STRUCTS = [
     ("Particle", layout.PARTICLE_DTYPE),
     ("Counters", layout.COUNTERS_DTYPE),
+    ("DispatchArgs", layout.DISPATCH_ARGS_DTYPE),
     ("SimUniforms", layout.SIM_UNIFORMS_DTYPE),
 ]
 
@@ -37,3 +38,5 @@ def test_wgsl_flags_match_python():
     code = load_source("common.wgsl").code
     assert f"FLAG_OPEN_TOP: u32 = {layout.FLAG_OPEN_TOP}u" in code
     assert f"FLAG_CLAMP_PRESSURE: u32 = {layout.FLAG_CLAMP_PRESSURE}u" in code
+    assert f"SIM_WORKGROUP: u32 = {layout.SIM_WORKGROUP}u" in code
+    assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code

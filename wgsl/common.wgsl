@@ -23,7 +23,16 @@ struct Counters {
     emitted: atomic<u32>,     // particles emitted since the last reset
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
     _pad0: u32,
-    grid_dispatch: vec4<u32>, // workgroups (x, y, z) over the grid count, w unused
+}
+
+// Indirect dispatch arguments over the particles inside the grid, written on the GPU after
+// grid_particle_divide. A buffer of its own: a pass may use a buffer as INDIRECT only where
+// it is bound read-only, and the counters are written by the passes that read these.
+struct DispatchArgs {
+    x: u32,      // workgroups
+    y: u32,
+    z: u32,
+    count: u32,  // particles inside the grid (a copy of Counters.grid)
 }
 
 struct SimUniforms {
@@ -63,7 +72,7 @@ struct SimUniforms {
     emit_layer_points: u32,     // lattice points in one emitted layer
     emit_age0: f32,             // age at the end of this step of the frame's first layer, s
     emit_layer_interval: f32,   // s between layers
-    _pad1: f32,
+    emit_spacing: f32,          // lattice spacing of emitted particles, m
     _pad2: f32,
 }
 
@@ -72,33 +81,48 @@ const FLAG_CLAMP_PRESSURE: u32 = 2u;  // p = max(k (rho - rho0), 0)
 
 const INVALID: u32 = 0xffffffffu;
 
-// Kernels in 3D. r2 = |r|^2; zero outside the support.
-fn w_poly6(r2: f32, u: SimUniforms) -> f32 {
-    let d = max(u.h2 - r2, 0.0);
-    return u.poly6 * d * d * d;
+// Invocations per workgroup of the simulation kernels (pywgsmoke.layout.SIM_WORKGROUP).
+const SIM_WORKGROUP: u32 = 64u;
+// Dispatches wider than 65535 workgroups fold into y (WebGPU's per-dimension limit).
+const MAX_GROUPS_X: u32 = 65535u;
+
+fn linear_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {
+    return gid.x + gid.y * nwg.x * SIM_WORKGROUP;
 }
 
-// grad W_spiky: -45/(pi h^6) (h - r)^2 r/|r|. Coincident particles have no direction: the
-// caller passes r > 0 (see guard_direction).
-fn grad_spiky(rij: vec3<f32>, r: f32, u: SimUniforms) -> vec3<f32> {
-    let d = max(u.h - r, 0.0);
-    return -u.spiky_grad * d * d * (rij / r);
+// Kernels in 3D (SPEC section 2), zero outside the support h. Pure functions of their
+// arguments; `coef` is the normalisation precomputed on the CPU in float64.
+fn w_poly6(r2: f32, h2: f32, coef: f32) -> f32 {
+    let d = max(h2 - r2, 0.0);
+    return coef * d * d * d;            // coef = 315 / (64 pi h^9)
 }
 
-fn lap_visc(r: f32, u: SimUniforms) -> f32 {
-    return u.visc_lap * max(u.h - r, 0.0);
+// grad W_spiky at r_ij = r * dir (dir a unit vector): -45/(pi h^6) (h - r)^2 dir.
+fn grad_spiky(dir: vec3<f32>, r: f32, h: f32, coef: f32) -> vec3<f32> {
+    let d = max(h - r, 0.0);
+    return -coef * d * d * dir;         // coef = 45 / (pi h^6)
 }
 
-// Integer cell coordinates of a world position (may lie outside the grid).
-fn cell_coords(p: vec3<f32>, u: SimUniforms) -> vec3<i32> {
-    return vec3<i32>(floor((p - u.domain_min) / u.cell_size));
+fn lap_visc(r: f32, h: f32, coef: f32) -> f32 {
+    return coef * max(h - r, 0.0);      // coef = 45 / (pi h^6)
 }
 
-fn cell_inside(c: vec3<i32>, u: SimUniforms) -> bool {
-    return all(c >= vec3<i32>(0)) && all(c < vec3<i32>(u.grid_dims));
+// The grid helpers below read the module's `u: SimUniforms`, which every simulation shader
+// declares at @group(0) @binding(0).
+
+// Inside the grid's half-open box [domain_min, domain_max)? False for NaN positions.
+fn inside_domain(p: vec3<f32>) -> bool {
+    return all(p >= u.domain_min) && all(p < u.domain_max);
 }
 
-fn cell_index(c: vec3<i32>, u: SimUniforms) -> u32 {
+// Integer cell coordinates of a position inside the domain, clamped against rounding at the
+// upper faces.
+fn cell_coords(p: vec3<f32>) -> vec3<i32> {
+    let c = vec3<i32>(floor((p - u.domain_min) / u.cell_size));
+    return clamp(c, vec3<i32>(0), vec3<i32>(u.grid_dims) - vec3<i32>(1));
+}
+
+fn cell_index(c: vec3<i32>) -> u32 {
     let d = u.grid_dims;
     return u32(c.x) + d.x * (u32(c.y) + d.y * u32(c.z));
 }

@@ -1,0 +1,249 @@
+"""SimParams: every parameter of the simulation, with the seed's values as defaults.
+
+Units are SI throughout; positions and directions are world space (metres, +y up). The
+defaults are the seed's "steam" parameters (Kelager 2006 / OpenTissue) and the built-in scene:
+a closed box with smoke emitted from a disc near its floor, rising past two spheres.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields, replace
+
+Vec3 = tuple[float, float, float]
+
+#: Most spheres a scene may hold (they are tested against every particle each step).
+MAX_SPHERES = 64
+#: Most grid cells (StartIndexList entries, 8 bytes each).
+MAX_CELLS = 1 << 24
+#: Largest accepted time step, s. Above 0.01 s the seed's parameters oscillate and blow apart.
+MAX_DT = 0.1
+
+
+def _default_spheres():
+    return (((-0.18, 0.55, 0.08), 0.12), ((0.2, 0.95, -0.1), 0.1))
+
+
+@dataclass(frozen=True)
+class SimParams:
+    """Simulation parameters. Construct with keywords; every field has a default.
+
+    Invalid values raise ValueError naming the field, its value and the allowed range, before
+    anything reaches the GPU.
+    """
+
+    max_particles: int = 32768
+    """ParticlePool capacity (slots)."""
+    rest_density: float = 0.59
+    """rho0, kg/m^3."""
+    particle_mass: float = 5e-5
+    """m, kg (all particles)."""
+    smoothing_radius: float = 0.06
+    """h, m: kernel support and grid cell size."""
+    stiffness: float = 4.0
+    """k of eq. 6, J. Larger values make the simulation fail (seed)."""
+    viscosity: float = 0.01
+    """mu of eq. 8, Pa s."""
+    buoyancy: float = 5.0
+    """b of eq. 9: f_b = b (rho - rho0) g. Replaces gravity (no rho g term)."""
+    gravity: Vec3 = (0.0, -9.81, 0.0)
+    """g, m/s^2; only enters through buoyancy."""
+    dt: float = 0.005
+    """Default time step, s (the seed's maximum)."""
+    domain_min: Vec3 = (-0.6, 0.0, -0.6)
+    """Lower corner of the box, the grid and the domain, world m."""
+    domain_max: Vec3 = (0.6, 1.5, 0.6)
+    """Upper corner, world m."""
+    open_top: bool = False
+    """True: the box has no lid and particles rising above domain_max.y are returned to
+    DeadList. False: the lid reflects them like the other walls."""
+    restitution: float = 0.3
+    """Fraction of the normal velocity kept (reversed) on hitting a wall or a sphere, 0..1."""
+    clamp_pressure: bool = True
+    """True: p = max(k (rho - rho0), 0), no attraction between sparse particles (see
+    docs/physics.md). False: eq. 6 as written, negative pressures included."""
+    wind: Vec3 = (0.0, 0.0, 0.0)
+    """External force density added to every particle's force, N/m^3; (0, 0, 0) is none."""
+    spheres: tuple = field(default_factory=_default_spheres)
+    """Obstacles: ((x, y, z), radius) each, world m."""
+    emitter_position: Vec3 = (0.0, 0.08, 0.0)
+    """Centre of the emitter disc, world m."""
+    emitter_radius: float = 0.1
+    """Radius of the emitter disc, m. The disc is perpendicular to emit_velocity."""
+    emit_rate: float = 240.0
+    """Particles per second; 0 switches emission off. The rate that keeps emitted smoke at
+    rest spacing is SimParams.rest_emit_rate()."""
+    emit_velocity: Vec3 = (0.0, 0.5, 0.0)
+    """Initial velocity of emitted particles, m/s (must be non-zero while emitting)."""
+    emit_jitter: float = 0.1
+    """Random position offset of emitted particles, as a fraction of the lattice spacing, 0..1."""
+    lifetime: float = 40.0
+    """Lifetime of an emitted particle, s."""
+    lifetime_jitter: float = 5.0
+    """Emitted lifetimes are uniform in lifetime +- lifetime_jitter, s."""
+    emit_spacing: float | None = None
+    """Lattice spacing of emitted particles, m; None: the rest spacing (m / rho0)^(1/3)."""
+    seed: int = 0
+    """Seed of the emission's random stream (same seed, same particles)."""
+
+    def __post_init__(self):
+        # Normalise sequences to tuples of floats so params are hashable and printable.
+        for name in ("gravity", "domain_min", "domain_max", "wind", "emitter_position",
+                     "emit_velocity"):
+            object.__setattr__(self, name, _vec3(name, getattr(self, name)))
+        object.__setattr__(self, "spheres", _spheres(self.spheres))
+        self._validate()
+
+    # ----------------------------------------------------------------------------------------
+    def _validate(self) -> None:
+        _int_range("max_particles", self.max_particles, 1, 1 << 26)
+        _positive("rest_density", self.rest_density)
+        _positive("particle_mass", self.particle_mass)
+        _positive("smoothing_radius", self.smoothing_radius)
+        _positive("stiffness", self.stiffness)
+        _range("viscosity", self.viscosity, 0.0, math.inf)
+        _range("buoyancy", self.buoyancy, -math.inf, math.inf)
+        _range("dt", self.dt, 0.0, MAX_DT, low_open=True)
+        _range("restitution", self.restitution, 0.0, 1.0)
+        _range("emitter_radius", self.emitter_radius, 0.0, math.inf, low_open=True)
+        _range("emit_rate", self.emit_rate, 0.0, 1e7)
+        _range("emit_jitter", self.emit_jitter, 0.0, 1.0)
+        _positive("lifetime", self.lifetime)
+        _range("lifetime_jitter", self.lifetime_jitter, 0.0, self.lifetime, high_open=True)
+        if self.emit_spacing is not None:
+            _positive("emit_spacing", self.emit_spacing)
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ValueError(f"seed={self.seed!r}: must be an integer >= 0")
+        for axis in range(3):
+            lo, hi = self.domain_min[axis], self.domain_max[axis]
+            if not lo < hi:
+                raise ValueError(
+                    f"domain_min={self.domain_min}, domain_max={self.domain_max}: "
+                    f"min must be < max on every axis ({'xyz'[axis]}: {lo} >= {hi})"
+                )
+        cells = self.grid_dims
+        if cells[0] * cells[1] * cells[2] > MAX_CELLS:
+            raise ValueError(
+                f"domain / smoothing_radius gives {cells[0]}x{cells[1]}x{cells[2]} grid cells: "
+                f"at most {MAX_CELLS} allowed (enlarge smoothing_radius or shrink the domain)"
+            )
+        if len(self.spheres) > MAX_SPHERES:
+            raise ValueError(f"spheres: {len(self.spheres)} given, at most {MAX_SPHERES}")
+        if self.emit_rate > 0:
+            speed = math.sqrt(sum(c * c for c in self.emit_velocity))
+            if speed == 0:
+                raise ValueError(
+                    f"emit_velocity={self.emit_velocity}: must be non-zero while emit_rate > 0 "
+                    "(emitted layers would stack on each other)"
+                )
+            if not all(
+                lo <= c < hi for c, lo, hi in zip(self.emitter_position, self.domain_min,
+                                                  self.domain_max)
+            ):
+                raise ValueError(
+                    f"emitter_position={self.emitter_position}: must lie inside the domain "
+                    f"{self.domain_min}..{self.domain_max}"
+                )
+
+    # ----------------------------------------------------------------------------------------
+    @property
+    def grid_dims(self) -> tuple[int, int, int]:
+        """Cells per axis (cell edge = smoothing_radius)."""
+        return tuple(
+            max(1, math.ceil((hi - lo) / self.smoothing_radius - 1e-9))
+            for lo, hi in zip(self.domain_min, self.domain_max)
+        )
+
+    @property
+    def num_cells(self) -> int:
+        x, y, z = self.grid_dims
+        return x * y * z
+
+    @property
+    def rest_spacing(self) -> float:
+        """(m / rho0)^(1/3), m: the spacing of a cubic lattice at rest number density."""
+        return (self.particle_mass / self.rest_density) ** (1.0 / 3.0)
+
+    @property
+    def lattice_spacing(self) -> float:
+        """The spacing emitted particles are laid out with, m."""
+        return self.emit_spacing if self.emit_spacing is not None else self.rest_spacing
+
+    def rest_emit_rate(self) -> float:
+        """The emit_rate (particles/s) at which emitted layers are one lattice spacing apart."""
+        from .emitter import disc_lattice
+
+        points = len(disc_lattice(self.emitter_radius, self.lattice_spacing))
+        speed = math.sqrt(sum(c * c for c in self.emit_velocity))
+        return points * speed / self.lattice_spacing
+
+    def replace(self, **changes) -> SimParams:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def field_names(cls) -> list[str]:
+        return [f.name for f in fields(cls)]
+
+
+# --------------------------------------------------------------------------------------------
+# Validation helpers: each message names the field, the value and the allowed range.
+
+
+def _finite_number(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{name}={value!r}: must be a number")
+    if not math.isfinite(value):
+        raise ValueError(f"{name}={value!r}: must be finite")
+    return float(value)
+
+
+def _range(name, value, lo, hi, *, low_open=False, high_open=False):
+    v = _finite_number(name, value)
+    ok_lo = v > lo if low_open else v >= lo
+    ok_hi = v < hi if high_open else v <= hi
+    if not (ok_lo and ok_hi):
+        left = "(" if low_open else "["
+        right = ")" if high_open else "]"
+        raise ValueError(f"{name}={value!r}: allowed range {left}{lo}, {hi}{right}")
+
+
+def _positive(name, value):
+    _range(name, value, 0.0, math.inf, low_open=True)
+
+
+def _int_range(name, value, lo, hi):
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"{name}={value!r}: must be an integer in [{lo}, {hi}]")
+    if not lo <= value <= hi:
+        raise ValueError(f"{name}={value!r}: allowed range [{lo}, {hi}]")
+
+
+def _vec3(name, value) -> Vec3:
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ValueError(f"{name}={value!r}: must be three numbers (x, y, z)") from None
+    if len(items) != 3:
+        raise ValueError(f"{name}={value!r}: must be three numbers (x, y, z)")
+    return tuple(_finite_number(f"{name}[{i}]", c) for i, c in enumerate(items))
+
+
+def _spheres(value) -> tuple:
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ValueError(f"spheres={value!r}: must be a sequence of ((x, y, z), radius)") from None
+    out = []
+    for i, sphere in enumerate(items):
+        try:
+            center, radius = sphere
+        except (TypeError, ValueError):
+            raise ValueError(f"spheres[{i}]={sphere!r}: must be ((x, y, z), radius)") from None
+        center = _vec3(f"spheres[{i}].center", center)
+        _positive(f"spheres[{i}].radius", radius)
+        out.append((center, float(radius)))
+    return tuple(out)

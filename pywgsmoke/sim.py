@@ -1,0 +1,411 @@
+"""Simulation: the seed's per-frame compute sequence on GPU-resident buffers, nothing else.
+
+One :meth:`Simulation.step` is, in order (SPEC section 5)::
+
+    emit_particle -> grid_particle_divide -> sort GridList -> grid_particle_find_start
+    -> simulate_particle_density -> simulate_particle_pressure -> simulate_particle_force
+    -> simulate_particle
+
+all recorded into one command encoder, with no CPU readback inside the step. The particle
+count after emission and culling lives only on the GPU (the seed's atomic counters); the stages
+after grid_particle_divide run as indirect dispatches sized from it.
+
+Coordinates are world space in metres (+y up), time in seconds, SI units throughout.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import wgpu
+
+from . import gpu
+from .emitter import EmissionClock, EmissionStep, disc_basis, disc_lattice
+from .layout import (
+    CELL_RANGE_DTYPE,
+    COUNTERS_DTYPE,
+    DISPATCH_ARGS_DTYPE,
+    FLAG_CLAMP_PRESSURE,
+    FLAG_OPEN_TOP,
+    MAX_GROUPS_X,
+    PARTICLE_DTYPE,
+    SIM_UNIFORMS_DTYPE,
+    SIM_WORKGROUP,
+    SPHERE_DTYPE,
+    counters_offset,
+)
+from .params import MAX_DT, SimParams
+
+#: The stages of one step, in the seed's order.
+STAGES = (
+    "emit_particle",
+    "grid_particle_divide",
+    "sort_grid",
+    "grid_particle_find_start",
+    "simulate_particle_density",
+    "simulate_particle_pressure",
+    "simulate_particle_force",
+    "simulate_particle",
+)
+
+# Buffer bindings shared by every simulation shader (the same numbers in each .wgsl file).
+_B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_KEYS, _B_VALUES = 0, 1, 2, 3, 4, 5
+_B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 8, 9, 10, 11
+
+# entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
+# uses, so each bind group is made from its own list.
+_KERNELS = {
+    "emit_reserve": ("emit.wgsl", (_B_UNIFORMS, _B_COUNTERS)),
+    "emit_particle": ("emit.wgsl", (_B_UNIFORMS, _B_POOL, _B_DEAD, _B_COUNTERS, _B_EMIT_POINTS)),
+    "grid_particle_divide": (
+        "grid.wgsl", (_B_UNIFORMS, _B_POOL, _B_DEAD, _B_KEYS, _B_VALUES, _B_COUNTERS)),
+    "grid_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_ARGS_OUT)),
+    "grid_particle_find_start": (
+        "grid.wgsl", (_B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_ARGS)),
+    "simulate_particle_density": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS)),
+    "simulate_particle_pressure": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_ARGS)),
+    "simulate_particle_force": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS)),
+    "simulate_particle": (
+        "integrate.wgsl",
+        (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_VALUES, _B_COUNTERS, _B_ARGS, _B_SPHERES),
+    ),
+}
+
+
+@dataclass
+class ParticleState:
+    """The living particles read back from the GPU (float32, world space, SI units).
+
+    ``index`` is each particle's ParticlePool slot (stable from emission to death). ``force``
+    (internal f^p + f^v, N/m^3), ``density`` (kg/m^3) and ``pressure`` (Pa) are the values the
+    last step computed from the positions it started with.
+    """
+
+    index: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    force: np.ndarray
+    density: np.ndarray
+    pressure: np.ndarray
+    lifetime: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+
+def kernel_constants(h: float) -> dict[str, float]:
+    """Normalisations of the kernels for support ``h`` (m), in float64 (SPEC section 2)."""
+    return {
+        "poly6": 315.0 / (64.0 * math.pi * h**9),
+        "spiky_grad": 45.0 / (math.pi * h**6),
+        "visc_lap": 45.0 / (math.pi * h**6),
+    }
+
+
+def dispatch_size(count: int) -> tuple[int, int, int]:
+    """Workgroups covering ``count`` invocations, folded into y past WebGPU's 65535 per axis
+    (the shaders' ``linear_index`` unfolds it)."""
+    groups = -(-count // SIM_WORKGROUP)
+    if groups <= MAX_GROUPS_X:
+        return (groups, 1, 1)
+    return (MAX_GROUPS_X, -(-groups // MAX_GROUPS_X), 1)
+
+
+class Simulation:
+    """SPH smoke on the GPU (Müller et al. 2003 with the seed's parameters).
+
+    ``device=None`` uses the project's adapter choice (:func:`pywgsmoke.gpu.get_device`).
+    Buffers stay on the GPU: ``particle_buffer`` (ParticlePool, ``layout.PARTICLE_DTYPE`` per
+    slot, a slot is alive iff its lifetime > 0) is what the renderer reads.
+    """
+
+    def __init__(self, params: SimParams | None = None, device=None):
+        self.params = params if params is not None else SimParams()
+        if not isinstance(self.params, SimParams):
+            raise ValueError(f"params={params!r}: must be a SimParams")
+        self.device = device if device is not None else gpu.get_device()
+        self.capacity = self.params.max_particles
+        self._check_device_limits()
+
+        from .sort import BitonicSorter
+
+        self.sorter = BitonicSorter(self.device, self.capacity)
+        self._make_buffers()
+        self._make_kernels()
+        self._clock = EmissionClock(
+            self.params.emit_rate, len(self._emit_points), self.capacity
+        )
+        self.time = 0.0
+        self.steps = 0
+        self.reset()
+
+    # ----------------------------------------------------------------------------------------
+    # Set-up
+
+    def _check_device_limits(self) -> None:
+        limits = self.device.limits
+        binding = limits["max-storage-buffer-binding-size"]
+        max_buffer = limits["max-buffer-size"]
+        limit = min(binding, max_buffer)
+        pool_bytes = self.capacity * PARTICLE_DTYPE.itemsize
+        if pool_bytes > limit:
+            raise ValueError(
+                f"max_particles={self.capacity}: needs {pool_bytes} bytes per particle buffer, "
+                f"the device allows {limit} (at most {limit // PARTICLE_DTYPE.itemsize} particles)"
+            )
+        cell_bytes = self.params.num_cells * CELL_RANGE_DTYPE.itemsize
+        if cell_bytes > limit:
+            raise ValueError(
+                f"grid of {self.params.num_cells} cells needs {cell_bytes} bytes, the device "
+                f"allows {limit}: enlarge smoothing_radius or shrink the domain"
+            )
+
+    def _make_buffers(self) -> None:
+        dev, n = self.device, self.capacity
+        self._emit_points = disc_lattice(self.params.emitter_radius, self.params.lattice_spacing)
+        points4 = np.zeros((len(self._emit_points), 4), np.float32)
+        points4[:, :2] = self._emit_points
+        spheres = np.zeros(max(1, len(self.params.spheres)), SPHERE_DTYPE)
+        for i, (center, radius) in enumerate(self.params.spheres):
+            spheres[i] = (center, radius)
+        self.buffers = {
+            "uniforms": dev.create_buffer(
+                label="SimUniforms", size=SIM_UNIFORMS_DTYPE.itemsize,
+                usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST),
+            "pool": gpu.storage_buffer(dev, n * PARTICLE_DTYPE.itemsize, label="ParticlePool",
+                                       extra_usage=wgpu.BufferUsage.VERTEX),
+            "sorted": gpu.storage_buffer(dev, n * PARTICLE_DTYPE.itemsize,
+                                         label="ParticlePoolSorted"),
+            "dead_list": gpu.storage_buffer(dev, 4 * n, label="DeadList"),
+            "grid_keys": gpu.storage_buffer(dev, 4 * n, label="GridList.keys"),
+            "grid_values": gpu.storage_buffer(dev, 4 * n, label="GridList.values"),
+            "cells": gpu.storage_buffer(dev, self.params.num_cells * CELL_RANGE_DTYPE.itemsize,
+                                        label="StartIndexList"),
+            "counters": gpu.storage_buffer(dev, COUNTERS_DTYPE.itemsize, label="Counters"),
+            "args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize, label="DispatchArgs",
+                                       extra_usage=wgpu.BufferUsage.INDIRECT),
+            "spheres": gpu.upload(dev, spheres, label="Spheres"),
+            "emit_points": gpu.upload(dev, points4, label="EmitterLattice"),
+        }
+        self.particle_buffer = self.buffers["pool"]
+        self.counters_buffer = self.buffers["counters"]
+
+    def _make_kernels(self) -> None:
+        b = self.buffers
+        by_binding = {
+            _B_UNIFORMS: b["uniforms"], _B_POOL: b["pool"], _B_SORTED: b["sorted"],
+            _B_DEAD: b["dead_list"], _B_KEYS: b["grid_keys"], _B_VALUES: b["grid_values"],
+            _B_CELLS: b["cells"], _B_COUNTERS: b["counters"], _B_ARGS: b["args"],
+            _B_SPHERES: b["spheres"], _B_EMIT_POINTS: b["emit_points"], _B_ARGS_OUT: b["args"],
+        }
+        self._kernels = {}
+        for entry, (file, bindings) in _KERNELS.items():
+            pipeline = gpu.compute_pipeline(self.device, file, entry)
+            group = gpu.bind_group(self.device, pipeline, 0, {k: by_binding[k] for k in bindings})
+            self._kernels[entry] = (pipeline, group)
+
+    def _uniforms(self, dt: float, emission: EmissionStep) -> np.ndarray:
+        p = self.params
+        u = np.zeros((), SIM_UNIFORMS_DTYPE)
+        h = p.smoothing_radius
+        axis, eu, ev = disc_basis(p.emit_velocity)
+        u["domain_min"], u["domain_max"] = p.domain_min, p.domain_max
+        u["cell_size"], u["particle_mass"] = h, p.particle_mass
+        u["grid_dims"], u["num_cells"] = p.grid_dims, p.num_cells
+        u["gravity"], u["dt"], u["wind"] = p.gravity, dt, p.wind
+        u["rest_density"], u["stiffness"], u["viscosity"] = p.rest_density, p.stiffness, p.viscosity
+        u["buoyancy"], u["restitution"] = p.buoyancy, p.restitution
+        u["h"], u["h2"] = h, h * h
+        for name, value in kernel_constants(h).items():
+            u[name] = value
+        u["capacity"], u["sphere_count"] = self.capacity, len(p.spheres)
+        u["flags"] = (FLAG_OPEN_TOP if p.open_top else 0) | (
+            FLAG_CLAMP_PRESSURE if p.clamp_pressure else 0)
+        u["emitter_center"], u["emitter_radius"] = p.emitter_position, p.emitter_radius
+        u["emitter_velocity"], u["emit_jitter"] = p.emit_velocity, p.emit_jitter
+        u["emitter_u"], u["emitter_v"] = eu, ev
+        u["lifetime"], u["lifetime_jitter"] = p.lifetime, p.lifetime_jitter
+        u["emit_count"], u["emit_serial"] = emission.count, emission.serial & 0xFFFFFFFF
+        u["seed"] = p.seed & 0xFFFFFFFF
+        u["emit_layer_points"] = len(self._emit_points)
+        u["emit_age0"] = emission.age0
+        u["emit_layer_interval"] = min(emission.interval, 3.0e38)
+        u["emit_spacing"] = p.lattice_spacing
+        return u
+
+    # ----------------------------------------------------------------------------------------
+    # State
+
+    def reset(self) -> None:
+        """Empty pool: every slot dead, emission clock back to zero."""
+        self._write_state(0, None, None, None)
+
+    def set_particles(self, position, velocity, lifetime) -> None:
+        """Replace the pool: particle i goes to slot i, every other slot is dead.
+
+        ``position`` and ``velocity`` are (n, 3) (world m, m/s), ``lifetime`` (n,) seconds > 0;
+        n <= max_particles. Resets the emission clock.
+        """
+        pos = _as_array("position", position, (None, 3))
+        n = len(pos)
+        vel = _as_array("velocity", velocity, (n, 3))
+        life = _as_array("lifetime", lifetime, (n,))
+        if n > self.capacity:
+            raise ValueError(f"set_particles: {n} particles, max_particles is {self.capacity}")
+        if n and not (life > 0).all():
+            bad = life[~(life > 0)][0]
+            raise ValueError(f"lifetime contains {bad}: every lifetime must be > 0 s")
+        self._write_state(n, pos, vel, life)
+
+    def _write_state(self, n, pos, vel, life) -> None:
+        pool = np.zeros(self.capacity, PARTICLE_DTYPE)
+        if n:
+            pool["position"][:n], pool["velocity"][:n], pool["lifetime"][:n] = pos, vel, life
+        # DeadList is a stack whose top is handed out first: put the lowest free slot on top.
+        dead = np.arange(self.capacity - 1, n - 1, -1, dtype=np.uint32)
+        dead_list = np.zeros(self.capacity, np.uint32)
+        dead_list[: len(dead)] = dead
+        counters = np.zeros((), COUNTERS_DTYPE)
+        counters["dead"] = len(dead)
+        q = self.device.queue
+        q.write_buffer(self.buffers["pool"], 0, pool.tobytes())
+        q.write_buffer(self.buffers["dead_list"], 0, dead_list.tobytes())
+        q.write_buffer(self.buffers["counters"], 0, counters.tobytes())
+        self._clock.reset()
+        self.time = 0.0
+        self.steps = 0
+
+    def read_particles(self) -> ParticleState:
+        """The living particles (waits for the GPU; for tests, export and diagnostics)."""
+        pool = gpu.download(self.device, self.buffers["pool"], PARTICLE_DTYPE, self.capacity)
+        alive = np.flatnonzero(pool["lifetime"] > 0).astype(np.uint32)
+        rec = pool[alive]
+        return ParticleState(
+            index=alive,
+            position=rec["position"].copy(),
+            velocity=rec["velocity"].copy(),
+            force=rec["force"].copy(),
+            density=rec["density"].copy(),
+            pressure=rec["pressure"].copy(),
+            lifetime=rec["lifetime"].copy(),
+        )
+
+    def read_counters(self) -> np.ndarray:
+        """The Counters record (dead, grid, ... ; waits for the GPU)."""
+        return gpu.download(self.device, self.buffers["counters"], COUNTERS_DTYPE, 1)[0]
+
+    def read_buffer(self, name: str, dtype, count: int | None = None) -> np.ndarray:
+        """Any internal buffer by name (see ``buffers``), for tests and diagnostics."""
+        return gpu.download(self.device, self.buffers[name], dtype, count)
+
+    @property
+    def dead_count(self) -> int:
+        """Free slots (the DeadList counter)."""
+        return int(self.read_counters()["dead"])
+
+    @property
+    def alive_count(self) -> int:
+        """Living particles: capacity minus the DeadList counter."""
+        return self.capacity - self.dead_count
+
+    # ----------------------------------------------------------------------------------------
+    # The step
+
+    def step(self, dt: float | None = None, timer: gpu.PassTimer | None = None) -> None:
+        """Advance one frame of ``dt`` seconds (default ``params.dt``): every stage, one
+        submission, no readback. ``timer`` (a PassTimer after ``begin()``) times each stage."""
+        self.run_stages(STAGES, dt, timer)
+
+    def run_stages(self, stages, dt: float | None = None,
+                   timer: gpu.PassTimer | None = None) -> None:
+        """Record and submit the given stages (a subsequence of STAGES, in order) as one step.
+
+        ``step`` runs them all; tests run single stages on prepared buffers.
+        """
+        dt = self._check_dt(dt)
+        unknown = [s for s in stages if s not in STAGES]
+        if unknown:
+            raise ValueError(f"unknown stage(s) {unknown}; stages are {list(STAGES)}")
+        emission = self._clock.advance(dt) if "emit_particle" in stages else EmissionStep(
+            0, self._clock.serial, 0.0, math.inf)
+        self.device.queue.write_buffer(
+            self.buffers["uniforms"], 0, self._uniforms(dt, emission).tobytes())
+        encoder = self.device.create_command_encoder(label="simulation step")
+        self._emission = emission
+        for stage in stages:
+            getattr(self, f"_{stage}")(encoder, timer)
+        if timer is not None:
+            timer.resolve(encoder)
+        self.device.queue.submit([encoder.finish()])
+        self.time += dt
+        self.steps += 1
+
+    def _check_dt(self, dt) -> float:
+        if dt is None:
+            return self.params.dt
+        if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt) \
+                or not 0 < dt <= MAX_DT:
+            raise ValueError(f"dt={dt!r}: allowed range (0, {MAX_DT}] s")
+        return float(dt)
+
+    def _dispatch(self, encoder, timer, entry: str, groups=None, indirect: bool = False):
+        pipeline, group = self._kernels[entry]
+        cpass = timer.compute_pass(encoder, entry) if timer else encoder.begin_compute_pass(
+            label=entry)
+        cpass.set_pipeline(pipeline)
+        cpass.set_bind_group(0, group)
+        if indirect:
+            cpass.dispatch_workgroups_indirect(self.buffers["args"], 0)
+        else:
+            cpass.dispatch_workgroups(*groups)
+        cpass.end()
+
+    def _emit_particle(self, encoder, timer):
+        count = self._emission.count
+        if count == 0:
+            return
+        self._dispatch(encoder, timer, "emit_reserve", (1, 1, 1))
+        self._dispatch(encoder, timer, "emit_particle", dispatch_size(count))
+
+    def _grid_particle_divide(self, encoder, timer):
+        encoder.clear_buffer(self.buffers["counters"], counters_offset("grid"), 4)
+        self._dispatch(encoder, timer, "grid_particle_divide", dispatch_size(self.capacity))
+        self._dispatch(encoder, timer, "grid_dispatch_args", (1, 1, 1))
+
+    def _sort_grid(self, encoder, timer):
+        self.sorter.encode(
+            encoder, self.buffers["grid_keys"], self.buffers["grid_values"],
+            (self.buffers["counters"], counters_offset("grid")), timer=timer)
+
+    def _grid_particle_find_start(self, encoder, timer):
+        encoder.clear_buffer(self.buffers["cells"])
+        self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
+
+    def _simulate_particle_density(self, encoder, timer):
+        self._dispatch(encoder, timer, "simulate_particle_density", indirect=True)
+
+    def _simulate_particle_pressure(self, encoder, timer):
+        self._dispatch(encoder, timer, "simulate_particle_pressure", indirect=True)
+
+    def _simulate_particle_force(self, encoder, timer):
+        self._dispatch(encoder, timer, "simulate_particle_force", indirect=True)
+
+    def _simulate_particle(self, encoder, timer):
+        self._dispatch(encoder, timer, "simulate_particle", indirect=True)
+
+
+def _as_array(name: str, value, shape) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be an array of numbers") from None
+    expected = tuple(len(arr) if s is None and arr.ndim else s for s in shape)
+    if arr.ndim != len(shape) or arr.shape != expected:
+        want = "x".join("n" if s is None else str(s) for s in shape)
+        raise ValueError(f"{name}: shape {arr.shape}, expected ({want})"
+                         + (f" with n={expected[0]}" if shape[0] is not None else ""))
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name}: contains NaN or inf")
+    return arr.astype(np.float32)

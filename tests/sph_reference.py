@@ -1,0 +1,106 @@
+"""A float64 numpy reference of the simulation stages, written straight from SPEC section 2.
+
+Brute force over all pairs (small inputs only), independent of the GPU code's grid and
+neighbour search, so the two can be compared.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pywgsmoke.params import SimParams
+
+
+def pair_table(pos: np.ndarray, h: float):
+    """r_ij = x_i - x_j, |r_ij| and the mask r < h (self included) for every pair."""
+    rij = pos[:, None, :] - pos[None, :, :]
+    r = np.sqrt((rij**2).sum(-1))
+    return rij, r, r < h
+
+
+def density(pos: np.ndarray, p: SimParams) -> np.ndarray:
+    """Eq. 2 with the self term: rho_i = sum_j m W_poly6(r_ij, h)."""
+    h = p.smoothing_radius
+    _, r, near = pair_table(pos.astype(np.float64), h)
+    w = 315.0 / (64.0 * math.pi * h**9) * np.where(near, (h * h - r * r) ** 3, 0.0)
+    return p.particle_mass * w.sum(axis=1)
+
+
+def pressure(rho: np.ndarray, p: SimParams) -> np.ndarray:
+    """Eq. 6, clamped at zero when p.clamp_pressure."""
+    out = p.stiffness * (rho - p.rest_density)
+    return np.maximum(out, 0.0) if p.clamp_pressure else out
+
+
+def internal_force(pos, vel, rho, prs, p: SimParams) -> np.ndarray:
+    """Eqs. 5 and 8: symmetrised pressure force plus viscosity force, N/m^3."""
+    h, m, mu = p.smoothing_radius, p.particle_mass, p.viscosity
+    pos = pos.astype(np.float64)
+    vel = vel.astype(np.float64)
+    rij, r, near = pair_table(pos, h)
+    np.fill_diagonal(near, False)
+    c = 45.0 / (math.pi * h**6)
+    safe_r = np.where(r > 0, r, 1.0)
+    grad = -c * ((h - r) ** 2 / safe_r)[..., None] * rij  # grad W_spiky(r_ij)
+    grad = np.where(near[..., None], grad, 0.0)
+    coef_p = (prs[:, None] + prs[None, :]) / (2.0 * rho[None, :])
+    f_p = -(m * coef_p[..., None] * grad).sum(axis=1)
+    lap = np.where(near, c * (h - r), 0.0)
+    dv = vel[None, :, :] - vel[:, None, :]  # v_j - v_i
+    f_v = mu * (m * (lap / rho[None, :])[..., None] * dv).sum(axis=1)
+    return f_p + f_v
+
+
+def integrate(pos, vel, rho, force, p: SimParams, dt: float):
+    """Buoyancy + wind, Euler (v first, then x with the new v), spheres, then box walls.
+
+    Returns (position, velocity) before any particle is killed.
+    """
+    g = np.asarray(p.gravity)
+    ext = p.buoyancy * (rho - p.rest_density)[:, None] * g[None, :] + np.asarray(p.wind)
+    acc = (force + ext) / rho[:, None]
+    v = vel.astype(np.float64) + dt * acc
+    x = pos.astype(np.float64) + dt * v
+    gap = 1e-5
+    e = p.restitution
+    for center, radius in p.spheres:
+        c = np.asarray(center)
+        d = x - c
+        dist = np.linalg.norm(d, axis=1)
+        hit = dist < radius
+        n = d[hit] / dist[hit, None]
+        x[hit] = c + n * (radius + gap)
+        vn = (v[hit] * n).sum(axis=1)
+        into = vn < 0
+        v_hit = v[hit]
+        v_hit[into] -= (1 + e) * vn[into, None] * n[into]
+        v[hit] = v_hit
+    lo = np.asarray(p.domain_min) + gap
+    hi = np.asarray(p.domain_max) - gap
+    for axis in range(3):
+        below = x[:, axis] < lo[axis]
+        x[below, axis] = lo[axis]
+        v[below, axis] = np.where(v[below, axis] < 0, -e * v[below, axis], v[below, axis])
+        above = x[:, axis] > hi[axis]
+        x[above, axis] = hi[axis]
+        v[above, axis] = np.where(v[above, axis] > 0, -e * v[above, axis], v[above, axis])
+    return x, v
+
+
+def cell_index(pos: np.ndarray, p: SimParams) -> np.ndarray:
+    """Linear cell index x + nx (y + ny z) of positions inside the domain."""
+    dims = np.asarray(p.grid_dims)
+    c = np.floor((pos.astype(np.float64) - np.asarray(p.domain_min)) / p.smoothing_radius)
+    c = np.clip(c.astype(np.int64), 0, dims - 1)
+    return (c[:, 0] + dims[0] * (c[:, 1] + dims[1] * c[:, 2])).astype(np.uint32)
+
+
+def random_block(n: int, p: SimParams, center, seed: int = 0):
+    """n particles uniformly at random in a cube at the seed's number density (m / rho0 each),
+    centred on ``center``; zero velocity."""
+    rng = np.random.default_rng(seed)
+    side = (n * p.particle_mass / p.rest_density) ** (1.0 / 3.0)
+    pos = np.asarray(center) + (rng.random((n, 3)) - 0.5) * side
+    return pos.astype(np.float32)

@@ -1,0 +1,265 @@
+"""Each simulation stage on a small input against the float64 numpy reference."""
+
+import numpy as np
+import pytest
+import sph_reference as ref
+
+from pywgsmoke import SimParams, Simulation
+from pywgsmoke.layout import DISPATCH_ARGS_DTYPE, PARTICLE_DTYPE
+
+QUIET = dict(emit_rate=0.0, spheres=())  # no emission, no obstacles
+
+
+def make(device, **kw):
+    params = SimParams(**{"max_particles": 1024, **QUIET, **kw})
+    return Simulation(params, device=device)
+
+
+def block(sim, n=400, seed=1, speed=0.05):
+    center = np.add(sim.params.domain_min, sim.params.domain_max) / 2
+    pos = ref.random_block(n, sim.params, center, seed)
+    rng = np.random.default_rng(seed + 100)
+    vel = (rng.standard_normal((n, 3)) * speed).astype(np.float32)
+    life = np.full(n, 10.0, np.float32)
+    return pos, vel, life
+
+
+# ---------------------------------------------------------------------------------------------
+# grid_particle_divide
+
+
+def test_divide_cells_and_outside_particles(device):
+    sim = make(device, max_particles=64)
+    p = sim.params
+    inside = np.array([[0.0, 0.5, 0.0], [-0.59, 0.01, -0.59], [0.59, 1.49, 0.59],
+                       [0.1, 0.71, -0.31], [0.1, 0.71, -0.31]], np.float32)
+    outside = np.array([[0.0, -0.01, 0.0], [0.61, 0.5, 0.0], [0.0, 1.6, 0.0],
+                        [0.0, 0.5, -0.7]], np.float32)
+    pos = np.concatenate([inside[:2], outside[:2], inside[2:], outside[2:]])
+    is_inside = np.array([1, 1, 0, 0, 1, 1, 1, 0, 0], bool)
+    n = len(pos)
+    sim.set_particles(pos, np.zeros((n, 3)), np.ones(n))
+    sim.run_stages(["grid_particle_divide"])
+
+    c = sim.read_counters()
+    assert c["grid"] == is_inside.sum()
+    assert c["dead"] == sim.capacity - is_inside.sum()
+    keys = sim.read_buffer("grid_keys", np.uint32, int(c["grid"]))
+    values = sim.read_buffer("grid_values", np.uint32, int(c["grid"]))
+    got = sorted(zip(values.tolist(), keys.tolist()))
+    slots = np.flatnonzero(is_inside)
+    want = sorted(zip(slots.tolist(), ref.cell_index(pos[slots], p).tolist()))
+    assert got == want
+    # The particles outside went back to DeadList: lifetime 0 and their slots on the stack.
+    state = sim.read_particles()
+    assert sorted(state.index.tolist()) == slots.tolist()
+    dead = sim.read_buffer("dead_list", np.uint32, int(c["dead"]))
+    assert set(np.flatnonzero(~is_inside).tolist()) <= set(dead.tolist())
+
+
+def test_divide_ignores_dead_slots(device):
+    sim = make(device, max_particles=256)
+    sim.set_particles(np.array([[0.0, 0.5, 0.0]]), np.zeros((1, 3)), np.ones(1))
+    sim.run_stages(["grid_particle_divide"])
+    c = sim.read_counters()
+    assert c["grid"] == 1 and c["dead"] == 255
+
+
+# ---------------------------------------------------------------------------------------------
+# grid_particle_find_start (on a hand-made sorted GridList, independent of the sort)
+
+
+def test_find_start_ranges_and_sorted_copy(device):
+    sim = make(device, max_particles=32)
+    p = sim.params
+    rng = np.random.default_rng(3)
+    n = 20
+    pool = np.zeros(sim.capacity, PARTICLE_DTYPE)
+    pool["position"][:n] = rng.random((n, 3))
+    pool["lifetime"][:n] = np.arange(1, n + 1)
+    keys = np.sort(rng.choice([0, 5, 6, 7, 100, p.num_cells - 1], size=n)).astype(np.uint32)
+    values = rng.permutation(n).astype(np.uint32)
+    q = device.queue
+    q.write_buffer(sim.buffers["pool"], 0, pool.tobytes())
+    q.write_buffer(sim.buffers["grid_keys"], 0, keys.tobytes())
+    q.write_buffer(sim.buffers["grid_values"], 0, values.tobytes())
+    args = np.array([(1, 1, 1, n)], DISPATCH_ARGS_DTYPE)
+    q.write_buffer(sim.buffers["args"], 0, args.tobytes())
+    sim.run_stages(["grid_particle_find_start"])
+
+    cells = sim.read_buffer("cells", np.uint32, 2 * p.num_cells).reshape(-1, 2)
+    for cell in range(p.num_cells):
+        where = np.flatnonzero(keys == cell)
+        expected = (where[0], where[-1] + 1) if len(where) else (0, 0)
+        assert tuple(cells[cell]) == expected, cell
+    copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
+    np.testing.assert_array_equal(copy["lifetime"], pool["lifetime"][values])
+    np.testing.assert_array_equal(copy["position"], pool["position"][values])
+
+
+def test_grid_after_sort_is_consistent(device):
+    sim = make(device)
+    pos, vel, life = block(sim, 500)
+    sim.set_particles(pos, vel, life)
+    sim.run_stages(["grid_particle_divide", "sort_grid", "grid_particle_find_start"])
+    n = int(sim.read_counters()["grid"])
+    assert n == 500
+    keys = sim.read_buffer("grid_keys", np.uint32, n)
+    values = sim.read_buffer("grid_values", np.uint32, n)
+    assert (np.diff(keys.astype(np.int64)) >= 0).all()
+    np.testing.assert_array_equal(np.sort(values), np.arange(n))
+    np.testing.assert_array_equal(keys, ref.cell_index(pos[values], sim.params))
+
+
+# ---------------------------------------------------------------------------------------------
+# density, pressure, force (one full step; they are computed from the starting positions)
+
+
+@pytest.mark.parametrize("clamp", [True, False], ids=["clamped", "eq6"])
+def test_density_pressure_force_against_reference(device, clamp):
+    sim = make(device, clamp_pressure=clamp)
+    pos, vel, life = block(sim, 400)
+    sim.set_particles(pos, vel, life)
+    sim.step(dt=1e-4)
+    s = sim.read_particles()
+    assert len(s) == 400
+    p = sim.params
+    order = np.argsort(s.index)
+    rho = ref.density(pos, p)
+    np.testing.assert_allclose(s.density[order], rho, rtol=2e-5)
+    assert rho.mean() > 1.3 * p.rest_density  # random placement: about 62 % above rho0
+    prs = ref.pressure(rho, p)
+    np.testing.assert_allclose(s.pressure[order], prs, rtol=1e-4, atol=1e-5)
+    if not clamp:
+        assert (prs < 0).any(), "the eq. 6 case must contain negative pressures"
+    force = ref.internal_force(pos, vel, rho, prs, p)
+    scale = np.abs(force).max()
+    assert scale > 0
+    np.testing.assert_allclose(s.force[order], force, rtol=0, atol=2e-4 * scale)
+
+
+def test_self_term_density_of_an_isolated_particle(device):
+    sim = make(device)
+    sim.set_particles(np.array([[0.0, 0.7, 0.0]]), np.zeros((1, 3)), np.ones(1))
+    sim.step(dt=1e-4)
+    s = sim.read_particles()
+    # m W_poly6(0) = 0.3627 kg/m^3 (SPEC, "Known"): never zero.
+    np.testing.assert_allclose(s.density, [0.362658], rtol=1e-4)
+    np.testing.assert_allclose(s.force, 0.0, atol=1e-12)
+
+
+def test_coincident_particles_get_finite_opposite_forces(device):
+    sim = make(device)
+    pos = np.array([[0.1, 0.7, 0.1], [0.1, 0.7, 0.1], [0.13, 0.7, 0.1]], np.float32)
+    sim.set_particles(pos, np.zeros((3, 3)), np.ones(3))
+    sim.step(dt=1e-4)
+    s = sim.read_particles()
+    assert np.isfinite(s.force).all()
+    order = np.argsort(s.index)
+    f = s.force[order]
+    assert np.linalg.norm(f[0] - f[1]) > 0  # pushed apart, not stuck together
+    acc = f / s.density[order][:, None]
+    np.testing.assert_allclose(acc.sum(axis=0), 0.0, atol=1e-4 * np.abs(acc).max())
+
+
+def test_internal_forces_conserve_momentum(device):
+    sim = make(device, viscosity=0.05)
+    pos, vel, life = block(sim, 500, seed=7, speed=0.3)
+    sim.set_particles(pos, vel, life)
+    sim.step(dt=1e-4)
+    s = sim.read_particles()
+    acc = s.force / s.density[:, None]  # a_i = f_i / rho_i: antisymmetric pair terms
+    total = np.abs(acc.astype(np.float64).sum(axis=0))
+    magnitude = np.abs(acc).sum(axis=0)
+    assert (magnitude > 0).all()
+    assert (total < 1e-4 * magnitude).all(), (total, magnitude)
+
+
+# ---------------------------------------------------------------------------------------------
+# simulate_particle: buoyancy, wind, Euler, collisions, write-back, lifetime
+
+
+def test_integrate_against_reference(device):
+    sim = make(device, wind=(0.3, 0.0, -0.2), clamp_pressure=False)
+    pos, vel, life = block(sim, 300, seed=5, speed=0.2)
+    sim.set_particles(pos, vel, life)
+    dt = 0.005
+    sim.step(dt=dt)
+    s = sim.read_particles()
+    order = np.argsort(s.index)
+    p = sim.params
+    rho = ref.density(pos, p)
+    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
+    x, v = ref.integrate(pos, vel, rho, force, p, dt)
+    np.testing.assert_allclose(s.velocity[order], v, rtol=0, atol=2e-4 * np.abs(v).max())
+    np.testing.assert_allclose(s.position[order], x, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(s.lifetime[order], life - dt, rtol=1e-6)
+
+
+def test_buoyancy_lifts_light_smoke_and_sinks_dense_smoke(device):
+    # Two isolated particles: rho = m W(0) < rho0 rises; with rho0 below that it sinks.
+    for rest_density, sign in ((0.59, +1), (0.2, -1)):
+        sim = make(device, rest_density=rest_density, viscosity=0.0)
+        sim.set_particles(np.array([[0.0, 0.7, 0.0]]), np.zeros((1, 3)), np.ones(1))
+        sim.step(dt=0.005)
+        s = sim.read_particles()
+        rho = 0.362658
+        expected = 5.0 * (rho - rest_density) * -9.81 / rho * 0.005
+        np.testing.assert_allclose(s.velocity[0, 1], expected, rtol=1e-3)
+        assert np.sign(s.velocity[0, 1]) == sign
+        np.testing.assert_allclose(s.velocity[0, [0, 2]], 0.0, atol=1e-7)
+
+
+def test_collisions_with_box_and_sphere(device):
+    sphere = ((0.0, 0.6, 0.0), 0.1)
+    sim = make(device, spheres=(sphere,), buoyancy=0.0, restitution=0.5)
+    dt = 0.01
+    # Far apart, so no SPH forces: each particle only moves and collides.
+    pos = np.array([
+        [0.3, 0.005, 0.3],     # falls through the floor
+        [0.595, 0.9, -0.3],    # through the +x wall
+        [-0.3, 1.3, -0.595],   # through the -z wall
+        [0.0, 0.49, 0.0],      # up into the sphere from below
+        [0.3, 1.495, 0.0],     # through the lid (closed box)
+    ], np.float32)
+    vel = np.array([[0, -1, 0], [1, 0, 0], [0, 0, -1], [0, 1.5, 0], [0, 1, 0]], np.float32)
+    sim.set_particles(pos, vel, np.ones(5))
+    sim.step(dt=dt)
+    s = sim.read_particles()
+    order = np.argsort(s.index)
+    x, v = s.position[order], s.velocity[order]
+    p = sim.params
+    rx, rv = ref.integrate(pos, vel, np.full(5, 0.362658), np.zeros((5, 3)), p, dt)
+    np.testing.assert_allclose(x, rx, atol=1e-6)
+    np.testing.assert_allclose(v, rv, atol=1e-5)
+    np.testing.assert_allclose(v[0], [0, 0.5, 0], atol=1e-5)
+    np.testing.assert_allclose(v[1], [-0.5, 0, 0], atol=1e-5)
+    np.testing.assert_allclose(v[2], [0, 0, 0.5], atol=1e-5)
+    np.testing.assert_allclose(v[3], [0, -0.75, 0], atol=1e-5)
+    np.testing.assert_allclose(v[4], [0, -0.5, 0], atol=1e-5)
+    assert np.linalg.norm(x[3] - sphere[0]) >= sphere[1]
+    assert (x >= np.asarray(p.domain_min)).all() and (x < np.asarray(p.domain_max)).all()
+
+
+def test_open_top_returns_particles_to_deadlist(device):
+    sim = make(device, open_top=True, buoyancy=0.0)
+    pos = np.array([[0.0, 1.495, 0.0], [0.2, 0.5, 0.2]], np.float32)
+    vel = np.array([[0, 1, 0], [0, 1, 0]], np.float32)
+    sim.set_particles(pos, vel, np.ones(2))
+    sim.step(dt=0.01)
+    s = sim.read_particles()
+    assert s.index.tolist() == [1]
+    assert sim.dead_count == sim.capacity - 1
+
+
+def test_expired_particles_return_to_deadlist(device):
+    sim = make(device)
+    pos = np.array([[0.0, 0.5, 0.0], [0.3, 0.5, 0.3]], np.float32)
+    sim.set_particles(pos, np.zeros((2, 3)), np.array([0.004, 1.0]))
+    sim.step(dt=0.005)
+    s = sim.read_particles()
+    assert s.index.tolist() == [1]
+    c = sim.read_counters()
+    assert c["dead"] == sim.capacity - 1 and c["killed"] == 1
+    dead = sim.read_buffer("dead_list", np.uint32, int(c["dead"]))
+    assert dead[-1] == 0  # the freed slot is on top of the stack: the next one handed out

@@ -1,0 +1,66 @@
+// Stages 2 and 4 of the seed: grid_particle_divide (cell index per particle, the GridList) and
+// grid_particle_find_start (StartIndexList from the sorted GridList, and the copy of the
+// particles into ParticlePoolSorted). The sort of stage 3 is sort.wgsl.
+#include "common.wgsl"
+#include "release.wgsl"
+
+@group(0) @binding(0) var<uniform> u: SimUniforms;
+@group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
+@group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
+@group(0) @binding(3) var<storage, read_write> dead_list: array<u32>;
+@group(0) @binding(4) var<storage, read_write> grid_keys: array<u32>;
+@group(0) @binding(5) var<storage, read_write> grid_values: array<u32>;
+// StartIndexList: (start, end) into the sorted GridList per cell; (0, 0) is an empty cell.
+@group(0) @binding(6) var<storage, read_write> cells: array<vec2<u32>>;
+@group(0) @binding(7) var<storage, read_write> counters: Counters;
+@group(0) @binding(8) var<storage, read> args: DispatchArgs;
+@group(0) @binding(11) var<storage, read_write> args_out: DispatchArgs;
+
+@compute @workgroup_size(SIM_WORKGROUP)
+fn grid_particle_divide(@builtin(global_invocation_id) gid: vec3<u32>,
+                        @builtin(num_workgroups) nwg: vec3<u32>) {
+    let slot = linear_index(gid, nwg);
+    if (slot >= u.capacity) {
+        return;
+    }
+    let p = pool[slot];
+    if (!(p.lifetime > 0.0)) {
+        return;
+    }
+    if (!inside_domain(p.position)) {
+        // Outside the grid (or not a number): back to DeadList, as the seed does.
+        release_slot(slot);
+        return;
+    }
+    let at = atomicAdd(&counters.grid, 1u);
+    grid_keys[at] = cell_index(cell_coords(p.position));
+    grid_values[at] = slot;
+}
+
+// One invocation: the indirect dispatch size over the particles now in the grid.
+@compute @workgroup_size(1)
+fn grid_dispatch_args() {
+    let n = atomicLoad(&counters.grid);
+    let groups = (n + SIM_WORKGROUP - 1u) / SIM_WORKGROUP;
+    let x = min(groups, MAX_GROUPS_X);
+    let y = select(1u, (groups + MAX_GROUPS_X - 1u) / MAX_GROUPS_X, groups > 0u);
+    args_out = DispatchArgs(x, select(0u, y, groups > 0u), 1u, n);
+}
+
+@compute @workgroup_size(SIM_WORKGROUP)
+fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
+                            @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_index(gid, nwg);
+    let n = args.count;
+    if (i >= n) {
+        return;
+    }
+    let key = grid_keys[i];
+    if (i == 0u || grid_keys[i - 1u] != key) {
+        cells[key].x = i;
+    }
+    if (i + 1u == n || grid_keys[i + 1u] != key) {
+        cells[key].y = i + 1u;
+    }
+    sorted[i] = pool[grid_values[i]];
+}
