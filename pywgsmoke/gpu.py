@@ -81,7 +81,8 @@ def _adapter_name(adapter) -> str:
 def describe_adapter(adapter) -> str:
     """One line: device name, adapter type and backend."""
     info = adapter.info
-    return f"{_adapter_name(adapter)} ({info.get('adapter_type', '?')}, {info.get('backend_type', '?')})"
+    kind = info.get("adapter_type", "?")
+    return f"{_adapter_name(adapter)} ({kind}, {info.get('backend_type', '?')})"
 
 
 def enumerate_adapters() -> list:
@@ -294,7 +295,9 @@ def compute_pipeline(device, name: str, entry_point: str, constants: dict | None
 
 
 def bind_group(device, pipeline, group: int, buffers: dict[int, object]):
-    """A bind group for ``pipeline``'s group ``group``: binding -> buffer or (buffer, offset, size)."""
+    """A bind group for ``pipeline``'s group ``group``.
+
+    ``buffers`` maps binding -> buffer, (buffer, offset, size), or a ready resource dict."""
     entries = []
     for binding, res in sorted(buffers.items()):
         if isinstance(res, tuple):
@@ -313,7 +316,8 @@ def sync(device) -> None:
     ``queue.on_submitted_work_done_sync`` is broken in wgpu 0.32.0."""
     buf = _sync_buffers.get(id(device))
     if buf is None:
-        buf = device.create_buffer(size=16, usage=wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST)
+        usage = wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
+        buf = device.create_buffer(size=16, usage=usage)
         _sync_buffers[id(device)] = buf
     device.queue.read_buffer(buf, 0, 4)
 

@@ -44,7 +44,8 @@ def test_include_missing_file_names_it(tmp_path):
 
 def test_wgsl_error_names_file_and_line(device, tmp_path, monkeypatch):
     (tmp_path / "common.wgsl").write_text("const X: u32 = 1u;\n")
-    (tmp_path / "bad.wgsl").write_text('#include "common.wgsl"\n\nfn f() -> f32 {\n  return 1.0\n}\n')
+    bad = '#include "common.wgsl"\n\nfn f() -> f32 {\n  return 1.0\n}\n'
+    (tmp_path / "bad.wgsl").write_text(bad)
     monkeypatch.setattr(gpu, "shader_dir", lambda: tmp_path)
     with pytest.raises(gpu.ShaderError) as info:
         gpu.shader_module(device, "bad.wgsl")

@@ -118,7 +118,7 @@ def test_exhausted_deadlist_stops_and_resumes_emission(device):
     sim = Simulation(p, device=device)
     seen_full = False
     emitted_before = None
-    for i in range(40):
+    for _ in range(40):
         sim.step(dt=0.005)
         c = sim.read_counters()
         assert c["dead"] <= sim.capacity  # no wrap-around below zero

@@ -1,0 +1,128 @@
+"""Simulation step benchmark: ms per full step and GPU ms per stage.
+
+N particles uniformly at random in a cube at the seed's number density (m / rho0 each) in the
+middle of the domain, at rest, emitter off; 10 warm-up steps, then the median over S steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+
+import numpy as np
+
+
+#: Timer pass names -> the seed's stage they belong to.
+def _stage_of(name: str) -> str:
+    if name.startswith("sort"):
+        return "sort_grid"
+    if name.startswith("emit"):
+        return "emit_particle"
+    if name == "grid_dispatch_args":
+        return "grid_particle_divide"
+    return name
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--particles", type=int, default=50_000, metavar="N",
+                        help="particles in the cube (default 50000)")
+    parser.add_argument("--steps", type=int, default=30, metavar="S",
+                        help="timed steps after 10 warm-up steps (default 30)")
+    parser.add_argument("--dt", type=float, default=1e-4,
+                        help="time step, s (default 1e-4: the cube barely moves)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object only")
+
+
+def scenario(n: int, seed: int = 0):
+    """SimParams and the initial positions of the benchmark cube (world m)."""
+    from .params import SimParams
+
+    base = SimParams()
+    side = (n * base.particle_mass / base.rest_density) ** (1.0 / 3.0)
+    half = max(0.75 * side, 0.3)  # room around the cube; it expands slowly
+    params = SimParams(
+        max_particles=n, emit_rate=0.0, spheres=(),
+        domain_min=(-half, -half, -half), domain_max=(half, half, half),
+    )
+    rng = np.random.default_rng(seed)
+    pos = ((rng.random((n, 3)) - 0.5) * side).astype(np.float32)
+    return params, pos, side
+
+
+def mean_neighbours(pos: np.ndarray, h: float, side: float, sample: int = 400) -> float:
+    """Mean count of particles within h (self included) of interior sample particles."""
+    rng = np.random.default_rng(1)
+    interior = np.flatnonzero((np.abs(pos) < side / 2 - h).all(axis=1))
+    if len(interior) == 0:
+        interior = np.arange(len(pos))
+    picks = rng.choice(interior, size=min(sample, len(interior)), replace=False)
+    counts = []
+    for i in picks:
+        d2 = ((pos - pos[i]) ** 2).sum(axis=1)
+        counts.append(int((d2 < h * h).sum()))
+    return float(np.mean(counts))
+
+
+def run(n: int, steps: int, dt: float, device=None) -> dict:
+    from . import gpu
+    from .sim import Simulation
+
+    if n < 1:
+        raise ValueError(f"--particles={n}: must be >= 1")
+    if steps < 1:
+        raise ValueError(f"--steps={steps}: must be >= 1")
+    device = device or gpu.get_device()
+    params, pos, side = scenario(n)
+    sim = Simulation(params, device=device)
+    sim.set_particles(pos, np.zeros_like(pos), np.full(n, 1e6, np.float32))
+    for _ in range(10):
+        sim.step(dt)
+    gpu.sync(device)
+    timer = gpu.PassTimer(device, max_passes=512)
+    wall, per_stage = [], {}
+    for _ in range(steps):
+        timer.begin()
+        t0 = time.perf_counter()
+        sim.step(dt, timer=timer)
+        times = timer.read()  # waits for the GPU
+        wall.append((time.perf_counter() - t0) * 1e3)
+        totals: dict[str, float] = {}
+        for name, ms in times.items():
+            totals[_stage_of(name)] = totals.get(_stage_of(name), 0.0) + ms
+        for name, ms in totals.items():
+            per_stage.setdefault(name, []).append(ms)
+    info = gpu.device_adapter_info(device)
+    return {
+        "particles": n,
+        "ms_per_step": statistics.median(wall),
+        "stages": {k: statistics.median(v) for k, v in per_stage.items()},
+        "neighbours": mean_neighbours(pos, params.smoothing_radius, side),
+        "adapter": info.get("device") or info.get("description") or "unknown",
+        "gpu_timestamps": timer.gpu,
+        "steps": steps,
+        "dt": dt,
+    }
+
+
+def main(args) -> int:
+    if not (math.isfinite(args.dt) and 0 < args.dt <= 0.1):
+        raise ValueError(f"--dt={args.dt}: allowed range (0, 0.1] s")
+    result = run(args.particles, args.steps, args.dt)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    print(f"adapter: {result['adapter']}")
+    print(f"particles: {result['particles']}  neighbours (mean, self included): "
+          f"{result['neighbours']:.1f}")
+    print(f"ms per step (median of {result['steps']}, wall clock incl. sync): "
+          f"{result['ms_per_step']:.2f}")
+    kind = "GPU timestamps" if result["gpu_timestamps"] else "wall clock"
+    print(f"stages ({kind}, ms):")
+    for name, ms in result["stages"].items():
+        print(f"  {name:28s} {ms:8.3f}")
+    sys.stdout.flush()
+    return 0
