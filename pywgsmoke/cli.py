@@ -7,15 +7,18 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import os
 import sys
 import tempfile
+from pathlib import Path
 
 #: bench subcommand -> module with add_arguments(parser) and main(args) -> int
 BENCHES = {
     "sort": "pywgsmoke.bench_sort",
     "sim": "pywgsmoke.bench_sim",
     "render": "pywgsmoke.bench_render",
+    "growth": "pywgsmoke.bench_growth",
 }
 
 
@@ -66,6 +69,50 @@ def cmd_bench(args) -> int:
     return module.main(args)
 
 
+def output_folder(path: str, option: str = "--output") -> Path:
+    """A folder to write into: created if missing, but its parent must exist."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"{option}={path}: exists and is not a folder")
+    if not out.exists():
+        if not out.resolve().parent.is_dir():
+            raise UserError(f"{option}={path}: folder {out.resolve().parent} does not exist")
+        out.mkdir()
+    return out
+
+
+def positive_int(name: str, value: int, high: int) -> int:
+    if not 1 <= value <= high:
+        raise UserError(f"{name}={value}: allowed range 1..{high}")
+    return value
+
+
+def positive_float(name: str, value: float, high: float) -> float:
+    if not (math.isfinite(value) and 0 < value <= high):
+        raise UserError(f"{name}={value}: allowed range (0, {high}]")
+    return value
+
+
+def cmd_export(args) -> int:
+    from .export import export_frames
+    from .params import SimParams
+    from .progress import Progress
+    from .sim import Simulation
+
+    frames = positive_int("--frames", args.frames, 1_000_000)
+    fps = positive_float("--fps", args.fps, 1000.0)
+    if args.seed < 0:
+        raise UserError(f"--seed={args.seed}: must be >= 0")
+    params = SimParams(seed=args.seed)
+    out = output_folder(args.output)
+    sim = Simulation(params)
+    progress = Progress(frames, "export", enabled=not args.quiet)
+    paths = export_frames(sim, frames, fps, out, args.format, progress)
+    print(f"wrote {len(paths)} {args.format} files to {out} ({sim.alive_count} particles "
+          f"at t = {sim.time:.3f} s)")
+    return 0
+
+
 def cmd_demo(args) -> int:
     """The built-in default job until the renderer lands: info, then a short sort benchmark."""
     rc = cmd_info(argparse.Namespace(adapter=args.adapter, memory=None))
@@ -104,6 +151,15 @@ def build_parser() -> argparse.ArgumentParser:
         p = bench_sub.add_parser(name, help=(module.__doc__ or "").strip().splitlines()[0])
         module.add_arguments(p)
         p.set_defaults(func=cmd_bench)
+
+    export = sub.add_parser("export", help="particle files per frame for ParaView / Blender")
+    export.add_argument("--format", choices=("vtk", "ply"), default="vtk")
+    export.add_argument("--frames", type=int, required=True, metavar="N")
+    export.add_argument("--output", required=True, metavar="DIR")
+    export.add_argument("--fps", type=float, default=30.0, help="frames per simulated second")
+    export.add_argument("--seed", type=int, default=0, help="emission seed")
+    export.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    export.set_defaults(func=cmd_export)
 
     demo = sub.add_parser("demo", help="the default job: adapter info and a quick sort benchmark")
     demo.set_defaults(func=cmd_demo)

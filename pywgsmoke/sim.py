@@ -164,12 +164,6 @@ class Simulation:
 
     def _make_buffers(self) -> None:
         dev, n = self.device, self.capacity
-        self._emit_points = disc_lattice(self.params.emitter_radius, self.params.lattice_spacing)
-        points4 = np.zeros((len(self._emit_points), 4), np.float32)
-        points4[:, :2] = self._emit_points
-        spheres = np.zeros(max(1, len(self.params.spheres)), SPHERE_DTYPE)
-        for i, (center, radius) in enumerate(self.params.spheres):
-            spheres[i] = (center, radius)
         self.buffers = {
             "uniforms": dev.create_buffer(
                 label="SimUniforms", size=SIM_UNIFORMS_DTYPE.itemsize,
@@ -181,16 +175,27 @@ class Simulation:
             "dead_list": gpu.storage_buffer(dev, 4 * n, label="DeadList"),
             "grid_keys": gpu.storage_buffer(dev, 4 * n, label="GridList.keys"),
             "grid_values": gpu.storage_buffer(dev, 4 * n, label="GridList.values"),
-            "cells": gpu.storage_buffer(dev, self.params.num_cells * CELL_RANGE_DTYPE.itemsize,
-                                        label="StartIndexList"),
             "counters": gpu.storage_buffer(dev, COUNTERS_DTYPE.itemsize, label="Counters"),
             "args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize, label="DispatchArgs",
                                        extra_usage=wgpu.BufferUsage.INDIRECT),
-            "spheres": gpu.upload(dev, spheres, label="Spheres"),
-            "emit_points": gpu.upload(dev, points4, label="EmitterLattice"),
         }
+        self._make_scene_buffers()
         self.particle_buffer = self.buffers["pool"]
         self.counters_buffer = self.buffers["counters"]
+
+    def _make_scene_buffers(self) -> None:
+        """The buffers whose size follows the parameters: grid cells, spheres, emitter."""
+        dev, p = self.device, self.params
+        self._emit_points = disc_lattice(p.emitter_radius, p.lattice_spacing)
+        points4 = np.zeros((len(self._emit_points), 4), np.float32)
+        points4[:, :2] = self._emit_points
+        spheres = np.zeros(max(1, len(p.spheres)), SPHERE_DTYPE)
+        for i, (center, radius) in enumerate(p.spheres):
+            spheres[i] = (center, radius)
+        self.buffers["cells"] = gpu.storage_buffer(
+            dev, p.num_cells * CELL_RANGE_DTYPE.itemsize, label="StartIndexList")
+        self.buffers["spheres"] = gpu.upload(dev, spheres, label="Spheres")
+        self.buffers["emit_points"] = gpu.upload(dev, points4, label="EmitterLattice")
 
     def _make_kernels(self) -> None:
         b = self.buffers
@@ -234,6 +239,33 @@ class Simulation:
         u["emit_layer_interval"] = min(emission.interval, 3.0e38)
         u["emit_spacing"] = p.lattice_spacing
         return u
+
+    def set_params(self, params: SimParams) -> None:
+        """Change parameters live (a parameter panel, a scripted scene); the particles stay.
+
+        Everything may change but ``max_particles`` (make a new Simulation for that). A new
+        domain or smoothing radius rebuilds the grid; particles outside the new domain
+        return to the DeadList at the next step.
+        """
+        if not isinstance(params, SimParams):
+            raise ValueError(f"params={params!r}: must be a SimParams")
+        if params.max_particles != self.capacity:
+            raise ValueError(
+                f"max_particles={params.max_particles}: a running simulation keeps its "
+                f"capacity {self.capacity}; create a new Simulation instead")
+        old = self.params
+        self.params = params
+        try:
+            self._check_device_limits()
+        except ValueError:
+            self.params = old
+            raise
+        self._make_scene_buffers()
+        self._make_kernels()
+        since, serial = self._clock.since_layer, self._clock.serial
+        self._clock = EmissionClock(params.emit_rate, len(self._emit_points), self.capacity)
+        self._clock.since_layer = min(since, self._clock.interval)
+        self._clock.serial = serial
 
     # ----------------------------------------------------------------------------------------
     # State
@@ -317,6 +349,19 @@ class Simulation:
         """Advance one frame of ``dt`` seconds (default ``params.dt``): every stage, one
         submission, no readback. ``timer`` (a PassTimer after ``begin()``) times each stage."""
         self.run_stages(STAGES, dt, timer)
+
+    def advance(self, seconds: float, timer: gpu.PassTimer | None = None) -> int:
+        """Advance ``seconds`` of simulated time in equal substeps no larger than
+        ``params.dt``; returns the number of steps taken (for frames of a given rate)."""
+        if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) \
+                or not math.isfinite(seconds) or seconds < 0:
+            raise ValueError(f"seconds={seconds!r}: must be a finite number >= 0")
+        if seconds == 0:
+            return 0
+        count = max(1, math.ceil(seconds / self.params.dt - 1e-9))
+        for _ in range(count):
+            self.step(seconds / count, timer)
+        return count
 
     def run_stages(self, stages, dt: float | None = None,
                    timer: gpu.PassTimer | None = None) -> None:

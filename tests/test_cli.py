@@ -1,0 +1,69 @@
+"""The command line, through a subprocess as a user runs it (and in-process where the test
+needs to fake the machine)."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from pywgsmoke import cli, gpu
+
+
+def run_cli(*args, timeout=300):
+    env = dict(os.environ)
+    return subprocess.run(
+        [sys.executable, "-m", "pywgsmoke", *args],
+        capture_output=True, text=True, timeout=timeout, env=env,
+    )
+
+
+def test_info_lists_the_chosen_adapter(device):
+    r = run_cli("info")
+    assert r.returncode == 0, r.stderr
+    assert "chosen:" in r.stdout
+    assert "max-storage-buffers-per-shader-stage" in r.stdout
+    assert "timestamp-query" in r.stdout
+
+
+def test_unknown_adapter_is_one_line_exit_2(device):
+    r = run_cli("--adapter", "no-such-gpu", "info")
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no-such-gpu" in lines[0], r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_no_adapter_at_all(monkeypatch, capsys):
+    monkeypatch.setattr(gpu, "enumerate_adapters", lambda: [])
+    assert cli.main(["info"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert "no WebGPU adapter" in err[0] and "mesa-vulkan-drivers" in err[0]
+
+
+def test_bench_sim_json_is_exactly_one_object(device):
+    r = run_cli("bench", "sim", "--particles", "3000", "--steps", "3", "--json")
+    assert r.returncode == 0, r.stderr
+    result = json.loads(r.stdout)  # nothing else on stdout
+    assert set(result) >= {"particles", "ms_per_step", "stages", "neighbours", "adapter"}
+    assert result["particles"] == 3000
+    assert result["ms_per_step"] > 0
+    assert 8 < result["neighbours"] < 16  # ~11 at the seed's number density
+    assert "simulate_particle_force" in result["stages"] or "total" in result["stages"]
+
+
+@pytest.mark.parametrize(
+    "args,match",
+    [
+        (("bench", "sim", "--particles", "0", "--steps", "1"), "--particles=0"),
+        (("bench", "sim", "--particles", "100", "--steps", "0"), "--steps=0"),
+        (("bench", "sim", "--particles", "100", "--dt", "nan"), "--dt=nan"),
+    ],
+)
+def test_bench_bad_input_one_line_exit_2(device, args, match):
+    r = run_cli(*args)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and match in lines[0], r.stderr
