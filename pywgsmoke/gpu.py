@@ -138,11 +138,16 @@ def create_device(adapter=None, *, default_limits: bool = False):
         return adapter.request_device_sync(
             required_features=[], required_limits=dict(WEBGPU_DEFAULT_LIMITS)
         )
-    limits = {}
+    # wgpu-py grants the adapter's value for every limit left out: start from WebGPU's
+    # defaults, so a shader that oversteps them fails here too, and raise only buffer sizes.
+    limits = dict(WEBGPU_DEFAULT_LIMITS)
     for key in RAISED_LIMITS:
         value = adapter.limits.get(key)
-        if value:
+        if value and value > limits[key]:
             limits[key] = value
+    for key in ("min-uniform-buffer-offset-alignment", "min-storage-buffer-offset-alignment"):
+        # An alignment is a minimum: the adapter's may be stricter than the default.
+        limits[key] = max(limits[key], adapter.limits.get(key, 0))
     features = [f for f in OPTIONAL_FEATURES if f in adapter.features]
     return adapter.request_device_sync(required_features=features, required_limits=limits)
 

@@ -1,0 +1,46 @@
+"""GPU memory of the simulation, measured from the buffers a Simulation really allocates."""
+
+from __future__ import annotations
+
+
+def _buffers_of(obj) -> list:
+    import wgpu
+
+    found = []
+    for value in vars(obj).values():
+        if isinstance(value, wgpu.GPUBuffer):
+            found.append(value)
+        elif isinstance(value, dict):
+            found += [v for v in value.values() if isinstance(v, wgpu.GPUBuffer)]
+    return found
+
+
+def simulation_bytes(n: int, device, params=None) -> dict:
+    """Bytes per buffer of a Simulation with ``n`` particles (default scene otherwise), and
+    the per-particle and per-cell figures derived from them."""
+    from .params import SimParams
+    from .sim import Simulation
+
+    params = (params or SimParams()).replace(max_particles=n)
+    sim = Simulation(params, device=device)
+    sizes = {name: buf.size for name, buf in sim.buffers.items()}
+    sizes["sorter (plan, state, indirect args)"] = sum(b.size for b in _buffers_of(sim.sorter))
+    cells = params.num_cells
+    per_cell = sizes["cells"] / cells
+    fixed_names = ("uniforms", "counters", "args", "spheres", "emit_points", "cells")
+    fixed = sum(v for k, v in sizes.items() if k in fixed_names or k.startswith("sorter"))
+    per_particle = (sum(sizes.values()) - fixed) / n
+    return {"particles": n, "cells": cells, "buffers": sizes, "total": sum(sizes.values()),
+            "per_particle": per_particle, "per_cell": per_cell}
+
+
+def print_report(n: int, device) -> None:
+    if n < 1:
+        raise ValueError(f"--memory={n}: must be >= 1")
+    report = simulation_bytes(n, device)
+    print(f"GPU memory for {n} particles (default domain, {report['cells']} grid cells):")
+    for name, size in sorted(report["buffers"].items(), key=lambda kv: -kv[1]):
+        print(f"  {name:38s} {size / 2**20:10.3f} MiB")
+    print(f"  {'total':38s} {report['total'] / 2**20:10.3f} MiB")
+    print(f"bytes per particle: {report['per_particle']:.1f}; per grid cell: "
+          f"{report['per_cell']:.1f}")
