@@ -15,16 +15,22 @@ import time
 
 import numpy as np
 
+_STAGE_OF = {
+    "grid_dispatch_args": "grid_particle_divide",
+    "grid_count_divide": "grid_particle_divide",
+    "scan": "sort_grid",
+    "grid_cell_ranges": "grid_particle_find_start",
+    "grid_scatter": "grid_particle_find_start",
+}
 
-#: Timer pass names -> the seed's stage they belong to.
+
 def _stage_of(name: str) -> str:
+    """Timer pass name -> the seed's stage it belongs to."""
     if name.startswith("sort"):
         return "sort_grid"
     if name.startswith("emit"):
         return "emit_particle"
-    if name == "grid_dispatch_args":
-        return "grid_particle_divide"
-    return name
+    return _STAGE_OF.get(name, name)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -34,10 +40,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="timed steps after 10 warm-up steps (default 30)")
     parser.add_argument("--dt", type=float, default=1e-4,
                         help="time step, s (default 1e-4: the cube barely moves)")
+    parser.add_argument("--grid-sort", choices=("counting", "bitonic"), default="counting",
+                        help="grid build (SimParams.grid_sort; default counting)")
     parser.add_argument("--json", action="store_true", help="print one JSON object only")
 
 
-def scenario(n: int, seed: int = 0):
+def scenario(n: int, seed: int = 0, grid_sort: str = "counting"):
     """SimParams and the initial positions of the benchmark cube (world m)."""
     from .params import SimParams
 
@@ -46,7 +54,7 @@ def scenario(n: int, seed: int = 0):
     half = max(0.75 * side, 0.3)  # room around the cube; it expands slowly
     params = SimParams(
         max_particles=n, emit_rate=0.0, spheres=(),
-        domain_min=(-half, -half, -half), domain_max=(half, half, half),
+        domain_min=(-half, -half, -half), domain_max=(half, half, half), grid_sort=grid_sort,
     )
     rng = np.random.default_rng(seed)
     pos = ((rng.random((n, 3)) - 0.5) * side).astype(np.float32)
@@ -67,7 +75,7 @@ def mean_neighbours(pos: np.ndarray, h: float, side: float, sample: int = 400) -
     return float(np.mean(counts))
 
 
-def run(n: int, steps: int, dt: float, device=None) -> dict:
+def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting") -> dict:
     from . import gpu
     from .sim import Simulation
 
@@ -76,7 +84,7 @@ def run(n: int, steps: int, dt: float, device=None) -> dict:
     if steps < 1:
         raise ValueError(f"--steps={steps}: must be >= 1")
     device = device or gpu.get_device()
-    params, pos, side = scenario(n)
+    params, pos, side = scenario(n, grid_sort=grid_sort)
     sim = Simulation(params, device=device)
     sim.set_particles(pos, np.zeros_like(pos), np.full(n, 1e6, np.float32))
     for _ in range(10):
@@ -103,6 +111,7 @@ def run(n: int, steps: int, dt: float, device=None) -> dict:
         "neighbours": mean_neighbours(pos, params.smoothing_radius, side),
         "adapter": info.get("device") or info.get("description") or "unknown",
         "gpu_timestamps": timer.gpu,
+        "grid_sort": grid_sort,
         "steps": steps,
         "dt": dt,
     }
@@ -111,7 +120,7 @@ def run(n: int, steps: int, dt: float, device=None) -> dict:
 def main(args) -> int:
     if not (math.isfinite(args.dt) and 0 < args.dt <= 0.1):
         raise ValueError(f"--dt={args.dt}: allowed range (0, 0.1] s")
-    result = run(args.particles, args.steps, args.dt)
+    result = run(args.particles, args.steps, args.dt, grid_sort=args.grid_sort)
     if args.json:
         print(json.dumps(result))
         return 0

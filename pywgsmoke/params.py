@@ -16,6 +16,8 @@ Vec3 = tuple[float, float, float]
 MAX_SPHERES = 64
 #: Most grid cells (StartIndexList entries, 8 bytes each).
 MAX_CELLS = 1 << 24
+#: Grid build methods (SimParams.grid_sort).
+GRID_SORTS = ("counting", "bitonic")
 #: Largest accepted time step, s. Above 0.01 s the seed's parameters oscillate and blow apart.
 MAX_DT = 0.1
 
@@ -85,6 +87,10 @@ class SimParams:
     """Lattice spacing of emitted particles, m; None: the rest spacing (m / rho0)^(1/3)."""
     seed: int = 0
     """Seed of the emission's random stream (same seed, same particles)."""
+    grid_sort: str = "counting"
+    """How the grid is built each step: "counting" (atomic counts per cell, a prefix sum and
+    a scatter) or "bitonic" (the seed's sort of the GridList). Same result; see
+    docs/benchmarks.md for which is faster."""
 
     def __post_init__(self):
         # Normalise sequences to tuples of floats so params are hashable and printable.
@@ -110,6 +116,8 @@ class SimParams:
         _range("emit_jitter", self.emit_jitter, 0.0, 1.0)
         _positive("lifetime", self.lifetime)
         _range("lifetime_jitter", self.lifetime_jitter, 0.0, self.lifetime, high_open=True)
+        if self.grid_sort not in GRID_SORTS:
+            raise ValueError(f"grid_sort={self.grid_sort!r}: allowed {', '.join(GRID_SORTS)}")
         if self.emit_spacing is not None:
             _positive("emit_spacing", self.emit_spacing)
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:

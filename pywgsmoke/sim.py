@@ -37,6 +37,7 @@ from .layout import (
     counters_offset,
 )
 from .params import MAX_DT, SimParams
+from .scan import PrefixScan
 
 #: The stages of one step, in the seed's order.
 STAGES = (
@@ -53,6 +54,7 @@ STAGES = (
 # Buffer bindings shared by every simulation shader (the same numbers in each .wgsl file).
 _B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_KEYS, _B_VALUES = 0, 1, 2, 3, 4, 5
 _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 8, 9, 10, 11
+_B_CELL_COUNTS, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 13, 14, 15
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
@@ -64,6 +66,14 @@ _KERNELS = {
     "grid_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_ARGS_OUT)),
     "grid_particle_find_start": (
         "grid.wgsl", (_B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_ARGS)),
+    # The counting-sort grid build (grid_sort="counting").
+    "grid_count_divide": ("grid_counting.wgsl", (
+        _B_UNIFORMS, _B_POOL, _B_DEAD, _B_COUNTERS, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
+    "grid_cell_ranges": ("grid_counting.wgsl", (
+        _B_UNIFORMS, _B_CELLS, _B_CELL_COUNTS, _B_CELL_STARTS)),
+    "grid_scatter": ("grid_counting.wgsl", (
+        _B_UNIFORMS, _B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL,
+        _B_SLOT_RANK)),
     "simulate_particle_density": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS)),
     "simulate_particle_pressure": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_ARGS)),
     "simulate_particle_force": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS)),
@@ -178,6 +188,8 @@ class Simulation:
             "counters": gpu.storage_buffer(dev, COUNTERS_DTYPE.itemsize, label="Counters"),
             "args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize, label="DispatchArgs",
                                        extra_usage=wgpu.BufferUsage.INDIRECT),
+            "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
+            "slot_rank": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_rank"),
         }
         self._make_scene_buffers()
         self.particle_buffer = self.buffers["pool"]
@@ -194,6 +206,12 @@ class Simulation:
             spheres[i] = (center, radius)
         self.buffers["cells"] = gpu.storage_buffer(
             dev, p.num_cells * CELL_RANGE_DTYPE.itemsize, label="StartIndexList")
+        self.buffers["cell_counts"] = gpu.storage_buffer(dev, 4 * p.num_cells,
+                                                         label="GridCount.cell_counts")
+        self.buffers["cell_starts"] = gpu.storage_buffer(dev, 4 * p.num_cells,
+                                                         label="GridCount.cell_starts")
+        self._scan = PrefixScan(dev, p.num_cells, self.buffers["cell_counts"],
+                                self.buffers["cell_starts"])
         self.buffers["spheres"] = gpu.upload(dev, spheres, label="Spheres")
         self.buffers["emit_points"] = gpu.upload(dev, points4, label="EmitterLattice")
 
@@ -204,6 +222,8 @@ class Simulation:
             _B_DEAD: b["dead_list"], _B_KEYS: b["grid_keys"], _B_VALUES: b["grid_values"],
             _B_CELLS: b["cells"], _B_COUNTERS: b["counters"], _B_ARGS: b["args"],
             _B_SPHERES: b["spheres"], _B_EMIT_POINTS: b["emit_points"], _B_ARGS_OUT: b["args"],
+            _B_CELL_COUNTS: b["cell_counts"], _B_CELL_STARTS: b["cell_starts"],
+            _B_SLOT_CELL: b["slot_cell"], _B_SLOT_RANK: b["slot_rank"],
         }
         self._kernels = {}
         for entry, (file, bindings) in _KERNELS.items():
@@ -414,17 +434,36 @@ class Simulation:
         self._dispatch(encoder, timer, "emit_reserve", (1, 1, 1))
         self._dispatch(encoder, timer, "emit_particle", dispatch_size(count))
 
+    # Stages 2-4 have two implementations (SimParams.grid_sort): the seed's bitonic sort of
+    # the GridList, and a counting sort (count per cell, prefix sum, scatter). Both leave the
+    # same GridList order by cell, StartIndexList, ParticlePoolSorted and DispatchArgs.
+
     def _grid_particle_divide(self, encoder, timer):
+        if self.params.grid_sort == "counting":
+            encoder.clear_buffer(self.buffers["cell_counts"])
+            self._dispatch(encoder, timer, "grid_count_divide", dispatch_size(self.capacity))
+            return
         encoder.clear_buffer(self.buffers["counters"], counters_offset("grid"), 4)
         self._dispatch(encoder, timer, "grid_particle_divide", dispatch_size(self.capacity))
         self._dispatch(encoder, timer, "grid_dispatch_args", (1, 1, 1))
 
     def _sort_grid(self, encoder, timer):
+        if self.params.grid_sort == "counting":
+            self._scan.encode(encoder, timer)
+            total, offset = self._scan.total
+            encoder.copy_buffer_to_buffer(
+                total, offset, self.buffers["counters"], counters_offset("grid"), 4)
+            self._dispatch(encoder, timer, "grid_dispatch_args", (1, 1, 1))
+            return
         self.sorter.encode(
             encoder, self.buffers["grid_keys"], self.buffers["grid_values"],
             (self.buffers["counters"], counters_offset("grid")), timer=timer)
 
     def _grid_particle_find_start(self, encoder, timer):
+        if self.params.grid_sort == "counting":
+            self._dispatch(encoder, timer, "grid_cell_ranges", dispatch_size(self.params.num_cells))
+            self._dispatch(encoder, timer, "grid_scatter", dispatch_size(self.capacity))
+            return
         encoder.clear_buffer(self.buffers["cells"])
         self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
 

@@ -29,7 +29,7 @@ def block(sim, n=400, seed=1, speed=0.05):
 
 
 def test_divide_cells_and_outside_particles(device):
-    sim = make(device, max_particles=64)
+    sim = make(device, max_particles=64, grid_sort="bitonic")
     p = sim.params
     inside = np.array([[0.0, 0.5, 0.0], [-0.59, 0.01, -0.59], [0.59, 1.49, 0.59],
                        [0.1, 0.71, -0.31], [0.1, 0.71, -0.31]], np.float32)
@@ -57,10 +57,11 @@ def test_divide_cells_and_outside_particles(device):
     assert set(np.flatnonzero(~is_inside).tolist()) <= set(dead.tolist())
 
 
-def test_divide_ignores_dead_slots(device):
-    sim = make(device, max_particles=256)
+@pytest.mark.parametrize("grid_sort", ["bitonic", "counting"])
+def test_divide_ignores_dead_slots(device, grid_sort):
+    sim = make(device, max_particles=256, grid_sort=grid_sort)
     sim.set_particles(np.array([[0.0, 0.5, 0.0]]), np.zeros((1, 3)), np.ones(1))
-    sim.run_stages(["grid_particle_divide"])
+    sim.run_stages(["grid_particle_divide", "sort_grid"])
     c = sim.read_counters()
     assert c["grid"] == 1 and c["dead"] == 255
 
@@ -70,7 +71,7 @@ def test_divide_ignores_dead_slots(device):
 
 
 def test_find_start_ranges_and_sorted_copy(device):
-    sim = make(device, max_particles=32)
+    sim = make(device, max_particles=32, grid_sort="bitonic")
     p = sim.params
     rng = np.random.default_rng(3)
     n = 20
@@ -97,8 +98,9 @@ def test_find_start_ranges_and_sorted_copy(device):
     np.testing.assert_array_equal(copy["position"], pool["position"][values])
 
 
-def test_grid_after_sort_is_consistent(device):
-    sim = make(device)
+@pytest.mark.parametrize("grid_sort", ["bitonic", "counting"])
+def test_grid_after_sort_is_consistent(device, grid_sort):
+    sim = make(device, grid_sort=grid_sort)
     pos, vel, life = block(sim, 500)
     sim.set_particles(pos, vel, life)
     sim.run_stages(["grid_particle_divide", "sort_grid", "grid_particle_find_start"])
@@ -109,15 +111,52 @@ def test_grid_after_sort_is_consistent(device):
     assert (np.diff(keys.astype(np.int64)) >= 0).all()
     np.testing.assert_array_equal(np.sort(values), np.arange(n))
     np.testing.assert_array_equal(keys, ref.cell_index(pos[values], sim.params))
+    cells = sim.read_buffer("cells", np.uint32, 2 * sim.params.num_cells).reshape(-1, 2)
+    for cell in np.unique(keys):
+        where = np.flatnonzero(keys == cell)
+        assert tuple(cells[cell]) == (where[0], where[-1] + 1)
+    empty = np.setdiff1d(np.arange(sim.params.num_cells), keys)
+    assert (cells[empty, 0] == cells[empty, 1]).all()  # empty ranges
+    copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
+    np.testing.assert_array_equal(copy["position"], pos[values])
+
+
+def test_counting_and_bitonic_builds_agree(device):
+    outside = np.array([[0.0, -0.5, 0.0], [2.0, 0.5, 0.0]], np.float32)
+    results = {}
+    for grid_sort in ("bitonic", "counting"):
+        sim = make(device, grid_sort=grid_sort)
+        pos, vel, life = block(sim, 600, seed=11)
+        pos = np.concatenate([pos, outside])
+        vel = np.concatenate([vel, np.zeros((2, 3), np.float32)])
+        life = np.concatenate([life, np.ones(2, np.float32)])
+        sim.set_particles(pos, vel, life)
+        sim.run_stages(["grid_particle_divide", "sort_grid", "grid_particle_find_start"])
+        c = sim.read_counters()
+        n = int(c["grid"])
+        keys = sim.read_buffer("grid_keys", np.uint32, n)
+        values = sim.read_buffer("grid_values", np.uint32, n)
+        cells = sim.read_buffer("cells", np.uint32, 2 * sim.params.num_cells).reshape(-1, 2)
+        args = sim.read_buffer("args", DISPATCH_ARGS_DTYPE, 1)[0]
+        nonempty = cells[:, 1] > cells[:, 0]
+        members = {int(k): sorted(values[keys == k].tolist()) for k in np.unique(keys)}
+        results[grid_sort] = (int(c["dead"]), n, keys, cells[nonempty], members, tuple(args))
+    a, b = results["bitonic"], results["counting"]
+    assert a[0] == b[0] and a[1] == b[1] == 600
+    np.testing.assert_array_equal(a[2], b[2])
+    np.testing.assert_array_equal(a[3], b[3])
+    assert a[4] == b[4]  # the same particles in every cell
+    assert a[5] == b[5]
 
 
 # ---------------------------------------------------------------------------------------------
 # density, pressure, force (one full step; they are computed from the starting positions)
 
 
+@pytest.mark.parametrize("grid_sort", ["counting", "bitonic"])
 @pytest.mark.parametrize("clamp", [True, False], ids=["clamped", "eq6"])
-def test_density_pressure_force_against_reference(device, clamp):
-    sim = make(device, clamp_pressure=clamp)
+def test_density_pressure_force_against_reference(device, clamp, grid_sort):
+    sim = make(device, clamp_pressure=clamp, grid_sort=grid_sort)
     pos, vel, life = block(sim, 400)
     sim.set_particles(pos, vel, life)
     sim.step(dt=1e-4)

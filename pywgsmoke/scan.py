@@ -1,0 +1,98 @@
+"""Exclusive prefix sum of u32 on the GPU (``wgsl/scan.wgsl``), for the counting-sort grid.
+
+Level 0 scans the input in blocks of 512 and writes block totals; each further level scans
+the totals of the one below until one block remains; then the scanned totals are added back,
+level by level. Every buffer and bind group is made once for a fixed length.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import wgpu
+
+from . import gpu
+
+BLOCK = 512
+FILE = "scan.wgsl"
+
+
+def level_sizes(n: int) -> list[int]:
+    """Element counts per level: n, ceil(n / 512), ... down to one block's worth."""
+    sizes = [n]
+    while sizes[-1] > BLOCK:
+        sizes.append(-(-sizes[-1] // BLOCK))
+    return sizes
+
+
+class PrefixScan:
+    """Exclusive scan of ``n`` u32 from one storage buffer into another (n >= 1)."""
+
+    def __init__(self, device, n: int, input_buf, output_buf):
+        if n < 1:
+            raise ValueError(f"n={n}: a scan needs at least one element")
+        if n > BLOCK * gpu.WEBGPU_DEFAULT_LIMITS["max-compute-workgroups-per-dimension"]:
+            raise ValueError(f"n={n}: at most {BLOCK * 65535} elements")
+        self.device, self.n = device, n
+        self.sizes = level_sizes(n)
+        usage = wgpu.BufferUsage
+        # raw[k]: block totals of level k (input of level k+1); scanned[k]: level k+1 scanned.
+        self.raw = [gpu.storage_buffer(device, 4 * (-(-s // BLOCK)), label=f"scan totals {k}")
+                    for k, s in enumerate(self.sizes)]
+        self.scanned = [gpu.storage_buffer(device, 4 * s, label=f"scan level {k + 1}")
+                        for k, s in enumerate(self.sizes[1:])]
+        self._uniforms = []
+        for s in self.sizes:
+            data = np.array([s, 0, 0, 0], np.uint32).tobytes()
+            self._uniforms.append(device.create_buffer_with_data(
+                data=data, usage=usage.UNIFORM))
+        blocks = gpu.compute_pipeline(device, FILE, "scan_blocks")
+        add = gpu.compute_pipeline(device, FILE, "scan_add")
+        self._blocks, self._add = blocks, add
+        self._passes = []
+        ins = [input_buf, *self.scanned_inputs()]
+        outs = [output_buf, *self.scanned]
+        for k, s in enumerate(self.sizes):
+            group = gpu.bind_group(device, blocks, 0, {
+                0: ins[k], 1: outs[k], 2: self.raw[k], 3: self._uniforms[k]})
+            self._passes.append((blocks, group, -(-s // BLOCK)))
+        for k in range(len(self.sizes) - 2, -1, -1):
+            group = gpu.bind_group(device, add, 0, {
+                1: outs[k], 2: self.scanned[k], 3: self._uniforms[k]})
+            self._passes.append((add, group, -(-self.sizes[k] // BLOCK)))
+
+    def scanned_inputs(self) -> list:
+        return self.raw[:-1]
+
+    @property
+    def total(self) -> tuple[object, int]:
+        """(buffer, byte offset) of the sum of all elements, after encode()."""
+        return self.raw[-1], 0
+
+    def encode(self, encoder, timer=None) -> None:
+        for pipeline, group, groups in self._passes:
+            cpass = timer.compute_pass(encoder, "scan") if timer else \
+                encoder.begin_compute_pass(label="scan")
+            cpass.set_pipeline(pipeline)
+            cpass.set_bind_group(0, group)
+            cpass.dispatch_workgroups(groups)
+            cpass.end()
+
+
+def exclusive_scan(values: np.ndarray, device=None) -> tuple[np.ndarray, int]:
+    """Exclusive scan of a numpy uint32 array on the GPU; returns (scan, total)."""
+    values = np.ascontiguousarray(values)
+    if values.dtype != np.uint32 or values.ndim != 1:
+        raise ValueError(f"values: need a 1-D uint32 array, got {values.dtype} {values.shape}")
+    device = device or gpu.get_device()
+    if len(values) == 0:
+        return values.copy(), 0
+    src = gpu.upload(device, values)
+    dst = gpu.storage_buffer(device, values.nbytes)
+    scan = PrefixScan(device, len(values), src, dst)
+    encoder = device.create_command_encoder()
+    scan.encode(encoder)
+    device.queue.submit([encoder.finish()])
+    out = gpu.download(device, dst, np.uint32, len(values))
+    buf, offset = scan.total
+    total = int(gpu.download(device, buf, np.uint32, 1, offset)[0])
+    return out, total

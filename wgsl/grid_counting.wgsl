@@ -1,0 +1,71 @@
+// The counting-sort grid build, an alternative to stages 2-4 (divide, bitonic sort,
+// find_start) that the numbers favour (docs/benchmarks.md): an atomic count per cell that also
+// hands each particle its rank inside the cell, an exclusive prefix sum over the cells
+// (scan.wgsl), then a scatter to start + rank that copies the particle into
+// ParticlePoolSorted as well. O(n + cells) instead of O(n log^2 n).
+#include "common.wgsl"
+#include "release.wgsl"
+
+@group(0) @binding(0) var<uniform> u: SimUniforms;
+@group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
+@group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
+@group(0) @binding(3) var<storage, read_write> dead_list: array<u32>;
+@group(0) @binding(4) var<storage, read_write> grid_keys: array<u32>;
+@group(0) @binding(5) var<storage, read_write> grid_values: array<u32>;
+@group(0) @binding(6) var<storage, read_write> cells: array<vec2<u32>>;
+@group(0) @binding(7) var<storage, read_write> counters: Counters;
+@group(0) @binding(12) var<storage, read_write> cell_counts: array<atomic<u32>>;
+@group(0) @binding(13) var<storage, read> cell_starts: array<u32>;
+// Per ParticlePool slot: its cell (INVALID when not in the grid) and rank inside the cell.
+@group(0) @binding(14) var<storage, read_write> slot_cell: array<u32>;
+@group(0) @binding(15) var<storage, read_write> slot_rank: array<u32>;
+
+@compute @workgroup_size(SIM_WORKGROUP)
+fn grid_count_divide(@builtin(global_invocation_id) gid: vec3<u32>,
+                     @builtin(num_workgroups) nwg: vec3<u32>) {
+    let slot = linear_index(gid, nwg);
+    if (slot >= u.capacity) {
+        return;
+    }
+    let p = pool[slot];
+    if (!(p.lifetime > 0.0)) {
+        slot_cell[slot] = INVALID;
+        return;
+    }
+    if (!inside_domain(p.position)) {
+        release_slot(slot);
+        slot_cell[slot] = INVALID;
+        return;
+    }
+    let c = cell_index(cell_coords(p.position));
+    slot_cell[slot] = c;
+    slot_rank[slot] = atomicAdd(&cell_counts[c], 1u);
+}
+
+@compute @workgroup_size(SIM_WORKGROUP)
+fn grid_cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>,
+                    @builtin(num_workgroups) nwg: vec3<u32>) {
+    let c = linear_index(gid, nwg);
+    if (c >= u.num_cells) {
+        return;
+    }
+    let start = cell_starts[c];
+    cells[c] = vec2<u32>(start, start + atomicLoad(&cell_counts[c]));
+}
+
+@compute @workgroup_size(SIM_WORKGROUP)
+fn grid_scatter(@builtin(global_invocation_id) gid: vec3<u32>,
+                @builtin(num_workgroups) nwg: vec3<u32>) {
+    let slot = linear_index(gid, nwg);
+    if (slot >= u.capacity) {
+        return;
+    }
+    let c = slot_cell[slot];
+    if (c == INVALID) {
+        return;
+    }
+    let at = cell_starts[c] + slot_rank[slot];
+    grid_keys[at] = c;
+    grid_values[at] = slot;
+    sorted[at] = pool[slot];
+}
