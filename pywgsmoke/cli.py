@@ -93,19 +93,41 @@ def positive_float(name: str, value: float, high: float) -> float:
     return value
 
 
+def load_scene(args):
+    """The scene of ``--scene`` (or the default), with ``--seed`` applied when given."""
+    from . import scenefile
+
+    config = scenefile.load(args.scene) if getattr(args, "scene", None) else scenefile.default()
+    seed = getattr(args, "seed", None)
+    if seed is not None:
+        if seed < 0:
+            raise UserError(f"--seed={seed}: must be >= 0")
+        config = scenefile.replace_sim(config, seed=seed)
+    return config
+
+
+def cmd_scene(args) -> int:
+    from . import scenefile
+
+    if args.check:
+        config = scenefile.load(args.check)
+        print(f"{args.check}: ok ({config.sim.max_particles} particles, "
+              f"{len(config.sim.spheres)} spheres, {config.render.slices} slices)")
+        return 0
+    sys.stdout.write(scenefile.dump())
+    return 0
+
+
 def cmd_export(args) -> int:
     from .export import export_frames
-    from .params import SimParams
     from .progress import Progress
     from .sim import Simulation
 
     frames = positive_int("--frames", args.frames, 1_000_000)
     fps = positive_float("--fps", args.fps, 1000.0)
-    if args.seed < 0:
-        raise UserError(f"--seed={args.seed}: must be >= 0")
-    params = SimParams(seed=args.seed)
+    config = load_scene(args)
     out = output_folder(args.output)
-    sim = Simulation(params)
+    sim = Simulation(config.sim)
     progress = Progress(frames, "export", enabled=not args.quiet)
     paths = export_frames(sim, frames, fps, out, args.format, progress)
     print(f"wrote {len(paths)} {args.format} files to {out} ({sim.alive_count} particles "
@@ -157,9 +179,16 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--frames", type=int, required=True, metavar="N")
     export.add_argument("--output", required=True, metavar="DIR")
     export.add_argument("--fps", type=float, default=30.0, help="frames per simulated second")
-    export.add_argument("--seed", type=int, default=0, help="emission seed")
+    export.add_argument("--scene", default=None, metavar="FILE", help="scene file (TOML)")
+    export.add_argument("--seed", type=int, default=None, help="emission seed (overrides the scene)")
     export.add_argument("--quiet", action="store_true", help="no progress on stderr")
     export.set_defaults(func=cmd_export)
+
+    scene = sub.add_parser("scene", help="print the default scene file, or check one")
+    group = scene.add_mutually_exclusive_group()
+    group.add_argument("--dump", action="store_true", help="print the default scene (default)")
+    group.add_argument("--check", metavar="FILE", help="validate a scene file")
+    scene.set_defaults(func=cmd_scene)
 
     demo = sub.add_parser("demo", help="the default job: adapter info and a quick sort benchmark")
     demo.set_defaults(func=cmd_demo)
@@ -173,13 +202,14 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         args = parser.parse_args(["demo"] if argv is None else [*argv, "demo"])
     from .gpu import ADAPTER_ENV, NoAdapterError, ShaderError
+    from .scenefile import SceneError
 
     if args.adapter:
         os.environ[ADAPTER_ENV] = args.adapter
 
     try:
         return int(args.func(args) or 0)
-    except (UserError, ValueError, NoAdapterError) as exc:
+    except (UserError, SceneError, ValueError, NoAdapterError) as exc:
         print(f"pywgsmoke: error: {exc}", file=sys.stderr)
         return 2
     except ShaderError as exc:

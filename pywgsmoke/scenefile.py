@@ -1,0 +1,260 @@
+"""Scene files: TOML with sections for the simulation, emitter, wind, spheres, light,
+materials, camera and render settings.
+
+A file only names what differs from the built-in default scene. Every key is checked: an
+unknown section or key is an error (a typo must not pass silently), and a bad value names its
+TOML key, the value and the allowed range. ``pywgsmoke scene --dump`` prints the default as a
+file to start from.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import tomllib
+
+from .params import SimParams
+
+# section -> TOML key -> (target object, field name). Sections mirror how people think of a
+# scene; the targets are the validated dataclasses that the simulation and renderer take.
+_EMITTER = {
+    "position": "emitter_position", "radius": "emitter_radius", "rate": "emit_rate",
+    "velocity": "emit_velocity", "jitter": "emit_jitter", "lifetime": "lifetime",
+    "lifetime_jitter": "lifetime_jitter", "spacing": "emit_spacing",
+}
+_LIGHT = {
+    "direction": "light_direction", "color": "light_color", "intensity": "sun_intensity",
+    "sun_angular_radius": "sun_angular_radius", "sun_disc_intensity": "sun_disc_intensity",
+    "sky_zenith": "sky_zenith", "sky_horizon": "sky_horizon", "ambient": "ambient",
+}
+_MATERIALS = {
+    "ground": "ground_color", "wall": "wall_color", "sphere": "sphere_color",
+    "smoke": "smoke_color",
+}
+
+#: Units and meaning of every key, for --dump and error messages.
+HELP = {
+    "simulation.max_particles": "particle pool capacity",
+    "simulation.rest_density": "rho0, kg/m^3",
+    "simulation.particle_mass": "kg",
+    "simulation.smoothing_radius": "h, m (also the grid cell size)",
+    "simulation.stiffness": "k, J",
+    "simulation.viscosity": "mu, Pa s",
+    "simulation.buoyancy": "b: f = b (rho - rho0) g",
+    "simulation.gravity": "m/s^2",
+    "simulation.dt": "largest time step, s",
+    "simulation.domain_min": "box lower corner, m",
+    "simulation.domain_max": "box upper corner, m",
+    "simulation.open_top": "no lid: smoke leaving at the top is removed",
+    "simulation.restitution": "normal velocity kept on a bounce, 0..1",
+    "simulation.clamp_pressure": "p = max(k (rho - rho0), 0)",
+    "simulation.seed": "random seed of the emission",
+    "simulation.grid_sort": '"counting" or "bitonic"',
+    "emitter.position": "disc centre, m",
+    "emitter.radius": "disc radius, m",
+    "emitter.rate": "particles/s (0: off)",
+    "emitter.velocity": "m/s (the disc faces along it)",
+    "emitter.jitter": "position jitter, fraction of the spacing",
+    "emitter.lifetime": "s",
+    "emitter.lifetime_jitter": "s",
+    "emitter.spacing": "lattice spacing, m (default: rest spacing)",
+    "wind.force": "force density, N/m^3",
+    "light.direction": "toward the sun, world space",
+    "light.color": "sun colour, linear RGB 0..1",
+}
+
+
+@dataclass
+class SceneConfig:
+    """Everything a scene file sets: simulation, scene (box, spheres, light), camera, render."""
+
+    sim: SimParams
+    scene: object
+    camera: object
+    render: object
+    source: str = "<default>"
+
+
+def _section_map() -> dict[str, dict[str, tuple[str, str]]]:
+    from .camera import OrbitCamera
+    from .render.params import RenderParams
+
+    taken = set(_EMITTER.values()) | {"wind", "spheres"}
+    sections = {
+        "simulation": {f.name: ("sim", f.name) for f in fields(SimParams) if f.name not in taken},
+        "emitter": {k: ("sim", v) for k, v in _EMITTER.items()},
+        "wind": {"force": ("sim", "wind")},
+        "light": {k: ("scene", v) for k, v in _LIGHT.items()},
+        "materials": {k: ("scene", v) for k, v in _MATERIALS.items()},
+        "camera": {f.name: ("camera", f.name) for f in fields(OrbitCamera)},
+        "render": {f.name: ("render", f.name) for f in fields(RenderParams)},
+    }
+    return sections
+
+
+class SceneError(ValueError):
+    """A scene file problem; the message starts with the file and the TOML key."""
+
+
+def _build(values: dict[str, dict], source: str) -> SceneConfig:
+    from .camera import OrbitCamera
+    from .render.params import RenderParams
+    from .scene import Scene
+
+    def make(sim_kw, scene_kw, cam_kw, render_kw):
+        sim = SimParams(**sim_kw)
+        scene = Scene.from_sim_params(sim, **scene_kw).validated()
+        camera = OrbitCamera(**cam_kw)
+        camera.validate()
+        render = RenderParams(**render_kw)
+        return SceneConfig(sim, scene, camera, render, source)
+
+    groups = {"sim": {}, "scene": {}, "camera": {}, "render": {}}
+    for target, kw in values.items():
+        for name, (_key, value) in kw.items():
+            groups[target][name] = value
+    try:
+        return make(groups["sim"], groups["scene"], groups["camera"], groups["render"])
+    except (ValueError, TypeError) as exc:
+        message = _clean(exc)
+        key = _key_of(message)
+        raise SceneError(f"{source}: {key}: {message}" if key else f"{source}: {message}") \
+            from None
+
+
+def _key_of(message: str) -> str | None:
+    """The TOML key of the field a validation message starts with, if any."""
+    match = re.match(r"(?:RenderParams\.|scene\.|camera\.)?([a-z_]+)", message)
+    if not match:
+        return None
+    field = match.group(1)
+    prefix = message[: match.start(1)]
+    target = {"RenderParams.": "render", "scene.": "scene", "camera.": "camera"}.get(prefix)
+    for section, keys in _section_map().items():
+        for key, (obj, name) in keys.items():
+            if name == field and (target is None or obj == target):
+                return f"{section}.{key}"
+    return None
+
+
+def _clean(exc: Exception) -> str:
+    return str(exc).strip().splitlines()[0]
+
+
+def _spheres(items, source: str) -> tuple:
+    if not isinstance(items, list):
+        raise SceneError(f"{source}: spheres: use [[spheres]] tables with center and radius")
+    out = []
+    for i, item in enumerate(items):
+        if not isinstance(item, dict):
+            raise SceneError(f"{source}: spheres[{i}]: must be a table with center and radius")
+        unknown = set(item) - {"center", "radius"}
+        if unknown:
+            raise SceneError(f"{source}: spheres[{i}].{sorted(unknown)[0]}: unknown key "
+                             "(known: center, radius)")
+        if "center" not in item or "radius" not in item:
+            raise SceneError(f"{source}: spheres[{i}]: needs both center and radius")
+        out.append((item["center"], item["radius"]))
+    return tuple(out)
+
+
+def parse(data: dict, source: str = "<scene>") -> SceneConfig:
+    """A SceneConfig from parsed TOML (a dict); SceneError on any problem."""
+    sections = _section_map()
+    values: dict[str, dict] = {"sim": {}, "scene": {}, "camera": {}, "render": {}}
+    for section, content in data.items():
+        if section == "spheres":
+            values["sim"]["spheres"] = ("spheres", _spheres(content, source))
+            continue
+        if section not in sections:
+            known = ", ".join([*sections, "spheres"])
+            raise SceneError(f"{source}: [{section}]: unknown section (known: {known})")
+        if not isinstance(content, dict):
+            raise SceneError(f"{source}: {section}: must be a [{section}] table")
+        for key, value in content.items():
+            if key not in sections[section]:
+                known = ", ".join(sections[section])
+                raise SceneError(f"{source}: {section}.{key}: unknown key (known: {known})")
+            target, name = sections[section][key]
+            values[target][name] = (f"{section}.{key}", _from_toml(value))
+    return _build(values, source)
+
+
+def _from_toml(value):
+    return tuple(value) if isinstance(value, list) else value
+
+
+def load(path) -> SceneConfig:
+    """Read and validate a scene file."""
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(f"{path}: scene file not found")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise SceneError(f"{path}: not a text file") from None
+    return parse(data, str(path))
+
+
+def default() -> SceneConfig:
+    """The built-in default scene."""
+    return parse({}, "<default>")
+
+
+# --------------------------------------------------------------------------------------------
+# Writing
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ValueError(f"cannot write {value} to TOML")
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise ValueError(f"cannot write {value!r} to TOML")
+
+
+def dump(config: SceneConfig | None = None) -> str:
+    """The scene as a TOML file (every key, with units as comments)."""
+    config = config or default()
+    objects = {"sim": config.sim, "scene": config.scene, "camera": config.camera,
+               "render": config.render}
+    lines = ["# pywgsmoke scene. Every key is optional: a missing key keeps the default.",
+             "# Units are SI (m, kg, s); positions are world space, +y up.", ""]
+    for section, keys in _section_map().items():
+        lines.append(f"[{section}]")
+        for key, (target, name) in keys.items():
+            value = getattr(objects[target], name)
+            if value is None:
+                lines.append(f"# {key} = (default)  # {HELP.get(f'{section}.{key}', '')}")
+                continue
+            note = HELP.get(f"{section}.{key}")
+            comment = f"  # {note}" if note else ""
+            lines.append(f"{key} = {_toml_value(value)}{comment}")
+        lines.append("")
+    for center, radius in config.sim.spheres:
+        lines += ["[[spheres]]", f"center = {_toml_value(center)}  # m",
+                  f"radius = {_toml_value(radius)}  # m", ""]
+    return "\n".join(lines)
+
+
+def replace_sim(config: SceneConfig, **changes) -> SceneConfig:
+    """A copy with simulation fields changed (the scene's box and spheres follow)."""
+    sim = config.sim.replace(**changes)
+    from .scene import Scene
+
+    keep = {f.name: getattr(config.scene, f.name) for f in fields(Scene)
+            if f.name not in ("box_min", "box_max", "spheres")}
+    scene = Scene.from_sim_params(sim, **keep).validated()
+    return dataclasses.replace(config, sim=sim, scene=scene)
