@@ -180,7 +180,8 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--output", required=True, metavar="DIR")
     export.add_argument("--fps", type=float, default=30.0, help="frames per simulated second")
     export.add_argument("--scene", default=None, metavar="FILE", help="scene file (TOML)")
-    export.add_argument("--seed", type=int, default=None, help="emission seed (overrides the scene)")
+    export.add_argument("--seed", type=int, default=None,
+                        help="emission seed (overrides the scene)")
     export.add_argument("--quiet", action="store_true", help="no progress on stderr")
     export.set_defaults(func=cmd_export)
 
