@@ -135,6 +135,74 @@ def cmd_export(args) -> int:
     return 0
 
 
+MAX_SIZE = 8192
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """'WxH' -> (W, H), each 1..8192."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise UserError(f"--size={text}: expected WIDTHxHEIGHT, e.g. 640x360") from None
+    if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
+        raise UserError(f"--size={text}: width and height must be 1..{MAX_SIZE}")
+    return w, h
+
+
+def cmd_render(args) -> int:
+    """Offscreen frames of the scene into a PNG, a PNG pattern or a video."""
+    from . import gpu
+    from .progress import Progress
+    from .video import FrameSink, check_output
+
+    frames = positive_int("--frames", args.frames, 1_000_000)
+    fps = positive_float("--fps", args.fps, 1000.0)
+    width, height = parse_size(args.size)
+    if not (math.isfinite(args.start) and 0 <= args.start <= 3600):
+        raise UserError(f"--start={args.start}: allowed range 0..3600 s")
+    try:
+        kind = check_output(args.output)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    if kind == "mp4" and (width % 2 or height % 2):
+        raise UserError(f"--size={args.size}: mp4 (H.264) needs an even width and height")
+    config = load_scene(args)
+
+    from .render.renderer import Renderer
+    from .sim import Simulation
+
+    device = gpu.get_device()
+    limit = device.limits["max-texture-dimension-2d"]
+    if width > limit or height > limit:
+        raise UserError(f"--size={args.size}: this adapter allows at most {limit} pixels a side")
+    sim = Simulation(config.sim, device=device)
+    renderer = Renderer(device, (width, height), config.scene, config.render)
+    if args.start:
+        sim.advance(args.start)
+    sink = FrameSink(args.output, fps)
+    progress = Progress(frames, "render", enabled=not args.quiet)
+    try:
+        for frame in range(frames):
+            sim.advance(1.0 / fps)
+            image = renderer.render(sim, config.camera)
+            sink.add(image)
+            progress(frame + 1)
+    except KeyboardInterrupt:
+        # Keep what is done: a playable video of the frames so far.
+        written = sink.close(keep=True)
+        print(f"pywgsmoke: interrupted after {sink.count} frames; kept "
+              f"{', '.join(map(str, written)) or 'nothing'}", file=sys.stderr)
+        return 130
+    except BaseException:
+        sink.close(keep=False)
+        raise
+    written = sink.close(keep=True)
+    what = written[0] if len(written) == 1 else f"{len(written)} files like {written[0]}"
+    print(f"wrote {what}: {sink.count} frames {width}x{height}, {sim.alive_count} particles "
+          f"at t = {sim.time:.2f} s")
+    return 0
+
+
 def cmd_demo(args) -> int:
     """The built-in default job until the renderer lands: info, then a short sort benchmark."""
     rc = cmd_info(argparse.Namespace(adapter=args.adapter, memory=None))
@@ -184,6 +252,24 @@ def build_parser() -> argparse.ArgumentParser:
                         help="emission seed (overrides the scene)")
     export.add_argument("--quiet", action="store_true", help="no progress on stderr")
     export.set_defaults(func=cmd_export)
+
+    render = sub.add_parser("render", help="render frames offscreen to PNG, PNG pattern, mp4 or gif")
+    render.add_argument("--frames", type=int, default=120, metavar="N",
+                        help="frames to render (default 120)")
+    render.add_argument("--size", default="640x360", metavar="WxH",
+                        help="image size in pixels (default 640x360)")
+    render.add_argument("--output", default="smoke.mp4", metavar="PATH",
+                        help="file.png (last frame), frames_%%04d.png (every frame), "
+                        "file.mp4 or file.gif (default smoke.mp4)")
+    render.add_argument("--scene", default=None, metavar="FILE", help="scene file (TOML)")
+    render.add_argument("--seed", type=int, default=None,
+                        help="emission seed (overrides the scene)")
+    render.add_argument("--fps", type=float, default=30.0,
+                        help="frames per simulated second (default 30)")
+    render.add_argument("--start", type=float, default=0.0, metavar="SECONDS",
+                        help="simulated time before the first frame (default 0)")
+    render.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    render.set_defaults(func=cmd_render)
 
     scene = sub.add_parser("scene", help="print the default scene file, or check one")
     group = scene.add_mutually_exclusive_group()
