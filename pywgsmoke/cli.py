@@ -253,7 +253,8 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--quiet", action="store_true", help="no progress on stderr")
     export.set_defaults(func=cmd_export)
 
-    render = sub.add_parser("render", help="render frames offscreen to PNG, PNG pattern, mp4 or gif")
+    render = sub.add_parser(
+        "render", help="render frames offscreen to PNG, PNG pattern, mp4 or gif")
     render.add_argument("--frames", type=int, default=120, metavar="N",
                         help="frames to render (default 120)")
     render.add_argument("--size", default="640x360", metavar="WxH",
