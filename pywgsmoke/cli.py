@@ -203,6 +203,17 @@ def cmd_render(args) -> int:
     return 0
 
 
+def cmd_run(args) -> int:
+    """The desktop window on the scene."""
+    from .app import NoDisplayError, run
+
+    config = load_scene(args)
+    try:
+        return run(config)
+    except NoDisplayError as exc:
+        raise UserError(str(exc)) from None
+
+
 def cmd_demo(args) -> int:
     """The built-in default job until the renderer lands: info, then a short sort benchmark."""
     rc = cmd_info(argparse.Namespace(adapter=args.adapter, memory=None))
@@ -253,6 +264,11 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--quiet", action="store_true", help="no progress on stderr")
     export.set_defaults(func=cmd_export)
 
+    run = sub.add_parser("run", help="the desktop window, live (the default command)")
+    run.add_argument("--scene", default=None, metavar="FILE", help="scene file (TOML)")
+    run.add_argument("--seed", type=int, default=None, help="emission seed")
+    run.set_defaults(func=cmd_run)
+
     render = sub.add_parser(
         "render", help="render frames offscreen to PNG, PNG pattern, mp4 or gif")
     render.add_argument("--frames", type=int, default=120, metavar="N",
@@ -288,7 +304,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        args = parser.parse_args(["demo"] if argv is None else [*argv, "demo"])
+        args = parser.parse_args(["run"] if argv is None else [*argv, "run"])
     from .gpu import ADAPTER_ENV, NoAdapterError, ShaderError
     from .scenefile import SceneError
 
