@@ -1,6 +1,6 @@
 """Exclusive prefix sum of u32 on the GPU (``wgsl/scan.wgsl``), for the counting-sort grid.
 
-Level 0 scans the input in blocks of 512 and writes block totals; each further level scans
+Level 0 scans the input in blocks of 1024 and writes block totals; each further level scans
 the totals of the one below until one block remains; then the scanned totals are added back,
 level by level. Every buffer and bind group is made once for a fixed length.
 """
@@ -12,12 +12,12 @@ import wgpu
 
 from . import gpu
 
-BLOCK = 512
+BLOCK = 1024  # SCAN_BLOCK in scan.wgsl
 FILE = "scan.wgsl"
 
 
 def level_sizes(n: int) -> list[int]:
-    """Element counts per level: n, ceil(n / 512), ... down to one block's worth."""
+    """Element counts per level: n, ceil(n / BLOCK), ... down to one block's worth."""
     sizes = [n]
     while sizes[-1] > BLOCK:
         sizes.append(-(-sizes[-1] // BLOCK))

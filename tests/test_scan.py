@@ -3,18 +3,25 @@
 import numpy as np
 import pytest
 
-from pywgsmoke.scan import exclusive_scan, level_sizes
+from pywgsmoke.gpu import load_source
+from pywgsmoke.scan import BLOCK, exclusive_scan, level_sizes
 
 
 def test_level_sizes():
+    assert BLOCK == 1024
     assert level_sizes(1) == [1]
-    assert level_sizes(512) == [512]
-    assert level_sizes(513) == [513, 2]
-    assert level_sizes(512 * 512 + 1) == [262145, 513, 2]
+    assert level_sizes(1024) == [1024]
+    assert level_sizes(1025) == [1025, 2]
+    assert level_sizes(1024 * 1024 + 1) == [1048577, 1025, 2]
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 255, 511, 512, 513, 1024, 1025, 4097, 262143,
-                               262145, 300007])
+def test_block_matches_the_shader():
+    code = load_source("scan.wgsl").code
+    assert f"SCAN_BLOCK: u32 = {BLOCK}u" in code
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 15, 16, 17, 1023, 1024, 1025, 4097, 1048575,
+                               1048577, 1100007])
 def test_scan_matches_cumsum(device, n):
     rng = np.random.default_rng(n)
     values = rng.integers(0, 20, n).astype(np.uint32)
