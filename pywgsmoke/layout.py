@@ -93,7 +93,7 @@ SIM_UNIFORMS_DTYPE = np.dtype(
         ("emit_age0", "<f4"),
         ("emit_layer_interval", "<f4"),
         ("emit_spacing", "<f4"),
-        ("_pad2", "<f4"),
+        ("cell_reach", "<u4"),
     ]
 )
 

@@ -87,6 +87,10 @@ class SimParams:
     """Lattice spacing of emitted particles, m; None: the rest spacing (m / rho0)^(1/3)."""
     seed: int = 0
     """Seed of the emission's random stream (same seed, same particles)."""
+    cells_per_h: int = 1
+    """Grid cells per smoothing radius along each axis (1..3): the cell edge is
+    smoothing_radius / cells_per_h. Smaller cells let the neighbour search skip more
+    particles that are out of reach, at the cost of more cells; see docs/benchmarks.md."""
     grid_sort: str = "counting"
     """How the grid is built each step: "counting" (atomic counts per cell, a prefix sum and
     a scatter) or "bitonic" (the seed's sort of the GridList). Same result; see
@@ -116,6 +120,7 @@ class SimParams:
         _range("emit_jitter", self.emit_jitter, 0.0, 1.0)
         _positive("lifetime", self.lifetime)
         _range("lifetime_jitter", self.lifetime_jitter, 0.0, self.lifetime, high_open=True)
+        _int_range("cells_per_h", self.cells_per_h, 1, 3)
         if self.grid_sort not in GRID_SORTS:
             raise ValueError(f"grid_sort={self.grid_sort!r}: allowed {', '.join(GRID_SORTS)}")
         if self.emit_spacing is not None:
@@ -133,7 +138,8 @@ class SimParams:
         if cells[0] * cells[1] * cells[2] > MAX_CELLS:
             raise ValueError(
                 f"domain / smoothing_radius gives {cells[0]}x{cells[1]}x{cells[2]} grid cells: "
-                f"at most {MAX_CELLS} allowed (enlarge smoothing_radius or shrink the domain)"
+                f"at most {MAX_CELLS} allowed (enlarge smoothing_radius, lower cells_per_h or "
+                "shrink the domain)"
             )
         if len(self.spheres) > MAX_SPHERES:
             raise ValueError(f"spheres: {len(self.spheres)} given, at most {MAX_SPHERES}")
@@ -155,10 +161,15 @@ class SimParams:
 
     # ----------------------------------------------------------------------------------------
     @property
+    def cell_size(self) -> float:
+        """Grid cell edge, m."""
+        return self.smoothing_radius / self.cells_per_h
+
+    @property
     def grid_dims(self) -> tuple[int, int, int]:
-        """Cells per axis (cell edge = smoothing_radius)."""
+        """Cells per axis."""
         return tuple(
-            max(1, math.ceil((hi - lo) / self.smoothing_radius - 1e-9))
+            max(1, math.ceil((hi - lo) / self.cell_size - 1e-9))
             for lo, hi in zip(self.domain_min, self.domain_max)
         )
 

@@ -92,7 +92,7 @@ def integrate(pos, vel, rho, force, p: SimParams, dt: float):
 def cell_index(pos: np.ndarray, p: SimParams) -> np.ndarray:
     """Linear cell index x + nx (y + ny z) of positions inside the domain."""
     dims = np.asarray(p.grid_dims)
-    c = np.floor((pos.astype(np.float64) - np.asarray(p.domain_min)) / p.smoothing_radius)
+    c = np.floor((pos.astype(np.float64) - np.asarray(p.domain_min)) / p.cell_size)
     c = np.clip(c.astype(np.int64), 0, dims - 1)
     return (c[:, 0] + dims[0] * (c[:, 1] + dims[1] * c[:, 2])).astype(np.uint32)
 

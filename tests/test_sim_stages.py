@@ -89,10 +89,10 @@ def test_find_start_ranges_and_sorted_copy(device):
     sim.run_stages(["grid_particle_find_start"])
 
     cells = sim.read_buffer("cells", np.uint32, 2 * p.num_cells).reshape(-1, 2)
-    for cell in range(p.num_cells):
-        where = np.flatnonzero(keys == cell)
-        expected = (where[0], where[-1] + 1) if len(where) else (0, 0)
-        assert tuple(cells[cell]) == expected, cell
+    # Dense ranges: an empty cell is (s, s) with s where the next cell's particles start.
+    all_cells = np.arange(p.num_cells)
+    np.testing.assert_array_equal(cells[:, 0], np.searchsorted(keys, all_cells, "left"))
+    np.testing.assert_array_equal(cells[:, 1], np.searchsorted(keys, all_cells, "right"))
     copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
     np.testing.assert_array_equal(copy["lifetime"], pool["lifetime"][values])
     np.testing.assert_array_equal(copy["position"], pool["position"][values])
@@ -112,11 +112,9 @@ def test_grid_after_sort_is_consistent(device, grid_sort):
     np.testing.assert_array_equal(np.sort(values), np.arange(n))
     np.testing.assert_array_equal(keys, ref.cell_index(pos[values], sim.params))
     cells = sim.read_buffer("cells", np.uint32, 2 * sim.params.num_cells).reshape(-1, 2)
-    for cell in np.unique(keys):
-        where = np.flatnonzero(keys == cell)
-        assert tuple(cells[cell]) == (where[0], where[-1] + 1)
-    empty = np.setdiff1d(np.arange(sim.params.num_cells), keys)
-    assert (cells[empty, 0] == cells[empty, 1]).all()  # empty ranges
+    all_cells = np.arange(sim.params.num_cells)
+    np.testing.assert_array_equal(cells[:, 0], np.searchsorted(keys, all_cells, "left"))
+    np.testing.assert_array_equal(cells[:, 1], np.searchsorted(keys, all_cells, "right"))
     copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
     np.testing.assert_array_equal(copy["position"], pos[values])
 
@@ -138,9 +136,8 @@ def test_counting_and_bitonic_builds_agree(device):
         values = sim.read_buffer("grid_values", np.uint32, n)
         cells = sim.read_buffer("cells", np.uint32, 2 * sim.params.num_cells).reshape(-1, 2)
         args = sim.read_buffer("args", DISPATCH_ARGS_DTYPE, 1)[0]
-        nonempty = cells[:, 1] > cells[:, 0]
         members = {int(k): sorted(values[keys == k].tolist()) for k in np.unique(keys)}
-        results[grid_sort] = (int(c["dead"]), n, keys, cells[nonempty], members, tuple(args))
+        results[grid_sort] = (int(c["dead"]), n, keys, cells, members, tuple(args))
     a, b = results["bitonic"], results["counting"]
     assert a[0] == b[0] and a[1] == b[1] == 600
     np.testing.assert_array_equal(a[2], b[2])
@@ -302,3 +299,18 @@ def test_expired_particles_return_to_deadlist(device):
     assert c["dead"] == sim.capacity - 1 and c["killed"] == 1
     dead = sim.read_buffer("dead_list", np.uint32, int(c["dead"]))
     assert dead[-1] == 0  # the freed slot is on top of the stack: the next one handed out
+
+
+@pytest.mark.parametrize("cells_per_h", [2, 3])
+def test_finer_grid_gives_the_same_sums(device, cells_per_h):
+    sim = make(device, cells_per_h=cells_per_h, clamp_pressure=False)
+    pos, vel, life = block(sim, 400, seed=21)
+    sim.set_particles(pos, vel, life)
+    sim.step(dt=1e-4)
+    s = sim.read_particles()
+    order = np.argsort(s.index)
+    p = sim.params
+    rho = ref.density(pos, p)
+    np.testing.assert_allclose(s.density[order], rho, rtol=2e-5)
+    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
+    np.testing.assert_allclose(s.force[order], force, rtol=0, atol=2e-4 * np.abs(force).max())

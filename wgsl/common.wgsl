@@ -37,7 +37,7 @@ struct DispatchArgs {
 
 struct SimUniforms {
     domain_min: vec3<f32>,      // grid / domain lower corner, world m
-    cell_size: f32,             // grid cell edge, m (= h)
+    cell_size: f32,             // grid cell edge, m (= h / cell_reach)
     domain_max: vec3<f32>,      // upper corner, world m
     particle_mass: f32,         // kg
     grid_dims: vec3<u32>,       // cells per axis
@@ -73,7 +73,7 @@ struct SimUniforms {
     emit_age0: f32,             // age at the end of this step of the frame's first layer, s
     emit_layer_interval: f32,   // s between layers
     emit_spacing: f32,          // lattice spacing of emitted particles, m
-    _pad2: f32,
+    cell_reach: u32,            // cells per h: a neighbour is at most this many cells away
 }
 
 const FLAG_OPEN_TOP: u32 = 1u;        // the box has no lid: particles above domain_max.y die

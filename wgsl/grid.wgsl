@@ -47,6 +47,9 @@ fn grid_dispatch_args() {
     args_out = DispatchArgs(x, select(0u, y, groups > 0u), 1u, n);
 }
 
+// StartIndexList entries are dense: an empty cell gets (s, s) with s the start of the next
+// non-empty cell, as the counting build's prefix sum gives. Then the cells x0..x1 of a row
+// cover the sorted range cells[x0].x .. cells[x1].y, two loads whatever the row holds.
 @compute @workgroup_size(SIM_WORKGROUP)
 fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
                             @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -57,10 +60,20 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     let key = grid_keys[i];
     if (i == 0u || grid_keys[i - 1u] != key) {
+        // The empty cells between the previous key and this one start (and end) here.
+        var c = select(0u, grid_keys[i - 1u] + 1u, i > 0u);
+        for (; c < key; c++) {
+            cells[c] = vec2<u32>(i, i);
+        }
         cells[key].x = i;
     }
     if (i + 1u == n || grid_keys[i + 1u] != key) {
         cells[key].y = i + 1u;
+        if (i + 1u == n) {
+            for (var c = key + 1u; c < arrayLength(&cells); c++) {
+                cells[c] = vec2<u32>(n, n);
+            }
+        }
     }
     sorted[i] = pool[grid_values[i]];
 }

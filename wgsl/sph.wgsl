@@ -1,7 +1,8 @@
 // Stages 5 to 7 of the seed, over ParticlePoolSorted (grid order, for memory locality):
 // simulate_particle_density (eq. 2), simulate_particle_pressure (eq. 6) and
 // simulate_particle_force (eqs. 5 and 8). Neighbours are searched in the 27 cells around a
-// particle's cell (cell edge = h).
+// particle's cell (cell edge = h): the rows of cells within reach, each cut to what a sphere
+// of radius h can touch.
 #include "common.wgsl"
 
 @group(0) @binding(0) var<uniform> u: SimUniforms;
@@ -14,23 +15,23 @@
 // partners (momentum stays conserved).
 const COINCIDENT: f32 = 1e-5;
 
-// The sorted range of the cells x-1..x+1 in row (y, z). Cells adjacent in x have adjacent
-// indices, so their particles are adjacent in the sorted GridList: one range instead of three
-// (9 loops a particle instead of 27). lo >= hi means the row is empty.
-fn row_range(x: i32, y: i32, z: i32) -> vec2<u32> {
-    let x0 = max(x - 1, 0);
-    let x1 = min(x + 1, i32(u.grid_dims.x) - 1);
-    let base = u.grid_dims.x * (u32(y) + u.grid_dims.y * u32(z));
-    var lo = INVALID;
-    var hi = 0u;
-    for (var cx = x0; cx <= x1; cx++) {
-        let r = cells[base + u32(cx)];
-        if (r.y > r.x) {
-            lo = min(lo, r.x);
-            hi = max(hi, r.y);
-        }
+// The sorted range of the particles in row (y, z) of the grid that can lie within h of p:
+// empty when the row's y-z extent is h or more away, otherwise only the cells the sphere of
+// radius h around p cuts in x. StartIndexList is dense (see grid.wgsl), so the cells x0..x1
+// are the range cells[x0].x .. cells[x1].y.
+fn row_range(p: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
+    let lo = u.domain_min.yz + vec2<f32>(f32(y), f32(z)) * u.cell_size;
+    let gap = max(max(lo - p.yz, p.yz - (lo + u.cell_size)), vec2<f32>(0.0));
+    let d2 = dot(gap, gap);
+    if (d2 >= u.h2) {
+        return vec2<u32>(0u, 0u);
     }
-    return vec2<u32>(lo, hi);
+    let w = sqrt(u.h2 - d2);
+    let last = i32(u.grid_dims.x) - 1;
+    let x0 = clamp(i32(floor((p.x - w - u.domain_min.x) / u.cell_size)), 0, last);
+    let x1 = clamp(i32(floor((p.x + w - u.domain_min.x) / u.cell_size)), 0, last);
+    let base = u.grid_dims.x * (u32(y) + u.grid_dims.y * u32(z));
+    return vec2<u32>(cells[base + u32(x0)].x, cells[base + u32(x1)].y);
 }
 
 @compute @workgroup_size(SIM_WORKGROUP)
@@ -43,10 +44,11 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let pi = sorted[i].position;
     let c = cell_coords(pi);
     let dims = vec3<i32>(u.grid_dims);
+    let reach = i32(u.cell_reach);
     var sum = 0.0;
-    for (var z = max(c.z - 1, 0); z <= min(c.z + 1, dims.z - 1); z++) {
-        for (var y = max(c.y - 1, 0); y <= min(c.y + 1, dims.y - 1); y++) {
-            let range = row_range(c.x, y, z);
+    for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
+        for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
+            let range = row_range(pi, y, z);
             for (var j = range.x; j < range.y; j++) {
                 let d = pi - sorted[j].position;
                 // The self term (j = i, r = 0) is included, as eq. 2 says.
@@ -81,12 +83,13 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
     let me = sorted[i];
     let c = cell_coords(me.position);
     let dims = vec3<i32>(u.grid_dims);
+    let reach = i32(u.cell_reach);
     // Sums without the constant factors m, 45/(pi h^6) and mu, applied once at the end.
     var pressure_sum = vec3<f32>(0.0);
     var viscosity_sum = vec3<f32>(0.0);
-    for (var z = max(c.z - 1, 0); z <= min(c.z + 1, dims.z - 1); z++) {
-        for (var y = max(c.y - 1, 0); y <= min(c.y + 1, dims.y - 1); y++) {
-            let range = row_range(c.x, y, z);
+    for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
+        for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
+            let range = row_range(me.position, y, z);
             for (var j = range.x; j < range.y; j++) {
                 let other = sorted[j];
                 let d = me.position - other.position;

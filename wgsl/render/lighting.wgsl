@@ -1,0 +1,49 @@
+// Sunlight reaching a world point: the opaque shadow map (comparison sampler, filtered) and the
+// smoke's light buffer (1 - transmitted light per channel, alpha = nearest smoke depth from the
+// sun). Needs frame.wgsl. The *Level variants are used everywhere: they are legal in vertex
+// shaders and in non-uniform control flow.
+
+// Fraction of the sun visible from `world` (0 shadowed .. 1 lit) by the opaque shadow map.
+// taps = 1: one bilinear comparison (2x2 PCF by the sampler); taps = 3: 3x3 of those.
+fn shadow_visibility(frame: Frame, shadow_map: texture_depth_2d, shadow_sampler: sampler_comparison,
+                     world: vec3<f32>, taps: i32) -> f32 {
+    let uvz = light_uvz(frame, world);
+    // Outside the map (or beyond its depth range) nothing opaque lies between point and sun.
+    if (!inside_unit_square(uvz.xy) || uvz.z >= 1.0) {
+        return 1.0;
+    }
+    let ref_depth = uvz.z - frame.sun_screen.w;
+    if (taps <= 1) {
+        return textureSampleCompareLevel(shadow_map, shadow_sampler, uvz.xy, ref_depth);
+    }
+    let texel = 1.0 / vec2<f32>(textureDimensions(shadow_map));
+    var sum = 0.0;
+    for (var y = -1; y <= 1; y = y + 1) {
+        for (var x = -1; x <= 1; x = x + 1) {
+            let uv = uvz.xy + vec2<f32>(f32(x), f32(y)) * texel;
+            sum = sum + textureSampleCompareLevel(shadow_map, shadow_sampler, uv, ref_depth);
+        }
+    }
+    return sum / 9.0;
+}
+
+// The light buffer with clamp-to-border emulated: outside it, no smoke has been drawn, so the
+// border value is the cleared one: (1 - light colour, depth 1 = farthest).
+fn light_buffer_at(frame: Frame, light_buffer: texture_2d<f32>, linear: sampler,
+                   uv: vec2<f32>) -> vec4<f32> {
+    let value = textureSampleLevel(light_buffer, linear, uv, 0.0);
+    let border = vec4<f32>(1.0 - frame.light_color.rgb, 1.0);
+    return select(border, value, inside_unit_square(uv));
+}
+
+// Sunlight (rgb, 0..light colour) left after the smoke, for an opaque surface point. The light
+// buffer holds the smoke's whole shadow; its alpha (the smoke nearest the sun) limits the
+// shadow to points farther from the sun than the smoke, with a ramp of one sprite radius.
+fn smoke_transmittance(frame: Frame, light_buffer: texture_2d<f32>, linear: sampler,
+                       world: vec3<f32>) -> vec3<f32> {
+    let uvz = light_uvz(frame, world);
+    let lb = light_buffer_at(frame, light_buffer, linear, uvz.xy);
+    let ramp = frame.sprite.w;
+    let behind = smoothstep(lb.a - ramp, lb.a + ramp, uvz.z);
+    return mix(frame.light_color.rgb, max(1.0 - lb.rgb, vec3<f32>(0.0)), behind);
+}

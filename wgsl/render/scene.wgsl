@@ -1,0 +1,94 @@
+// The opaque scene seen by the eye: a depth pass (before the slices, so the smoke is
+// depth-tested against it) and a colour pass (after them, when the light buffer is complete),
+// both casting the same rays. Colour is linear HDR.
+#include "render/frame.wgsl"
+#include "render/trace.wgsl"
+#include "render/lighting.wgsl"
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var shadow_map: texture_depth_2d;
+@group(0) @binding(2) var shadow_sampler: sampler_comparison;
+@group(0) @binding(3) var light_buffer: texture_2d<f32>;
+@group(0) @binding(4) var linear_sampler: sampler;
+
+@vertex
+fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
+    return fullscreen_vertex(i);
+}
+
+@fragment
+fn fs_depth(v: Fullscreen) -> @builtin(frag_depth) f32 {
+    let ray = ndc_ray(frame.inv_view_proj, v.ndc);
+    let hit = trace_scene(frame, ray[0], ray[1], true);
+    if (hit.t >= NO_HIT) {
+        return 1.0;
+    }
+    return eye_depth(frame, ray[0] + hit.t * ray[1]);
+}
+
+// Sky radiance along a unit world direction: a zenith-horizon gradient, the sun's disc and a
+// glow around it (both tinted by the light colour).
+fn sky_color(d: vec3<f32>) -> vec3<f32> {
+    let up = clamp(d.y, 0.0, 1.0);
+    var c = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, sqrt(up));
+    c = c * select(1.0, 0.8, d.y < 0.0);
+    let cos_sun = dot(d, frame.light_dir.xyz);
+    let sun = frame.light_color.rgb;
+    let edge = 1.0 - frame.light_dir.w; // 1 - cos(angular radius)
+    let disc = smoothstep(frame.light_dir.w - 0.15 * edge, frame.light_dir.w + 0.15 * edge, cos_sun);
+    c = c + sun * (disc * frame.sky_zenith.w + pow(max(cos_sun, 0.0), 256.0) * 2.0
+                   + pow(max(cos_sun, 0.0), 16.0) * 0.25);
+    return c;
+}
+
+// Sky and ground light on a surface whose normal has vertical component ny: mostly the
+// horizon's colour, so shadows read grey-blue rather than saturated blue.
+fn ambient_light(ny: f32) -> vec3<f32> {
+    let sky = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, 0.3 + 0.3 * ny);
+    return sky * frame.sky_horizon.w * (0.7 + 0.3 * ny);
+}
+
+fn albedo(hit: Hit, p: vec3<f32>) -> vec3<f32> {
+    if (hit.material == MAT_SPHERE) {
+        return frame.sphere_color.rgb;
+    }
+    if (hit.material == MAT_WALL) {
+        return frame.wall_color.rgb;
+    }
+    // Ground: 10 cm tiles on the box's floor (they make shadows easy to read), plain outside.
+    let lo = frame.box_min.xz;
+    let hi = frame.box_max.xz;
+    if (all(p.xz >= lo) && all(p.xz <= hi)) {
+        let tile = floor(p.xz / 0.1);
+        let odd = fract(0.5 * (tile.x + tile.y)) > 0.25;
+        return frame.ground_color.rgb * select(1.0, 0.8, odd);
+    }
+    return frame.ground_color.rgb * 0.85;
+}
+
+@fragment
+fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
+    let ray = ndc_ray(frame.inv_view_proj, v.ndc);
+    let hit = trace_scene(frame, ray[0], ray[1], true);
+    if (hit.t >= NO_HIT) {
+        return vec4<f32>(sky_color(ray[1]), 1.0);
+    }
+    let p = ray[0] + hit.t * ray[1];
+    let n = hit.normal;
+    let sun_dir = frame.light_dir.xyz;
+    let lambert = max(dot(n, sun_dir), 0.0);
+    var direct = vec3<f32>(0.0);
+    if (lambert > 0.0) {
+        // Offset along the normal against shadow acne on grazing surfaces.
+        let q = p + n * 0.004;
+        let vis = shadow_visibility(frame, shadow_map, shadow_sampler, q, 3);
+        let sunlight = smoke_transmittance(frame, light_buffer, linear_sampler, q);
+        direct = sunlight * (frame.light_color.w * lambert * vis);
+    }
+    let ambient = ambient_light(n.y);
+    var c = albedo(hit, p) * (direct + ambient);
+    // Aerial perspective: far ground fades into the horizon.
+    let fog = 1.0 - exp(-max(hit.t - 4.0, 0.0) * 0.06);
+    c = mix(c, frame.sky_horizon.rgb, fog);
+    return vec4<f32>(c, 1.0);
+}
