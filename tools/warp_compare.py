@@ -99,7 +99,8 @@ def main(argv=None) -> int:
     print(f"Warp {warp['version']} (cpu): {warp['ms_per_step']:8.2f} ms/step "
           f"(mean density {warp['mean_density']:.3f})")
     print(f"pywgsmoke ({ours['adapter']}): {ours['ms_per_step']:8.2f} ms/step")
-    print(f"pywgsmoke is {result['speedup']:.2f}x {'faster' if result['speedup'] >= 1 else 'slower'}")
+    verdict = "faster" if result["speedup"] >= 1 else "slower"
+    print(f"pywgsmoke is {result['speedup']:.2f}x {verdict}")
     return 0
 
 
