@@ -40,3 +40,17 @@ def test_wgsl_flags_match_python():
     assert f"FLAG_CLAMP_PRESSURE: u32 = {layout.FLAG_CLAMP_PRESSURE}u" in code
     assert f"SIM_WORKGROUP: u32 = {layout.SIM_WORKGROUP}u" in code
     assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code
+
+
+def test_every_wgsl_struct_is_defined_once():
+    import re
+
+    from pywgsmoke.gpu import shader_dir
+
+    where: dict[str, list[str]] = {}
+    root = shader_dir()
+    for path in sorted(root.rglob("*.wgsl")):
+        for name in re.findall(r"^\s*struct\s+(\w+)", path.read_text(), re.M):
+            where.setdefault(name, []).append(str(path.relative_to(root)))
+    twice = {name: files for name, files in where.items() if len(files) > 1}
+    assert not twice, f"structs defined in more than one file: {twice}"

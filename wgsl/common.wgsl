@@ -2,15 +2,7 @@
 // the SPH kernels of Müller et al. 2003. Each struct here has a numpy twin in
 // pywgsmoke/layout.py; tests/test_layout.py checks their sizes and offsets against each other.
 
-// ParticlePool / ParticlePoolSorted entry: 12 floats, scalars packed into the vec3 padding.
-struct Particle {
-    position: vec3<f32>,   // world space, m
-    density: f32,          // kg/m^3 (eq. 2, self term included)
-    velocity: vec3<f32>,   // m/s
-    pressure: f32,         // Pa (eq. 6)
-    force: vec3<f32>,      // internal force density f^p + f^v, N/m^3 (eqs. 5, 8)
-    lifetime: f32,         // remaining life, s; <= 0 marks a free slot
-}
+#include "particle.wgsl"
 
 // The atomic counters of the seed (DeadList, GridList, SortList) and the indirect dispatch
 // arguments derived from them, in one buffer so a single binding serves every stage.

@@ -55,3 +55,34 @@ fn fs_tonemap(v: Fullscreen) -> @location(0) vec4<f32> {
     let out = select(srgb_encode(mapped), mapped, TARGET_IS_SRGB > 0.5);
     return vec4<f32>(out, 1.0);
 }
+
+// Diagnostic views (Renderer.view): one of the graph's textures stretched over the target,
+// instead of the final image. Depth: the shadow map, near the sun dark. Colour: the light
+// buffer as transmitted light (1 - rgb, VIEW_INVERT = 1) or the shaft occlusion image.
+@group(0) @binding(6) var view_depth: texture_depth_2d;
+@group(0) @binding(7) var view_color: texture_2d<f32>;
+
+override VIEW_INVERT: f32 = 0.0;
+
+fn view_texel(ndc: vec2<f32>, size: vec2<u32>) -> vec2<i32> {
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    let s = vec2<f32>(size);
+    return vec2<i32>(clamp(uv * s, vec2<f32>(0.0), s - 1.0));
+}
+
+fn view_output(c: vec3<f32>) -> vec4<f32> {
+    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    return vec4<f32>(select(srgb_encode(x), x, TARGET_IS_SRGB > 0.5), 1.0);
+}
+
+@fragment
+fn fs_view_depth(v: Fullscreen) -> @location(0) vec4<f32> {
+    let d = textureLoad(view_depth, view_texel(v.ndc, textureDimensions(view_depth)), 0);
+    return view_output(vec3<f32>(d));
+}
+
+@fragment
+fn fs_view_color(v: Fullscreen) -> @location(0) vec4<f32> {
+    let c = textureLoad(view_color, view_texel(v.ndc, textureDimensions(view_color)), 0).rgb;
+    return view_output(mix(c, 1.0 - c, VIEW_INVERT));
+}

@@ -34,7 +34,9 @@ fn fs_occlusion(v: Fullscreen) -> @location(0) vec4<f32> {
     }
     let ray = ndc_ray(frame.inv_view_proj, v.ndc);
     let cos_sun = dot(ray[1], frame.light_dir.xyz);
-    let sun = step(frame.light_dir.w, cos_sun);
+    // The disc plus a tight halo (about 5 degrees): a light source a few pixels wide only
+    // gives rays where an occluder cuts it exactly.
+    let sun = min(step(frame.light_dir.w, cos_sun) + 0.6 * pow(max(cos_sun, 0.0), 300.0), 1.0);
     let smoke = textureSampleLevel(eye_buffer, linear_sampler, uv, 0.0).a;
     let c = mix(BACKGROUND, vec3<f32>(1.0), sun) * (1.0 - clamp(smoke, 0.0, 1.0));
     return vec4<f32>(c, 1.0);

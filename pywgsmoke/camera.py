@@ -1,0 +1,116 @@
+"""An orbit camera (pyglm): it circles a target point at a distance, yaw and pitch.
+
+World space: metres, +Y up, right-handed. Yaw turns about +Y (0 puts the camera on the +Z side
+of the target, looking toward -Z), pitch raises the camera above the target's horizontal plane.
+The projection maps eye depth to WebGPU's NDC depth 0..1 (``perspectiveRH_ZO``). Matrices are
+pyglm ``mat4``; ``m.to_bytes()`` is column-major, which WGSL's ``mat4x4<f32>`` expects.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pyglm import glm
+
+#: Pitch is kept inside +-PITCH_LIMIT degrees so the view never looks straight up or down (the
+#: look-at up vector would be parallel to the view direction there).
+PITCH_LIMIT = 89.0
+
+
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(float(v)) for v in values)
+
+
+@dataclass
+class OrbitCamera:
+    """Orbit camera. Angles in degrees, lengths in world metres."""
+
+    target: tuple[float, float, float] = (0.0, 0.6, 0.0)
+    distance: float = 3.2
+    yaw: float = 30.0
+    pitch: float = 15.0
+    fov: float = 45.0  # vertical field of view, degrees
+    near: float = 0.05
+    far: float = 60.0
+
+    def validate(self) -> None:
+        """Raise ValueError naming the field when a value is unusable (NaN, out of range)."""
+        t = tuple(float(x) for x in self.target)
+        if len(t) != 3 or not _finite(*t):
+            raise ValueError(f"camera.target must be 3 finite numbers, got {self.target!r}")
+        for name in ("distance", "yaw", "pitch", "fov", "near", "far"):
+            if not _finite(getattr(self, name)):
+                raise ValueError(f"camera.{name} must be finite, got {getattr(self, name)!r}")
+        if not self.distance > 0:
+            raise ValueError(f"camera.distance={self.distance!r} must be > 0")
+        if not 1.0 <= self.fov <= 170.0:
+            raise ValueError(f"camera.fov={self.fov!r} outside 1..170 degrees")
+        if not 0 < self.near < self.far:
+            raise ValueError(f"camera.near={self.near!r}, far={self.far!r}: need 0 < near < far")
+        if abs(self.pitch) > PITCH_LIMIT:
+            raise ValueError(f"camera.pitch={self.pitch!r} outside -{PITCH_LIMIT}..{PITCH_LIMIT}")
+
+    # ---------------------------------------------------------------------------------------
+    # Derived vectors and matrices
+
+    @property
+    def offset(self) -> glm.vec3:
+        """Unit vector from the target to the camera (world)."""
+        yaw, pitch = math.radians(self.yaw), math.radians(self.pitch)
+        return glm.vec3(
+            math.cos(pitch) * math.sin(yaw), math.sin(pitch), math.cos(pitch) * math.cos(yaw)
+        )
+
+    @property
+    def position(self) -> glm.vec3:
+        """Camera position, world m."""
+        return glm.vec3(*self.target) + self.offset * float(self.distance)
+
+    @property
+    def forward(self) -> glm.vec3:
+        """Unit view direction (camera toward target), world."""
+        return -self.offset
+
+    def view_matrix(self) -> glm.mat4:
+        """World -> eye space (right-handed, camera looks down eye -Z)."""
+        return glm.lookAtRH(self.position, glm.vec3(*self.target), glm.vec3(0.0, 1.0, 0.0))
+
+    def projection_matrix(self, aspect: float) -> glm.mat4:
+        """Eye -> clip space; NDC depth 0 at ``near``, 1 at ``far`` (WebGPU convention)."""
+        if not (math.isfinite(aspect) and aspect > 0):
+            raise ValueError(f"aspect={aspect!r} must be a finite number > 0")
+        return glm.perspectiveRH_ZO(math.radians(self.fov), aspect, self.near, self.far)
+
+    def view_projection(self, aspect: float) -> glm.mat4:
+        """World -> clip space."""
+        return self.projection_matrix(aspect) * self.view_matrix()
+
+    # ---------------------------------------------------------------------------------------
+    # Interaction (for the desktop window)
+
+    def orbit(self, d_yaw: float, d_pitch: float) -> None:
+        """Turn around the target by degrees; pitch is clamped to +-PITCH_LIMIT."""
+        self.yaw = (self.yaw + d_yaw) % 360.0
+        self.pitch = max(-PITCH_LIMIT, min(PITCH_LIMIT, self.pitch + d_pitch))
+
+    def zoom(self, factor: float) -> None:
+        """Multiply the distance by ``factor`` (> 1 moves away), kept within near..far/2."""
+        if not (math.isfinite(factor) and factor > 0):
+            raise ValueError(f"zoom factor={factor!r} must be finite and > 0")
+        self.distance = max(self.near * 2.0, min(self.far * 0.5, self.distance * factor))
+
+    def pan(self, dx: float, dy: float) -> None:
+        """Move the target in the view plane by (dx, dy) times the distance (screen units)."""
+        if not _finite(dx, dy):
+            raise ValueError(f"pan ({dx!r}, {dy!r}) must be finite")
+        forward = self.forward
+        right = glm.normalize(glm.cross(forward, glm.vec3(0.0, 1.0, 0.0)))
+        up = glm.cross(right, forward)
+        moved = glm.vec3(*self.target) + (right * dx + up * dy) * float(self.distance)
+        self.target = (moved.x, moved.y, moved.z)
+
+    @classmethod
+    def looking_at(cls, target, yaw: float, pitch: float, distance: float, **kw) -> OrbitCamera:
+        """Convenience constructor."""
+        return cls(target=tuple(target), yaw=yaw, pitch=pitch, distance=distance, **kw)

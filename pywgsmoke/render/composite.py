@@ -1,0 +1,116 @@
+"""CompositePass: HDR composite (RGBA16F) then tone mapping into the target.
+
+Composite: ``scene_color * (1 - eye.a) + eye.rgb + shafts * sun`` (the eye buffer is
+premultiplied). Tone mapping: exposure and the ACES filmic curve; the target may be an -srgb
+format (hardware encoding) or a plain unorm one (the shader encodes). One tone-mapping pipeline
+per target format, made on first use.
+"""
+
+from __future__ import annotations
+
+from .. import gpu
+from .graph import HDR_FORMAT, bind, color_target, fullscreen_pipeline
+from .timing import begin_render_pass
+
+SHADER = "render/composite.wgsl"
+
+
+#: Renderer.view names: what the target shows. "final" is the frame; the others show one of the
+#: graph's textures (diagnostics): the shadow map, the light buffer (transmitted light), the
+#: sun shafts' occlusion image.
+VIEWS = ("final", "shadow_map", "light_buffer", "occlusion")
+
+
+class CompositePass:
+    def __init__(self, device, graph, exposure: float):
+        self.device = device
+        self.graph = graph
+        self.exposure = float(exposure)
+        self.module = gpu.shader_module(device, SHADER)
+        self.composite_pipeline = fullscreen_pipeline(
+            device, self.module, "fs_composite", [color_target(HDR_FORMAT)]
+        )
+        self._tonemap: dict[str, tuple] = {}
+        self._generation = -1
+        self._target_descs: dict[int, tuple] = {}
+
+    def _rebind(self) -> None:
+        g = self.graph
+        self.composite_group = bind(self.device, self.composite_pipeline, {
+            0: g.uniforms, 1: g.scene_color[1], 2: g.eye_buffer[1], 3: g.shafts[1],
+            4: g.linear_sampler,
+        })
+        self.composite_desc = {"label": "composite", "color_attachments": [{
+            "view": g.hdr[1], "load_op": "clear", "store_op": "store",
+            "clear_value": (0.0, 0.0, 0.0, 1.0),
+        }]}
+        self._tonemap.clear()
+        self._target_descs.clear()
+        self._generation = g.generation
+
+    def _tonemap_for(self, fmt: str) -> tuple:
+        hit = self._tonemap.get(fmt)
+        if hit is None:
+            srgb = 1.0 if str(fmt).endswith("srgb") else 0.0
+            pipeline = fullscreen_pipeline(
+                self.device, self.module, "fs_tonemap", [color_target(fmt)],
+                constants={"TARGET_IS_SRGB": srgb, "EXPOSURE": self.exposure},
+            )
+            group = bind(self.device, pipeline, {5: self.graph.hdr[1]})
+            hit = (pipeline, group)
+            self._tonemap[fmt] = hit
+        return hit
+
+    def _view_for(self, fmt: str, view: str) -> tuple:
+        key = f"{fmt}/{view}"
+        hit = self._tonemap.get(key)
+        if hit is None:
+            g = self.graph
+            srgb = 1.0 if str(fmt).endswith("srgb") else 0.0
+            if view == "shadow_map":
+                entry, constants, resources = "fs_view_depth", {}, {6: g.shadow_map[1]}
+            else:
+                texture = g.light_buffer if view == "light_buffer" else g.occlusion
+                invert = 1.0 if view == "light_buffer" else 0.0
+                entry, constants = "fs_view_color", {"VIEW_INVERT": invert}
+                resources = {7: texture[1]}
+            pipeline = fullscreen_pipeline(
+                self.device, self.module, entry, [color_target(fmt)],
+                constants={"TARGET_IS_SRGB": srgb, **constants},
+            )
+            hit = (pipeline, bind(self.device, pipeline, resources))
+            self._tonemap[key] = hit
+        return hit
+
+    def encode(self, encoder, target_view, target_format: str, timer=None,
+               view: str = "final") -> None:
+        """Composite and tone-map into ``target_view``; or, for another ``view`` (VIEWS),
+        show that texture there instead."""
+        if self._generation != self.graph.generation:
+            self._rebind()
+        if view == "final":
+            rp = begin_render_pass(encoder, timer, "composite", self.composite_desc)
+            rp.set_pipeline(self.composite_pipeline)
+            rp.set_bind_group(0, self.composite_group)
+            rp.draw(3)
+            rp.end()
+            pipeline, group = self._tonemap_for(target_format)
+        else:
+            pipeline, group = self._view_for(target_format, view)
+        # Descriptors per target view, reused while the view lives (a window's view changes
+        # every frame: then the dict is rebuilt, which is cheap).
+        cached = self._target_descs.get(id(target_view))
+        if cached is None or cached[0] is not target_view:
+            if len(self._target_descs) > 8:
+                self._target_descs.clear()
+            desc = {"label": "tonemap", "color_attachments": [{
+                "view": target_view, "load_op": "clear", "store_op": "store",
+                "clear_value": (0.0, 0.0, 0.0, 1.0),
+            }]}
+            cached = (target_view, desc)
+            self._target_descs[id(target_view)] = cached
+        rp = begin_render_pass(encoder, timer, "tonemap", cached[1])
+        rp.set_pipeline(pipeline)
+        rp.set_bind_group(0, group)
+        rp.draw(3)
+        rp.end()

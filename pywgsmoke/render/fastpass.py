@@ -1,0 +1,82 @@
+"""Recording the slices' many small render passes cheaply (a wgpu-native fast path).
+
+A frame has 2 S slice passes (128 at 64 slices), each ``begin / set_pipeline / set_bind_group
+/ draw_indirect / end``. wgpu-py turns the pass descriptor from dicts into C structs on every
+``begin_render_pass``, about 20 us a pass on the 2-core CI machine: most of a frame's Python
+time. The slices begin the same four descriptors every frame, so :class:`FastPass` builds each
+C descriptor once, with wgpu-py's own converters, and records a pass with five calls straight
+into wgpu-native (still through wgpu-py's error-capturing ``libf``).
+
+This leans on wgpu-py internals of the pinned 0.32 series (``_api.new_struct_p``, ``libf``,
+``._internal``). :func:`available` checks they are there; otherwise, or when a timer is
+given (timestamp writes live in the descriptor), the renderer uses the public API.
+``tests/test_render.py`` checks both paths draw the same image.
+"""
+
+from __future__ import annotations
+
+_api = None
+try:  # pragma: no cover - depends on the installed wgpu
+    from wgpu.backends.wgpu_native import _api as _wgpu_api
+
+    if all(
+        hasattr(_wgpu_api, name)
+        for name in ("libf", "ffi", "new_struct_p", "new_array", "to_c_string_view")
+    ) and hasattr(_wgpu_api.GPUCommandEncoder, "_create_render_pass_color_attachment"):
+        _api = _wgpu_api
+except ImportError:  # pragma: no cover
+    _api = None
+
+
+def available() -> bool:
+    return _api is not None
+
+
+class FastPass:
+    """One render pass descriptor (dict, as for ``begin_render_pass``) turned into C once.
+
+    The views it names must outlive it (the RenderGraph holds them; a resize makes new passes).
+    """
+
+    def __init__(self, encoder, desc: dict):
+        enc_cls = _api.GPUCommandEncoder
+        colors = [enc_cls._create_render_pass_color_attachment(encoder, ca)
+                  for ca in desc["color_attachments"]]
+        c_colors = _api.new_array("WGPURenderPassColorAttachment[]", colors)
+        depth = _api.ffi.NULL
+        if desc.get("depth_stencil_attachment") is not None:
+            depth = enc_cls._create_render_pass_stencil_attachment(
+                encoder, desc["depth_stencil_attachment"]
+            )
+        self._struct = _api.new_struct_p(
+            "WGPURenderPassDescriptor *",
+            label=_api.to_c_string_view(desc.get("label", "")),
+            colorAttachments=c_colors,
+            colorAttachmentCount=len(colors),
+            depthStencilAttachment=depth,
+            timestampWrites=_api.ffi.NULL,
+            occlusionQuerySet=_api.ffi.NULL,
+        )
+        self._keep = (colors, c_colors, depth, desc)
+
+    def draw_indirect(self, encoder, pipeline, group, args, offset: int) -> None:
+        """begin, set_pipeline, set_bind_group(0), draw_indirect(args, offset), end."""
+        libf = _api.libf
+        raw = libf.wgpuCommandEncoderBeginRenderPass(encoder._internal, self._struct)
+        try:
+            libf.wgpuRenderPassEncoderSetPipeline(raw, pipeline._internal)
+            libf.wgpuRenderPassEncoderSetBindGroup(raw, 0, group._internal, 0, _api.ffi.NULL)
+            if args is not None:
+                libf.wgpuRenderPassEncoderDrawIndirect(raw, args._internal, offset)
+            libf.wgpuRenderPassEncoderEnd(raw)
+        finally:
+            libf.wgpuRenderPassEncoderRelease(raw)
+
+    def empty(self, encoder) -> None:
+        """begin and end: the pass's load/clear and store only."""
+        libf = _api.libf
+        raw = libf.wgpuCommandEncoderBeginRenderPass(encoder._internal, self._struct)
+        try:
+            libf.wgpuRenderPassEncoderEnd(raw)
+        finally:
+            libf.wgpuRenderPassEncoderRelease(raw)

@@ -1,0 +1,157 @@
+"""The render graph's resources: every texture, the samplers and the frame's uniform buffer.
+
+The passes hold no textures of their own; they read and write these by name and rebuild their
+bind groups when ``generation`` changes (after a resize). Sizes are (width, height) in pixels.
+"""
+
+from __future__ import annotations
+
+import math
+
+import wgpu
+
+from .params import RenderParams
+
+HDR_FORMAT = wgpu.TextureFormat.rgba16float
+DEPTH_FORMAT = wgpu.TextureFormat.depth32float
+#: The format of the renderer's own output (when render() gets no target).
+OUTPUT_FORMAT = wgpu.TextureFormat.rgba8unorm_srgb
+
+_TU = wgpu.TextureUsage
+
+
+def check_size(device, size, what: str = "size") -> tuple[int, int]:
+    """(width, height) as ints; ValueError when zero, negative or above the device's limit."""
+    try:
+        width, height = (int(v) for v in size)
+        ok = all(float(v) == int(v) for v in size)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be (width, height) integers, got {size!r}") from None
+    limit = device.limits["max-texture-dimension-2d"]
+    if not ok or not (1 <= width <= limit and 1 <= height <= limit):
+        raise ValueError(f"{what}={tuple(size)!r} outside 1..{limit} pixels per side (the device's "
+                         "max-texture-dimension-2d)")
+    return width, height
+
+
+class RenderGraph:
+    """Owns the textures of one Renderer.
+
+    - ``shadow_map``: depth32float, ``shadow_map_size``^2, light NDC depth of the opaque scene.
+    - ``light_buffer``: rgba16float, ``light_buffer_size``^2, rgb = 1 - transmitted sunlight,
+      a = nearest smoke depth from the sun.
+    - ``scene_depth``: depth32float at the output size, eye NDC depth of the opaque scene.
+    - ``scene_color``, ``eye_buffer``, ``hdr``: rgba16float at the output size (linear HDR;
+      the eye buffer premultiplied).
+    - ``occlusion``, ``shafts``: rgba16float at ``shaft_scale`` times the output size.
+    - ``output``: rgba8unorm-srgb at the output size, for render() without a target.
+    """
+
+    def __init__(self, device, size, params: RenderParams):
+        self.device = device
+        self.params = params
+        self.generation = 0
+        limit = device.limits["max-texture-dimension-2d"]
+        for name in ("light_buffer_size", "shadow_map_size"):
+            if getattr(params, name) > limit:
+                raise ValueError(f"RenderParams.{name}={getattr(params, name)} above the device's "
+                                 f"max-texture-dimension-2d {limit}")
+        self.uniforms = device.create_buffer(
+            label="frame uniforms", size=1024,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
+        )
+        self.linear_sampler = device.create_sampler(
+            label="linear clamp", mag_filter="linear", min_filter="linear",
+            address_mode_u="clamp-to-edge", address_mode_v="clamp-to-edge",
+        )
+        # Filtered comparison: each lookup is a bilinear 2x2 percentage-closer filter.
+        self.shadow_sampler = device.create_sampler(
+            label="shadow compare", mag_filter="linear", min_filter="linear", compare="less-equal",
+        )
+        n = params.shadow_map_size
+        self.shadow_map = self._texture("shadow map", (n, n), DEPTH_FORMAT)
+        n = params.light_buffer_size
+        self.light_buffer = self._texture("light buffer", (n, n), HDR_FORMAT)
+        self.size = (0, 0)
+        self.resize(size)
+
+    def _texture(self, label: str, size, fmt, extra: int = 0):
+        tex = self.device.create_texture(
+            label=label, size=(size[0], size[1], 1), format=fmt,
+            usage=_TU.RENDER_ATTACHMENT | _TU.TEXTURE_BINDING | _TU.COPY_SRC | extra,
+        )
+        return tex, tex.create_view()
+
+    def resize(self, size) -> bool:
+        """Make the output-sized textures ``size`` (width, height); True if anything changed."""
+        size = check_size(self.device, size)
+        if size == self.size:
+            return False
+        self.size = size
+        self.scene_depth = self._texture("scene depth", size, DEPTH_FORMAT)
+        self.scene_color = self._texture("scene colour", size, HDR_FORMAT)
+        self.eye_buffer = self._texture("eye buffer", size, HDR_FORMAT)
+        self.hdr = self._texture("hdr composite", size, HDR_FORMAT)
+        self.output = self._texture("output", size, OUTPUT_FORMAT)
+        self.shaft_size = tuple(max(1, math.ceil(s * self.params.shaft_scale)) for s in size)
+        self.occlusion = self._texture("shaft occlusion", self.shaft_size, HDR_FORMAT)
+        self.shafts = self._texture("shafts", self.shaft_size, HDR_FORMAT)
+        self.generation += 1
+        return True
+
+    @property
+    def aspect(self) -> float:
+        return self.size[0] / self.size[1]
+
+
+def color_target(fmt, blend=None) -> dict:
+    target = {"format": fmt, "write_mask": wgpu.ColorWrite.ALL}
+    if blend is not None:
+        target["blend"] = blend
+    return target
+
+
+_pipelines: dict[tuple, object] = {}
+
+
+def cached_pipeline(device, key: tuple, make):
+    """``make()`` once per device and ``key``: a new Renderer (the window rebuilds one when
+    its parameters change) reuses the pipelines of the last one instead of compiling again."""
+    full_key = (id(device), *key)
+    hit = _pipelines.get(full_key)
+    if hit is None or hit[0] is not device:
+        hit = (device, make())
+        _pipelines[full_key] = hit
+    return hit[1]
+
+
+def fullscreen_pipeline(device, module, fragment: str, targets: list, depth: dict | None = None,
+                        constants: dict | None = None, label: str = ""):
+    """A render pipeline drawing the shader's full-screen triangle ``vs_main`` (3 vertices)."""
+    frag = {"module": module, "entry_point": fragment, "targets": targets}
+    if constants:
+        frag["constants"] = constants
+
+    def make():
+        return device.create_render_pipeline(
+            label=label or fragment,
+            layout="auto",
+            vertex={"module": module, "entry_point": "vs_main", "buffers": []},
+            primitive={"topology": "triangle-list", "cull_mode": "none"},
+            depth_stencil=depth,
+            multisample={"count": 1},
+            fragment=frag,
+        )
+
+    return cached_pipeline(device, (id(module), fragment, repr(targets), repr(depth),
+                                    repr(sorted((constants or {}).items()))), make)
+
+
+def bind(device, pipeline, resources: dict[int, object], group: int = 0):
+    """Bind group for ``pipeline``: binding -> buffer / sampler / texture view."""
+    entries = []
+    for binding, res in sorted(resources.items()):
+        if isinstance(res, wgpu.GPUBuffer):
+            res = {"buffer": res, "offset": 0, "size": res.size}
+        entries.append({"binding": binding, "resource": res})
+    return device.create_bind_group(layout=pipeline.get_bind_group_layout(group), entries=entries)

@@ -1,0 +1,104 @@
+"""RenderParams: the knobs of the renderer, validated once when the Renderer takes them.
+
+Lengths are in smoothing radii (h) where noted, so the same settings suit any particle scale.
+A bad value raises ValueError naming the field, the value and the allowed range.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+#: name -> (low, high, integer?) inclusive ranges
+_RANGES: dict[str, tuple[float, float, bool]] = {
+    "slices": (1, 512, True),
+    "sprite_size": (0.05, 50.0, False),
+    "sprite_alpha": (0.0, 1.0, False),
+    "shadow_alpha": (0.0, 1.0, False),
+    "fade_start": (0.0, 1.0, False),
+    "light_buffer_size": (16, 4096, True),
+    "shadow_map_size": (16, 8192, True),
+    "shaft_scale": (0.05, 1.0, False),
+    "shaft_samples": (1, 256, True),
+    "shaft_density": (0.0, 2.0, False),
+    "shaft_weight": (0.0, 10.0, False),
+    "shaft_decay": (0.0, 1.0, False),
+    "shaft_exposure": (0.0, 100.0, False),
+    "exposure": (0.0, 100.0, False),
+}
+
+
+@dataclass(frozen=True)
+class RenderParams:
+    """How the smoke and the scene are drawn.
+
+    - ``slices``: half-angle slices per frame (eye pass + light pass each), 1..512.
+    - ``sprite_size``: sprite radius in smoothing radii h (world size = sprite_size * h).
+    - ``sprite_alpha``: opacity of one particle at its sprite's centre, before the age fade.
+    - ``shadow_alpha``: how much one particle darkens the light buffer (times
+      ``color_attenuation``).
+    - ``color_attenuation``: per-channel absorption of sunlight by smoke, each 0..1 (more blue
+      than red absorbed gives warm light deep in the cloud).
+    - ``fade_start``: age fraction (1 - lifetime_left / lifetime) where the alpha starts its
+      linear fade to zero at the end of life.
+    - ``light_buffer_size``, ``shadow_map_size``: square texture sizes in texels.
+    - ``shaft_*``: sun shafts (GPU Gems 3 ch. 13): occlusion image scale (of the output size),
+      radial blur samples, density, weight, decay and the exposure of the added result.
+    - ``exposure``: multiplies the HDR image before tone mapping.
+    """
+
+    slices: int = 32
+    sprite_size: float = 1.6
+    sprite_alpha: float = 0.12
+    shadow_alpha: float = 0.08
+    color_attenuation: tuple[float, float, float] = (0.5, 0.75, 1.0)
+    fade_start: float = 0.5
+    light_buffer_size: int = 256
+    shadow_map_size: int = 1024
+    shaft_scale: float = 0.5
+    shaft_samples: int = 64
+    shaft_density: float = 0.9
+    shaft_weight: float = 0.5
+    shaft_decay: float = 0.95
+    shaft_exposure: float = 0.12
+    exposure: float = 1.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "color_attenuation":
+                try:
+                    v = tuple(float(x) for x in value)
+                except (TypeError, ValueError):
+                    raise ValueError(
+                        f"RenderParams.color_attenuation={value!r} must be 3 numbers in 0..1"
+                    ) from None
+                if len(v) != 3 or not all(math.isfinite(x) and 0.0 <= x <= 1.0 for x in v):
+                    raise ValueError(
+                        f"RenderParams.color_attenuation={value!r} must be 3 numbers in 0..1"
+                    )
+                object.__setattr__(self, f.name, v)
+                continue
+            low, high, integer = _RANGES[f.name]
+            if integer:
+                if isinstance(value, bool) or not isinstance(value, int | float) or (
+                    isinstance(value, float) and not value.is_integer()
+                ):
+                    raise ValueError(
+                        f"RenderParams.{f.name}={value!r} must be an integer in {low}..{high}"
+                    )
+                value = int(value)
+            else:
+                try:
+                    value = float(value)
+                except (TypeError, ValueError):
+                    raise ValueError(
+                        f"RenderParams.{f.name}={value!r} must be a number in {low}..{high}"
+                    ) from None
+            if not (math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"RenderParams.{f.name}={value!r} outside {low}..{high}")
+            object.__setattr__(self, f.name, value)
+
+    def with_(self, **changes) -> RenderParams:
+        """A validated copy with some fields changed."""
+        return replace(self, **changes)

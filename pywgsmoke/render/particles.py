@@ -1,0 +1,80 @@
+"""ParticleSet: a fixed particle state on the GPU, for tests, benchmarks and still images.
+
+It has what the renderer reads from a Simulation: ``device``, ``particle_buffer``
+(``capacity`` records of ``layout.PARTICLE_DTYPE``), ``capacity`` and ``params`` with
+``lifetime`` (s) and ``smoothing_radius`` (m).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import gpu
+from ..layout import PARTICLE_DTYPE
+
+
+@dataclass(frozen=True)
+class ParticleSetParams:
+    lifetime: float = 10.0  # s: a particle with this much left is newborn
+    smoothing_radius: float = 0.06  # m
+
+
+class ParticleSet:
+    """Particles at ``positions`` (N x 3, world m) with ``lifetimes`` left (s; <= 0 = dead slot).
+
+    ``capacity`` (default N) may exceed N: the extra slots are dead. ``lifetimes`` defaults to
+    the full ``lifetime`` (newborn, fully opaque).
+    """
+
+    def __init__(self, device, positions, lifetimes=None, *, capacity: int | None = None,
+                 lifetime: float = 10.0, smoothing_radius: float = 0.06):
+        positions = np.asarray(positions, dtype=np.float32).reshape(-1, 3)
+        n = len(positions)
+        if lifetimes is None:
+            lifetimes = np.full(n, lifetime, np.float32)
+        lifetimes = np.asarray(lifetimes, dtype=np.float32).reshape(-1)
+        if len(lifetimes) != n:
+            raise ValueError(f"{len(lifetimes)} lifetimes for {n} positions")
+        capacity = n if capacity is None else int(capacity)
+        if capacity < n:
+            raise ValueError(f"capacity={capacity} below the {n} particles given")
+        self.device = device
+        self.capacity = capacity
+        self.params = ParticleSetParams(float(lifetime), float(smoothing_radius))
+        pool = np.zeros(max(capacity, 1), PARTICLE_DTYPE)
+        pool["position"][:n] = positions
+        pool["lifetime"][:n] = lifetimes
+        pool["density"][:n] = 0.59
+        self.particles = pool[:capacity]
+        self.particle_buffer = gpu.upload(device, pool, label="particle set")
+
+    @property
+    def alive(self) -> int:
+        return int(np.count_nonzero(self.particles["lifetime"] > 0))
+
+    @classmethod
+    def cloud(cls, device, n: int, center, radius: float, *, seed: int = 1, **kw) -> ParticleSet:
+        """``n`` particles uniformly inside a ball (world m), reproducible by ``seed``."""
+        rng = np.random.default_rng(seed)
+        d = rng.normal(size=(n, 3))
+        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+        r = radius * rng.random(n) ** (1.0 / 3.0)
+        pos = np.asarray(center, np.float64) + d * r[:, None]
+        return cls(device, pos, **kw)
+
+    @classmethod
+    def column(cls, device, n: int, base, radius: float, height: float, *, seed: int = 1,
+               lifetime: float = 10.0, **kw) -> ParticleSet:
+        """A rising plume: ``n`` particles in a cylinder above ``base``, older higher up
+        (lifetime left falls linearly with height), like the emitter's smoke."""
+        rng = np.random.default_rng(seed)
+        u = rng.random(n)
+        ang = rng.random(n) * 2 * np.pi
+        rad = radius * np.sqrt(rng.random(n)) * (1.0 + u)  # spreads as it rises
+        pos = np.stack(
+            [base[0] + rad * np.cos(ang), base[1] + u * height, base[2] + rad * np.sin(ang)], 1
+        )
+        lifetimes = lifetime * (1.0 - 0.9 * u)
+        return cls(device, pos, lifetimes, lifetime=lifetime, **kw)

@@ -1,0 +1,95 @@
+"""Fixed render states for the reference images, and the image comparison.
+
+Shared by ``tests/test_render_reference.py`` and ``tools/update_references.py`` so both draw
+exactly the same frames. References are PNGs in ``tests/reference/``, taken on lavapipe.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..camera import OrbitCamera
+from ..scene import Scene
+from .params import RenderParams
+from .particles import ParticleSet
+
+SIZE = (256, 144)
+REFERENCE_DIR = Path(__file__).resolve().parents[2] / "tests" / "reference"
+
+#: Comparison: a pixel differs when any channel is off by more than ATOL (of 255); a
+#: comparison fails when more than MAX_FRACTION of the pixels differ.
+ATOL = 3
+MAX_FRACTION = 0.002
+
+
+@dataclass
+class RenderState:
+    name: str
+    scene: Scene
+    params: RenderParams
+    camera: OrbitCamera
+    source: str  # "plume", "cloud" or "empty"
+
+    def make_source(self, device) -> ParticleSet:
+        if self.source == "plume":
+            return ParticleSet.column(device, 3000, (0.0, 0.1, 0.0), 0.12, 1.1, seed=7)
+        if self.source == "cloud":
+            return ParticleSet.cloud(device, 2000, (0.1, 0.9, 0.0), 0.18, seed=3)
+        return ParticleSet(device, np.zeros((0, 3)), capacity=64)
+
+
+def states() -> dict[str, RenderState]:
+    """The reference frames by name."""
+    default = Scene.default()
+    high_sun = default.with_(light_direction=(0.35, 1.0, 0.2))
+    return {
+        s.name: s
+        for s in (
+            RenderState("plume_default", default, RenderParams(slices=24), OrbitCamera(), "plume"),
+            RenderState(
+                "plume_toward_sun", default, RenderParams(slices=16),
+                OrbitCamera(yaw=245.0, pitch=-4.0, target=(0.0, 0.9, 0.0)), "plume",
+            ),
+            RenderState(
+                "cloud_high_sun", high_sun, RenderParams(slices=32),
+                OrbitCamera(pitch=35.0, distance=3.0), "cloud",
+            ),
+            RenderState("empty_scene", default, RenderParams(slices=8), OrbitCamera(), "empty"),
+        )
+    }
+
+
+def render_state(device, state: RenderState) -> np.ndarray:
+    """The H x W x 4 uint8 image of a state."""
+    from .renderer import Renderer
+
+    renderer = Renderer(device, SIZE, state.scene, state.params)
+    return renderer.render(state.make_source(device), state.camera)
+
+
+def compare_images(actual: np.ndarray, expected: np.ndarray, atol: int = ATOL,
+                   max_fraction: float = MAX_FRACTION) -> tuple[bool, float, np.ndarray]:
+    """(ok, fraction of differing pixels, diff image). The diff image shows the expected image
+    dimmed, with differing pixels in red scaled by their error (H x W x 3 uint8)."""
+    if actual.shape != expected.shape:
+        return False, 1.0, np.zeros((*expected.shape[:2], 3), np.uint8)
+    err = np.abs(actual.astype(np.int16) - expected.astype(np.int16)).max(axis=2)
+    bad = err > atol
+    fraction = float(bad.mean())
+    diff = (expected[..., :3] // 3).astype(np.uint8)
+    diff[bad] = np.stack([np.clip(128 + err[bad] * 4, 0, 255),
+                          np.zeros(bad.sum()), np.zeros(bad.sum())], 1).astype(np.uint8)
+    return fraction <= max_fraction, fraction, diff
+
+
+def is_lavapipe(device) -> bool:
+    from .. import gpu
+
+    info = gpu.device_adapter_info(device)
+    text = " ".join(str(info.get(k, "")) for k in ("device", "description", "vendor")).lower()
+    if not text.strip():
+        text = gpu.describe_adapter(gpu.choose_adapter()).lower()
+    return "llvmpipe" in text

@@ -1,0 +1,193 @@
+"""Renderer: wires the passes of one frame.
+
+half-vector sort -> shadow map -> scene depth -> slices (eye + light, alternating) -> scene
+colour (shadow map + light buffer) -> sun shafts -> HDR composite -> tone map into the target.
+
+Everything that can be made once is made in ``__init__`` or on the first frame of a new
+particle buffer / size (pipelines, bind groups, pass descriptors); a frame writes one uniform
+block and records the passes into one command encoder.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import wgpu
+
+from .composite import VIEWS, CompositePass
+from .frame import FrameState
+from .graph import OUTPUT_FORMAT, RenderGraph, check_size
+from .opaque import OpaqueScenePass
+from .params import RenderParams
+from .shadow import ShadowMapPass
+from .shafts import SunShaftsPass
+from .slices import SlicePass
+from .sorting import HalfVectorSort
+
+
+def _check_source(device, source) -> tuple[int, float, float]:
+    """(capacity, lifetime s, smoothing radius m) of a particle source, or ValueError."""
+    for name in ("device", "particle_buffer", "capacity", "params"):
+        if not hasattr(source, name):
+            raise ValueError(f"particle source {type(source).__name__} has no .{name}")
+    if source.device is not device:
+        raise ValueError("particle source lives on another device than the renderer")
+    capacity = source.capacity
+    if isinstance(capacity, bool) or not isinstance(capacity, int | np.integer) or capacity < 0:
+        raise ValueError(f"particle source capacity={capacity!r} must be an int >= 0")
+    buf = source.particle_buffer
+    if not isinstance(buf, wgpu.GPUBuffer) or not buf.usage & wgpu.BufferUsage.STORAGE:
+        raise ValueError("particle source .particle_buffer must be a GPUBuffer with STORAGE usage")
+    if buf.size < 48 * int(capacity):
+        raise ValueError(f"particle buffer holds {buf.size} bytes, below capacity={capacity} x 48")
+    lifetime = float(source.params.lifetime)
+    radius = float(source.params.smoothing_radius)
+    if not (math.isfinite(lifetime) and lifetime > 0):
+        raise ValueError(f"source params.lifetime={lifetime!r} must be finite and > 0")
+    if not (math.isfinite(radius) and radius > 0):
+        raise ValueError(f"source params.smoothing_radius={radius!r} must be finite and > 0")
+    return int(capacity), lifetime, radius
+
+
+def _target_view(target) -> tuple[object, tuple[int, int], str]:
+    """(view, (width, height), format) of a GPUTexture or GPUTextureView."""
+    if isinstance(target, wgpu.GPUTexture):
+        tex = target
+        view = target.create_view()
+    elif isinstance(target, wgpu.GPUTextureView):
+        tex = target.texture
+        view = target
+    else:
+        raise ValueError(
+            f"target must be a GPUTexture or GPUTextureView, got {type(target).__name__}"
+        )
+    width, height = tex.size[0], tex.size[1]
+    return view, (width, height), tex.format
+
+
+class Renderer:
+    """Draws a particle source and the scene.
+
+    ``size``: (width, height) px of the image. ``scene``: :class:`pywgsmoke.scene.Scene`
+    (default ``Scene.default()``). ``params``: :class:`RenderParams` (default settings).
+    ``fast_encode``: record the slices' passes through pre-built C descriptors
+    (:mod:`.fastpass`); False uses wgpu-py's public API only.
+    """
+
+    def __init__(self, device, size, scene=None, params: RenderParams | None = None, *,
+                 fast_encode: bool = True):
+        from ..scene import Scene
+
+        if params is None:
+            params = RenderParams()
+        if not isinstance(params, RenderParams):
+            raise ValueError(f"params must be a RenderParams, got {type(params).__name__}")
+        self.device = device
+        self.params = params
+        self.scene = (scene or Scene.default()).validated()
+        self.graph = RenderGraph(device, check_size(device, size), params)
+        self.frame = FrameState()
+        self.shadow = ShadowMapPass(device, self.graph)
+        self.opaque = OpaqueScenePass(device, self.graph)
+        self.slices = SlicePass(device, self.graph, self.scene.light_color, fast=fast_encode)
+        self.shafts = SunShaftsPass(device, self.graph)
+        self.composite = CompositePass(device, self.graph, params.exposure)
+        self._sorts: dict[int, HalfVectorSort] = {}
+        self._scene_key = None
+        self._shadow_valid = False
+        self.last_front_to_back = True
+        #: What render() shows: "final", or a diagnostic texture (composite.VIEWS).
+        self.view = "final"
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return self.graph.size
+
+    def resize(self, size) -> None:
+        """New output size (width, height) px."""
+        self.graph.resize(size)
+
+    def set_scene(self, scene) -> None:
+        """Change the scene (light, box, spheres, colours); takes effect next frame."""
+        self.scene = scene.validated()
+        self.slices.set_light_color(self.scene.light_color)
+        self._scene_key = None
+
+    def invalidate_shadow_map(self) -> None:
+        """Draw the shadow map again next frame (benchmarks time it this way)."""
+        self._shadow_valid = False
+
+    def _sort_for(self, capacity: int) -> HalfVectorSort:
+        sort = self._sorts.get(capacity)
+        if sort is None:
+            if len(self._sorts) > 4:
+                self._sorts.clear()
+            sort = HalfVectorSort(self.device, self.graph, capacity, self.params.slices)
+            self._sorts[capacity] = sort
+        return sort
+
+    def encode(self, encoder, source, camera, target_view, target_format, timer=None) -> None:
+        """Record one frame into ``encoder`` (the frame's uniforms are written at once)."""
+        if self.view not in VIEWS:
+            raise ValueError(f"Renderer.view={self.view!r}: one of {', '.join(VIEWS)}")
+        capacity, lifetime, radius = _check_source(self.device, source)
+        scene_key = (radius,)
+        if scene_key != self._scene_key:
+            self.frame.set_scene(self.scene, self.params, radius)
+            self._scene_key = scene_key
+            self._shadow_valid = False
+        self.frame.set_view(camera, self.graph.size, self.params.light_buffer_size)
+        self.frame.set_source(capacity, lifetime)
+        self.last_front_to_back = self.frame.front_to_back
+        self.device.queue.write_buffer(self.graph.uniforms, 0, self.frame.tobytes())
+
+        sort = self._sort_for(max(capacity, 1))
+        if capacity > 0:
+            sort.encode(encoder, source.particle_buffer, timer)
+        else:
+            # Nothing to sort: the slices draw nothing (but still clear their targets).
+            encoder.clear_buffer(sort.draw_args, 0, sort.draw_args.size)
+        # The opaque scene and the sun do not move with the camera: the shadow map is drawn
+        # again only when the scene (or the light's frustum) changes.
+        if not self._shadow_valid:
+            self.shadow.encode(encoder, timer)
+            self._shadow_valid = True
+        self.opaque.encode_depth(encoder, timer)
+        self.slices.encode(encoder, source.particle_buffer, sort, self.frame.front_to_back, timer)
+        self.opaque.encode_color(encoder, timer)
+        self.shafts.encode(encoder, timer)
+        self.composite.encode(encoder, target_view, target_format, timer, self.view)
+
+    def render(self, source, camera, target=None, timer=None):
+        """Draw one frame of ``source`` seen by ``camera``.
+
+        ``target``: a GPUTexture or GPUTextureView (a window's); the renderer follows its size.
+        Without one the frame goes to the renderer's own texture and comes back as an
+        H x W x 4 uint8 numpy array (sRGB, row 0 at the top).
+        ``timer``: an optional :class:`pywgsmoke.render.timing.FrameTimer` (benchmarks).
+        """
+        if target is None:
+            view, fmt = self.graph.output[1], OUTPUT_FORMAT
+        else:
+            view, size, fmt = _target_view(target)
+            self.resize(size)
+        encoder = self.device.create_command_encoder(label="frame")
+        self.encode(encoder, source, camera, view, fmt, timer)
+        if timer is not None:
+            timer.resolve(encoder)
+        self.device.queue.submit([encoder.finish()])
+        if target is None:
+            return self.read_output()
+        return None
+
+    def read_output(self) -> np.ndarray:
+        """The renderer's own output texture as H x W x 4 uint8 (waits for the GPU)."""
+        width, height = self.graph.size
+        tex = self.graph.output[0]
+        raw = self.device.queue.read_texture(
+            {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
+            {"offset": 0, "bytes_per_row": 4 * width, "rows_per_image": height},
+            (width, height, 1),
+        )
+        return np.frombuffer(raw, np.uint8).reshape(height, width, 4).copy()

@@ -1,0 +1,185 @@
+"""Renderer pieces without drawing: struct layouts, the half vector, the slice ranges, params,
+the scene, and the GPU sort / slice-argument passes compared with numpy."""
+
+import math
+
+import numpy as np
+import pytest
+from pyglm import glm
+
+from pywgsmoke import gpu, layout
+from pywgsmoke.render import ParticleSet, Renderer, RenderParams
+from pywgsmoke.render.frame import FRAME_DTYPE, half_angle, light_matrices, sun_screen
+from pywgsmoke.scene import Scene
+
+
+def test_frame_struct_matches_numpy():
+    code = gpu.load_source("render/frame.wgsl").code
+    size, fields = layout.wgsl_struct_layout(code, "Frame")
+    np_size, np_fields = layout.dtype_layout(FRAME_DTYPE)
+    assert size == np_size
+    assert fields == np_fields
+
+
+def test_render_particle_struct_matches_pool_dtype():
+    code = gpu.load_source("render/slices.wgsl").code
+    size, fields = layout.wgsl_struct_layout(code, "Particle")
+    np_size, np_fields = layout.dtype_layout(layout.PARTICLE_DTYPE)
+    assert (size, fields) == (np_size, np_fields)
+
+
+def _unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_half_vector_orders_slices_along_the_light(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(200):
+        view, light = _unit(rng.normal(size=3)), _unit(rng.normal(size=3))
+        s, front_to_back = half_angle(view, light)
+        s = np.array(s)
+        assert np.linalg.norm(s) == pytest.approx(1.0, abs=1e-5)
+        # Ascending dot(p, s) is the order in which the sun's light meets the slices.
+        assert s @ -light > 0.0
+        # Front to back exactly when the viewer looks the way the light travels; the slices then
+        # move away from the eye, otherwise toward it.
+        assert front_to_back == (view @ light <= 0.0)
+        assert (s @ view > 0.0) == front_to_back
+        # Halfway: the slice axis makes the same angle with the light and the (signed) view.
+        signed_view = view if front_to_back else -view
+        assert s @ signed_view == pytest.approx(s @ -light, abs=1e-4)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_half_vector_with_light_exactly_along_the_view(sign):
+    view = _unit((0.3, -0.2, -1.0))
+    s, front_to_back = half_angle(view, sign * view)
+    assert all(math.isfinite(c) for c in s)
+    assert np.array(s) @ (-sign * view) == pytest.approx(1.0, abs=1e-5)
+    assert front_to_back == (sign < 0)
+
+
+def _slice_ranges(n, slices):
+    start = [s * (n // slices) + (s * (n % slices)) // slices for s in range(slices + 1)]
+    return list(zip(start[:-1], start[1:]))
+
+
+@pytest.mark.parametrize("n", [0, 1, 5, 31, 32, 33, 1000, 50_001])
+@pytest.mark.parametrize("slices", [1, 7, 32, 64, 512])
+def test_slice_ranges_cover_every_particle(n, slices):
+    ranges = _slice_ranges(n, slices)
+    assert ranges[0][0] == 0 and ranges[-1][1] == n
+    assert all(a[1] == b[0] for a, b in zip(ranges, ranges[1:]))
+    sizes = [b - a for a, b in ranges]
+    assert max(sizes) - min(sizes) <= 1  # the remainder is spread, not dropped
+
+
+def test_light_frustum_contains_the_box():
+    scene = Scene.default().validated()
+    lvp, right, up = light_matrices(scene, 0.1)
+    lo, hi = scene.box_min, scene.box_max
+    for x in (lo[0], hi[0]):
+        for y in (lo[1], hi[1]):
+            for z in (lo[2], hi[2]):
+                c = lvp * glm.vec4(x, y, z, 1.0)
+                assert -1.0 < c.x < 1.0 and -1.0 < c.y < 1.0 and 0.0 < c.z < 1.0
+    # Nearer the sun = smaller light depth.
+    centre = glm.vec3(0.0, 0.75, 0.0)
+    toward_sun = centre + glm.vec3(*scene.light_direction) * 0.3
+    assert (lvp * glm.vec4(toward_sun, 1.0)).z < (lvp * glm.vec4(centre, 1.0)).z
+    assert abs(glm.dot(right, glm.vec3(*scene.light_direction))) < 1e-6
+
+
+def test_sun_screen_position_and_visibility():
+    from pywgsmoke.camera import OrbitCamera
+
+    cam = OrbitCamera(target=(0, 0, 0), yaw=0.0, pitch=0.0)  # looking along -Z
+    vp = cam.view_projection(16 / 9)
+    u, v, vis = sun_screen(vp, (0.0, 0.0, -1.0), cam.forward)
+    assert (u, v, vis) == pytest.approx((0.5, 0.5, 1.0), abs=1e-5)
+    u, v, vis = sun_screen(vp, _unit((0.0, 0.2, -1.0)), cam.forward)
+    assert v < 0.5  # higher in the sky = nearer the top (+Y down)
+    assert sun_screen(vp, (0.0, 0.0, 1.0), cam.forward)[2] == 0.0  # behind the viewer
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [("slices", 0), ("slices", 513), ("slices", 2.5), ("sprite_alpha", 1.5),
+     ("shadow_alpha", math.nan), ("color_attenuation", (0.5, 2.0, 0.1)),
+     ("shaft_samples", 0), ("light_buffer_size", 8), ("exposure", -1.0)],
+)
+def test_render_params_validation_names_field_value_and_range(field, value):
+    with pytest.raises(ValueError) as info:
+        RenderParams(**{field: value})
+    text = str(info.value)
+    assert field in text and ".." in text
+
+
+def test_render_params_defaults_are_valid():
+    p = RenderParams()
+    assert 1 <= p.slices <= 512 and p.with_(slices=64).slices == 64
+
+
+@pytest.mark.parametrize(
+    "change",
+    [{"light_direction": (0.0, 0.0, 0.0)}, {"light_direction": (math.nan, 1.0, 0.0)},
+     {"box_min": (1.0, 0.0, 0.0), "box_max": (0.0, 1.0, 1.0)}, {"light_color": (1.2, 1.0, 1.0)},
+     {"spheres": (((0.0, 0.0, 0.0), -1.0),)}, {"spheres": ((0.0, 0.0),)}],
+)
+def test_bad_scene_is_value_error(change):
+    with pytest.raises(ValueError, match="scene"):
+        Scene.default().with_(**change).validated()
+
+
+def test_scene_default_and_from_sim_params():
+    scene = Scene.default()
+    assert scene.box_min == (-0.6, 0.0, -0.6) and scene.box_max == (0.6, 1.5, 0.6)
+    assert scene.spheres == (((-0.18, 0.55, 0.08), 0.12), ((0.2, 0.95, -0.1), 0.1))
+    assert scene.light_direction[1] > 0  # above the horizon
+
+    class P:
+        domain_min = (-1.0, 0.0, -1.0)
+        domain_max = (1.0, 2.0, 1.0)
+        spheres = (((0.0, 1.0, 0.0), 0.2),)
+
+    s = Scene.from_sim_params(P()).validated()
+    assert s.box_min == (-1.0, 0.0, -1.0) and s.spheres == (((0.0, 1.0, 0.0), 0.2),)
+
+
+# --------------------------------------------------------------------------------------------
+# The sort pass and the slice arguments on the GPU
+
+
+def _readback(device, buf, dtype, count):
+    return gpu.download(device, buf, dtype, count)
+
+
+@pytest.mark.parametrize("n_alive, slices", [(0, 8), (1, 8), (37, 8), (1000, 7), (4099, 32)])
+def test_gpu_sort_and_slice_args(device, n_alive, slices):
+    rng = np.random.default_rng(n_alive)
+    capacity = n_alive * 2 + 3
+    pos = rng.uniform(-0.5, 0.5, size=(capacity, 3)) + (0.0, 0.7, 0.0)
+    life = np.zeros(capacity, np.float32)
+    alive = rng.choice(capacity, n_alive, replace=False)  # dead slots anywhere in the pool
+    life[alive] = rng.uniform(0.5, 10.0, n_alive)
+    life[np.setdiff1d(np.arange(capacity), alive)[:2]] = -1.0  # negative: dead too
+    source = ParticleSet(device, pos, life)
+    from pywgsmoke.camera import OrbitCamera
+
+    renderer = Renderer(device, (32, 18), None, RenderParams(slices=slices))
+    renderer.render(source, OrbitCamera())
+    sort = renderer._sorts[capacity]
+    count = int(_readback(device, sort.counter, np.uint32, 1)[0])
+    assert count == n_alive
+    slots = _readback(device, sort.values, np.uint32, capacity)[:count]
+    assert sorted(slots.tolist()) == sorted(alive.tolist())
+    half = np.array(renderer.frame.half_vector, np.float32)
+    depth = pos[slots].astype(np.float32) @ half
+    assert np.all(np.diff(depth) >= -1e-6)  # ascending along the half vector
+    args = _readback(device, sort.draw_args, np.uint32, 4 * slices).reshape(slices, 4)
+    assert np.all(args[:, 1] == 1) and np.all(args[:, 3] == 0)
+    starts, counts = args[:, 2] // 6, args[:, 0] // 6
+    assert starts[0] == 0 and starts[-1] + counts[-1] == n_alive
+    assert np.all(starts[1:] == starts[:-1] + counts[:-1])  # contiguous, nothing dropped

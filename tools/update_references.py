@@ -1,0 +1,46 @@
+"""Regenerate the reference images of tests/test_render_reference.py (tests/reference/*.png).
+
+Run on lavapipe only (the comparisons run only there):
+    .venv/bin/python tools/update_references.py [NAME ...]
+Look at the images before committing them.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+
+
+def main(argv: list[str]) -> int:
+    if not os.environ.get("XDG_RUNTIME_DIR"):
+        path = tempfile.mkdtemp(prefix="xdg-")
+        os.chmod(path, 0o700)
+        os.environ["XDG_RUNTIME_DIR"] = path
+    import imageio.v3 as iio
+
+    from pywgsmoke import gpu
+    from pywgsmoke.render import references
+
+    device = gpu.get_device()
+    if not references.is_lavapipe(device):
+        print(f"refusing: the adapter is {gpu.describe_adapter(gpu.choose_adapter())}, "
+              "references are taken on lavapipe (llvmpipe)", file=sys.stderr)
+        return 2
+    states = references.states()
+    names = argv or list(states)
+    unknown = [n for n in names if n not in states]
+    if unknown:
+        print(f"unknown state(s) {unknown}; known: {list(states)}", file=sys.stderr)
+        return 2
+    references.REFERENCE_DIR.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        image = references.render_state(device, states[name])
+        path = references.REFERENCE_DIR / f"{name}.png"
+        iio.imwrite(path, image)
+        print(f"wrote {path} ({image.shape[1]}x{image.shape[0]})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
