@@ -10,7 +10,12 @@ VENV=${VENV:-.venv}
 EXTRAS=${EXTRAS:-test,gui}
 
 have_vulkan_icd() {
-  ls /usr/share/vulkan/icd.d/*.json /etc/vulkan/icd.d/*.json >/dev/null 2>&1
+  local f
+  for f in /usr/share/vulkan/icd.d/*.json /etc/vulkan/icd.d/*.json \
+           /usr/local/share/vulkan/icd.d/*.json; do
+    [ -e "$f" ] && return 0
+  done
+  return 1
 }
 
 if ! have_vulkan_icd && [ "$(uname -s)" = "Linux" ]; then
