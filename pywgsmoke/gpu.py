@@ -361,17 +361,24 @@ class PassTimer:
         self._names = []
         self._t0 = time.perf_counter()
 
-    def compute_pass(self, encoder, name: str):
-        """Begin a compute pass on ``encoder`` that is timed under ``name``."""
+    def timestamp_writes(self, name: str) -> dict | None:
+        """The ``timestamp_writes`` of the next pass, timed under ``name``; None when the
+        adapter has no timestamps or the query set is full."""
         if not self.gpu or len(self._names) >= self.max_passes:
-            return encoder.begin_compute_pass(label=name)
+            return None
         index = len(self._names)
         self._names.append(name)
-        writes = {
+        return {
             "query_set": self._query,
             "beginning_of_pass_write_index": 2 * index,
             "end_of_pass_write_index": 2 * index + 1,
         }
+
+    def compute_pass(self, encoder, name: str):
+        """Begin a compute pass on ``encoder`` that is timed under ``name``."""
+        writes = self.timestamp_writes(name)
+        if writes is None:
+            return encoder.begin_compute_pass(label=name)
         return encoder.begin_compute_pass(label=name, timestamp_writes=writes)
 
     def resolve(self, encoder) -> None:

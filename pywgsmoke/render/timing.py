@@ -17,15 +17,9 @@ class FrameTimer(PassTimer):
 
     def render_pass(self, encoder, name: str, desc: dict):
         """Begin a render pass described by ``desc`` (begin_render_pass keywords), timed."""
-        if not self.gpu or len(self._names) >= self.max_passes:
+        writes = self.timestamp_writes(name)
+        if writes is None:
             return encoder.begin_render_pass(**desc)
-        index = len(self._names)
-        self._names.append(name)
-        writes = {
-            "query_set": self._query,
-            "beginning_of_pass_write_index": 2 * index,
-            "end_of_pass_write_index": 2 * index + 1,
-        }
         return encoder.begin_render_pass(timestamp_writes=writes, **desc)
 
 
