@@ -90,8 +90,8 @@ def plot(result: dict, path: str) -> None:
     rows = result["rows"]
     t = [r["seed_time_s"] for r in rows]
     fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(t, [r["particles"] for r in rows], "s-", label="pywgsmoke", markersize=8)
     ax.plot(t, [r["seed_particles"] for r in rows], "o--", label="seed (GTX 960)")
-    ax.plot(t, [r["particles"] for r in rows], "s-", label="pywgsmoke")
     ax.set_xlabel("seed time, s")
     ax.set_ylabel("particles")
     ax2 = ax.twinx()

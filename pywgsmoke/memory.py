@@ -25,9 +25,12 @@ def simulation_bytes(n: int, device, params=None) -> dict:
     sim = Simulation(params, device=device)
     sizes = {name: buf.size for name, buf in sim.buffers.items()}
     sizes["sorter (plan, state, indirect args)"] = sum(b.size for b in _buffers_of(sim.sorter))
+    sizes["scan levels"] = sum(b.size for b in _buffers_of(sim._scan))
     cells = params.num_cells
-    per_cell = sizes["cells"] / cells
-    fixed_names = ("uniforms", "counters", "args", "spheres", "emit_points", "cells")
+    cell_names = ("cells", "cell_counts", "cell_starts")
+    per_cell = sum(sizes[k] for k in cell_names) / cells
+    fixed_names = ("uniforms", "counters", "args", "spheres", "emit_points", "scan levels",
+                   *cell_names)
     fixed = sum(v for k, v in sizes.items() if k in fixed_names or k.startswith("sorter"))
     per_particle = (sum(sizes.values()) - fixed) / n
     return {"particles": n, "cells": cells, "buffers": sizes, "total": sum(sizes.values()),
