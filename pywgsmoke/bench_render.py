@@ -30,6 +30,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--public-api", action="store_true",
         help="record the slices with wgpu-py's public API only (no fastpass), for comparison",
     )
+    parser.add_argument(
+        "--eye-scale", type=float, default=None,
+        help="eye buffer size as a fraction of the output (RenderParams.eye_scale)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
 
 
@@ -61,14 +65,17 @@ def _parse(args) -> tuple[int, tuple[int, int], list[int], int]:
 
 
 def measure(device, particles: int, size, slices: int, frames: int,
-            fast_encode: bool = True) -> dict:
+            fast_encode: bool = True, eye_scale: float | None = None) -> dict:
     """One setting: {'gpu_ms': {pass: median ms}, 'gpu_total_ms', 'encode_ms', ...}."""
     from . import gpu
     from .camera import OrbitCamera
     from .render import FrameTimer, ParticleSet, Renderer, RenderParams
     from .render.graph import OUTPUT_FORMAT
 
-    renderer = Renderer(device, size, None, RenderParams(slices=slices), fast_encode=fast_encode)
+    params = RenderParams(slices=slices)
+    if eye_scale is not None:
+        params = params.with_(eye_scale=eye_scale)
+    renderer = Renderer(device, size, None, params, fast_encode=fast_encode)
     source = ParticleSet.column(device, particles, (0.0, 0.1, 0.0), 0.12, 1.2,
                                 capacity=max(particles, 1))
     camera = OrbitCamera()
@@ -115,7 +122,8 @@ def main(args) -> int:
     device = gpu.get_device()
     adapter = gpu.describe_adapter(gpu.choose_adapter())
     fast = not getattr(args, "public_api", False)
-    results = [measure(device, particles, size, s, frames, fast) for s in slice_counts]
+    results = [measure(device, particles, size, s, frames, fast, args.eye_scale)
+               for s in slice_counts]
     if args.json:
         print(json.dumps({"adapter": adapter, "results": results}, indent=2))
         return 0

@@ -40,12 +40,20 @@ def empty(device):
     return ParticleSet(device, np.zeros((0, 3)), capacity=16)
 
 
+def eye_texel(renderer, x, y):
+    """The eye buffer / scene depth texel (row, column) under output pixel (x, y): those are
+    RenderParams.eye_scale times the output size."""
+    (w, h), (ew, eh) = renderer.size, renderer.graph.eye_size
+    return int(y * eh / h), int(x * ew / w)
+
+
 def floor_point_in_view(renderer, camera, world):
     """Pixel of a world point on the floor, checked to show that point (scene depth)."""
     x, y, depth = world_to_pixel(camera, renderer.size, world)
     assert 2 <= x < renderer.size[0] - 2 and 2 <= y < renderer.size[1] - 2
     scene_depth = read_texture(renderer.device, renderer.graph.scene_depth[0])[..., 0]
-    assert scene_depth[int(y), int(x)] == pytest.approx(depth, abs=2e-3), "not the floor"
+    assert scene_depth[eye_texel(renderer, x, y)] == pytest.approx(depth, abs=4e-3), \
+        "not the floor"
     return x, y
 
 
@@ -105,7 +113,7 @@ def test_smoke_between_sun_and_floor_darkens_the_floor(device):
     x, y = floor_point_in_view(renderer, camera, spot)
     # The smoke itself does not cover that pixel: the floor is darker by its shadow alone.
     eye_alpha = read_texture(device, renderer.graph.eye_buffer[0])[..., 3]
-    assert eye_alpha[int(y), int(x)] < 0.02
+    assert eye_alpha[eye_texel(renderer, x, y)] < 0.02
     assert eye_alpha.max() > 0.5  # and the cloud is visible elsewhere
     assert luminance(smoky, x, y) < 0.8 * luminance(clear_sky, x, y)
 
@@ -125,7 +133,8 @@ def test_smoke_does_not_shadow_what_lies_between_it_and_the_sun(device):
     renderer = Renderer(device, SIZE, scene, RenderParams(slices=16))
     clear = renderer.render(empty(device), camera)
     smoky = renderer.render(ParticleSet.cloud(device, 1500, cloud_center, 0.14, seed=2), camera)
-    assert read_texture(device, renderer.graph.eye_buffer[0])[int(y), int(x), 3] < 0.02
+    eye_alpha = read_texture(device, renderer.graph.eye_buffer[0])[..., 3]
+    assert eye_alpha[eye_texel(renderer, x, y)] < 0.02
     lb = read_texture(device, renderer.graph.light_buffer[0])
     assert lb[..., :3].max() > 0.9  # the cloud does shadow (it blocks the sun somewhere)
     assert luminance(clear, x, y, 0) > 60  # a sunlit point
@@ -259,7 +268,7 @@ def test_every_particle_is_drawn_whatever_n_mod_slices(device, n, slices):
     alpha = read_texture(device, renderer.graph.eye_buffer[0])[..., 3]
     for i in range(len(spots)):
         x, y, _ = world_to_pixel(camera, SIZE, tuple(spots[i]))
-        a = alpha[int(y), int(x)]
+        a = alpha[eye_texel(renderer, x, y)]
         if i in set(living.tolist()):
             assert a > 0.5, f"living particle {i} not drawn (N={n}, slices={slices})"
         else:

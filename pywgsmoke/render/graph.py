@@ -40,9 +40,10 @@ class RenderGraph:
     - ``shadow_map``: depth32float, ``shadow_map_size``^2, light NDC depth of the opaque scene.
     - ``light_buffer``: rgba16float, ``light_buffer_size``^2, rgb = 1 - transmitted sunlight,
       a = nearest smoke depth from the sun.
-    - ``scene_depth``: depth32float at the output size, eye NDC depth of the opaque scene.
-    - ``scene_color``, ``eye_buffer``, ``hdr``: rgba16float at the output size (linear HDR;
-      the eye buffer premultiplied).
+    - ``scene_depth``: depth32float at ``eye_size``, eye NDC depth of the opaque scene.
+    - ``eye_buffer``: rgba16float at ``eye_size`` (``eye_scale`` times the output size),
+      premultiplied linear HDR smoke.
+    - ``scene_color``, ``hdr``: rgba16float at the output size (linear HDR).
     - ``occlusion``, ``shafts``: rgba16float at ``shaft_scale`` times the output size.
     - ``output``: rgba8unorm-srgb at the output size, for render() without a target.
     """
@@ -88,9 +89,10 @@ class RenderGraph:
         if size == self.size:
             return False
         self.size = size
-        self.scene_depth = self._texture("scene depth", size, DEPTH_FORMAT)
+        self.eye_size = tuple(max(1, math.ceil(s * self.params.eye_scale)) for s in size)
+        self.scene_depth = self._texture("scene depth", self.eye_size, DEPTH_FORMAT)
         self.scene_color = self._texture("scene colour", size, HDR_FORMAT)
-        self.eye_buffer = self._texture("eye buffer", size, HDR_FORMAT)
+        self.eye_buffer = self._texture("eye buffer", self.eye_size, HDR_FORMAT)
         self.hdr = self._texture("hdr composite", size, HDR_FORMAT)
         self.output = self._texture("output", size, OUTPUT_FORMAT)
         self.shaft_size = tuple(max(1, math.ceil(s * self.params.shaft_scale)) for s in size)

@@ -19,6 +19,7 @@ _RANGES: dict[str, tuple[float, float, bool]] = {
     "light_buffer_size": (16, 4096, True),
     "shadow_map_size": (16, 8192, True),
     "shaft_scale": (0.05, 1.0, False),
+    "eye_scale": (0.25, 1.0, False),
     "shaft_samples": (1, 256, True),
     "shaft_density": (0.0, 2.0, False),
     "shaft_weight": (0.0, 10.0, False),
@@ -45,6 +46,10 @@ class RenderParams:
     - ``shaft_*``: sun shafts (GPU Gems 3 ch. 13): occlusion image scale (of the output size),
       radial blur samples, density, weight, decay and the exposure of the added result.
     - ``exposure``: multiplies the HDR image before tone mapping.
+    - ``eye_scale``: size of the eye buffer (the smoke as the camera sees it, with the scene
+      depth it is tested against) as a fraction of the output size; the composite filters it
+      up. 0.5, as in NVIDIA's smoke sample, quarters the fill cost of the eye slices, which
+      dominate a frame on fill-bound adapters; 1 draws the smoke at full resolution.
     """
 
     slices: int = 32
@@ -56,6 +61,7 @@ class RenderParams:
     light_buffer_size: int = 256
     shadow_map_size: int = 1024
     shaft_scale: float = 0.5
+    eye_scale: float = 0.5
     shaft_samples: int = 64
     shaft_density: float = 0.9
     shaft_weight: float = 0.5

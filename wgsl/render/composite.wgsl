@@ -25,8 +25,9 @@ fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
 fn fs_composite(v: Fullscreen) -> @location(0) vec4<f32> {
     let texel = vec2<i32>(v.position.xy);
     let scene = textureLoad(scene_color, texel, 0).rgb;
-    let smoke = textureLoad(eye_buffer, texel, 0);
     let uv = vec2<f32>(v.ndc.x * 0.5 + 0.5, 0.5 - v.ndc.y * 0.5);
+    // The eye buffer may be smaller than the output (RenderParams.eye_scale): filter it up.
+    let smoke = textureSampleLevel(eye_buffer, linear_sampler, uv, 0.0);
     let rays = textureSampleLevel(shafts, linear_sampler, uv, 0.0).rgb;
     let sun = frame.light_color.rgb * frame.light_color.w;
     let c = scene * (1.0 - clamp(smoke.a, 0.0, 1.0)) + smoke.rgb + rays * sun;
