@@ -107,3 +107,8 @@ def test_cli_scene_dump_and_check(tmp_path):
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "render.slices" in lines[0]
+
+
+def test_default_example_is_the_current_dump():
+    path = Path(__file__).parent.parent / "examples" / "default.toml"
+    assert path.read_text() == scenefile.dump(), "regenerate: pywgsmoke scene --dump"
