@@ -23,7 +23,8 @@ MAX_DT = 0.1
 
 
 def _default_spheres():
-    return (((-0.18, 0.55, 0.08), 0.12), ((0.2, 0.95, -0.1), 0.1))
+    # In the plume's way: the rising smoke wraps the lower sphere and splits on the upper one.
+    return (((-0.05, 0.5, 0.03), 0.12), ((0.12, 0.95, -0.06), 0.1))
 
 
 @dataclass(frozen=True)

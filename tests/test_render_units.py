@@ -136,7 +136,12 @@ def test_bad_scene_is_value_error(change):
 def test_scene_default_and_from_sim_params():
     scene = Scene.default()
     assert scene.box_min == (-0.6, 0.0, -0.6) and scene.box_max == (0.6, 1.5, 0.6)
-    assert scene.spheres == (((-0.18, 0.55, 0.08), 0.12), ((0.2, 0.95, -0.1), 0.1))
+    from pywgsmoke.params import SimParams
+
+    sim = SimParams()
+    # The renderer's default scene is the simulation's default box and spheres.
+    assert scene.spheres == sim.spheres
+    assert (scene.box_min, scene.box_max) == (sim.domain_min, sim.domain_max)
     assert scene.light_direction[1] > 0  # above the horizon
 
     class P:
