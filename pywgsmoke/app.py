@@ -281,10 +281,16 @@ class SmokeApp:
         imgui.end()
 
 
-def open_window(config, title: str = "pywgsmoke"):
-    """Create the window canvas (glfw, or Qt when installed); NoDisplayError without one."""
+def open_window(config, title: str = "pywgsmoke", backend: str = "auto"):
+    """Create the window canvas; NoDisplayError without a display.
+
+    ``backend``: "glfw", "qt" (PySide6, PyQt6, ...) or "auto": rendercanvas's choice, glfw when
+    it is installed, else a Qt binding (RENDERCANVAS_BACKEND also selects one).
+    """
     import os
 
+    if backend != "auto":
+        os.environ["RENDERCANVAS_BACKEND"] = backend
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) and \
             os.name == "posix" and not _is_macos():
         raise NoDisplayError(
@@ -303,9 +309,9 @@ def _is_macos() -> bool:
     return sys.platform == "darwin"
 
 
-def run(config) -> int:
+def run(config, backend: str = "auto") -> int:
     """Open the window on ``config`` and run until it is closed."""
-    canvas, loop = open_window(config)
+    canvas, loop = open_window(config, backend=backend)
     SmokeApp(canvas, config)
     loop.run()
     return 0

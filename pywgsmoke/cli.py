@@ -209,7 +209,7 @@ def cmd_run(args) -> int:
 
     config = load_scene(args)
     try:
-        return run(config)
+        return run(config, backend=args.backend)
     except NoDisplayError as exc:
         raise UserError(str(exc)) from None
 
@@ -267,6 +267,8 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="the desktop window, live (the default command)")
     run.add_argument("--scene", default=None, metavar="FILE", help="scene file (TOML)")
     run.add_argument("--seed", type=int, default=None, help="emission seed")
+    run.add_argument("--backend", choices=("auto", "glfw", "qt"), default="auto",
+                     help="window system (auto: glfw when installed, else Qt)")
     run.set_defaults(func=cmd_run)
 
     render = sub.add_parser(
