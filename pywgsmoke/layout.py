@@ -10,7 +10,9 @@ Buffers (all sized for ``capacity`` particles unless noted):
 - ParticlePoolSorted: the same records in grid order.
 - DeadList: u32 slot indices; ``Counters.dead`` says how many are valid.
 - GridList: two u32 arrays, keys (cell index) and values (ParticlePool slot); ``Counters.grid``.
-- SortList: two u32 arrays for drawing (key = mapped depth, value = slot); ``Counters.sort``.
+- SortList: two u32 arrays for drawing (key = mapped half-vector depth, value = slot) with
+  their counter; the renderer owns them (``pywgsmoke/render/sorting.py``), since the
+  simulation knows nothing of drawing.
 - StartIndexList: per grid cell a (start, end) pair of GridList indices, end exclusive.
 """
 
@@ -38,12 +40,12 @@ COUNTERS_DTYPE = np.dtype(
     [
         ("dead", "<u4"),
         ("grid", "<u4"),
-        ("sort", "<u4"),
         ("emit_take", "<u4"),
         ("emit_base", "<u4"),
         ("emitted", "<u4"),
         ("killed", "<u4"),
         ("_pad0", "<u4"),
+        ("_pad1", "<u4"),
     ]
 )
 

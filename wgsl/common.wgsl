@@ -4,17 +4,18 @@
 
 #include "particle.wgsl"
 
-// The atomic counters of the seed (DeadList, GridList, SortList) and the indirect dispatch
-// arguments derived from them, in one buffer so a single binding serves every stage.
+// The simulation's atomic counters (the seed's DeadList and GridList counters; the SortList
+// and its counter belong to the renderer), in one buffer so a single binding serves every
+// stage.
 struct Counters {
     dead: atomic<u32>,        // DeadList[0, dead) holds the free slots
     grid: atomic<u32>,        // GridList entries written this frame
-    sort: atomic<u32>,        // SortList entries (particles to draw)
     emit_take: atomic<u32>,   // slots reserved for emission this frame
     emit_base: atomic<u32>,   // DeadList index of the first reserved slot
     emitted: atomic<u32>,     // particles emitted since the last reset
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
     _pad0: u32,
+    _pad1: u32,
 }
 
 // Indirect dispatch arguments over the particles inside the grid, written on the GPU after
