@@ -1,18 +1,8 @@
 // Stages 2 and 4 of the seed: grid_particle_divide (cell index per particle, the GridList) and
 // grid_particle_find_start (StartIndexList from the sorted GridList, and the copy of the
 // particles into ParticlePoolSorted). The sort of stage 3 is sort.wgsl.
-#include "common.wgsl"
-#include "release.wgsl"
+#include "grid_bindings.wgsl"
 
-@group(0) @binding(0) var<uniform> u: SimUniforms;
-@group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
-@group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
-@group(0) @binding(3) var<storage, read_write> dead_list: array<u32>;
-@group(0) @binding(4) var<storage, read_write> grid_keys: array<u32>;
-@group(0) @binding(5) var<storage, read_write> grid_values: array<u32>;
-// StartIndexList: (start, end) into the sorted GridList per cell; (0, 0) is an empty cell.
-@group(0) @binding(6) var<storage, read_write> cells: array<vec2<u32>>;
-@group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(11) var<storage, read_write> args_out: DispatchArgs;
 

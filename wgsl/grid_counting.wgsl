@@ -3,17 +3,8 @@
 // hands each particle its rank inside the cell, an exclusive prefix sum over the cells
 // (scan.wgsl), then a scatter to start + rank that copies the particle into
 // ParticlePoolSorted as well. O(n + cells) instead of O(n log^2 n).
-#include "common.wgsl"
-#include "release.wgsl"
+#include "grid_bindings.wgsl"
 
-@group(0) @binding(0) var<uniform> u: SimUniforms;
-@group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
-@group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
-@group(0) @binding(3) var<storage, read_write> dead_list: array<u32>;
-@group(0) @binding(4) var<storage, read_write> grid_keys: array<u32>;
-@group(0) @binding(5) var<storage, read_write> grid_values: array<u32>;
-@group(0) @binding(6) var<storage, read_write> cells: array<vec2<u32>>;
-@group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(12) var<storage, read_write> cell_counts: array<atomic<u32>>;
 @group(0) @binding(13) var<storage, read> cell_starts: array<u32>;
 // Per ParticlePool slot: its cell (INVALID when not in the grid) and rank inside the cell.
