@@ -19,8 +19,8 @@ _STAGE_OF = {
     "grid_dispatch_args": "grid_particle_divide",
     "grid_count_divide": "grid_particle_divide",
     "scan": "sort_grid",
-    "grid_cell_ranges": "grid_particle_find_start",
     "grid_scatter": "grid_particle_find_start",
+    "grid_order_cells": "grid_particle_find_start",
 }
 
 

@@ -69,11 +69,9 @@ _KERNELS = {
     # The counting-sort grid build (grid_sort="counting").
     "grid_count_divide": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_POOL, _B_DEAD, _B_COUNTERS, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
-    "grid_cell_ranges": ("grid_counting.wgsl", (
-        _B_UNIFORMS, _B_CELLS, _B_CELL_COUNTS, _B_CELL_STARTS)),
     "grid_scatter": ("grid_counting.wgsl", (
-        _B_UNIFORMS, _B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL,
-        _B_SLOT_RANK)),
+        _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK)),
+    "grid_order_cells": ("grid.wgsl", (_B_KEYS, _B_VALUES, _B_ARGS)),
     "simulate_particle_density": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS)),
     "simulate_particle_pressure": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_ARGS)),
     "simulate_particle_force": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS)),
@@ -436,8 +434,9 @@ class Simulation:
         self._dispatch(encoder, timer, "emit_particle", dispatch_size(count))
 
     # Stages 2-4 have two implementations (SimParams.grid_sort): the seed's bitonic sort of
-    # the GridList, and a counting sort (count per cell, prefix sum, scatter). Both leave the
-    # same GridList order by cell, StartIndexList, ParticlePoolSorted and DispatchArgs.
+    # the GridList, and a counting sort (count per cell, prefix sum, scatter). Both end in the
+    # same grid_particle_find_start, which orders each cell by slot first: the GridList,
+    # StartIndexList, ParticlePoolSorted and DispatchArgs come out identical, every run.
 
     def _grid_particle_divide(self, encoder, timer):
         if self.params.grid_sort == "counting":
@@ -462,9 +461,8 @@ class Simulation:
 
     def _grid_particle_find_start(self, encoder, timer):
         if self.params.grid_sort == "counting":
-            self._dispatch(encoder, timer, "grid_cell_ranges", dispatch_size(self.params.num_cells))
             self._dispatch(encoder, timer, "grid_scatter", dispatch_size(self.capacity))
-            return
+        self._dispatch(encoder, timer, "grid_order_cells", indirect=True)
         encoder.clear_buffer(self.buffers["cells"])
         self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
 

@@ -93,9 +93,13 @@ def test_find_start_ranges_and_sorted_copy(device):
     all_cells = np.arange(p.num_cells)
     np.testing.assert_array_equal(cells[:, 0], np.searchsorted(keys, all_cells, "left"))
     np.testing.assert_array_equal(cells[:, 1], np.searchsorted(keys, all_cells, "right"))
+    # Each cell's slots come out ascending (the run-to-run order of atomics must not matter).
+    ordered = values[np.lexsort((values, keys))]
+    np.testing.assert_array_equal(sim.read_buffer("grid_values", np.uint32, n), ordered)
+    assert not np.array_equal(ordered, values)  # the input was not ordered already
     copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
-    np.testing.assert_array_equal(copy["lifetime"], pool["lifetime"][values])
-    np.testing.assert_array_equal(copy["position"], pool["position"][values])
+    np.testing.assert_array_equal(copy["lifetime"], pool["lifetime"][ordered])
+    np.testing.assert_array_equal(copy["position"], pool["position"][ordered])
 
 
 @pytest.mark.parametrize("grid_sort", ["bitonic", "counting"])
@@ -136,14 +140,18 @@ def test_counting_and_bitonic_builds_agree(device):
         values = sim.read_buffer("grid_values", np.uint32, n)
         cells = sim.read_buffer("cells", np.uint32, 2 * sim.params.num_cells).reshape(-1, 2)
         args = sim.read_buffer("args", DISPATCH_ARGS_DTYPE, 1)[0]
-        members = {int(k): sorted(values[keys == k].tolist()) for k in np.unique(keys)}
-        results[grid_sort] = (int(c["dead"]), n, keys, cells, members, tuple(args))
+        copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
+        results[grid_sort] = (int(c["dead"]), n, keys, cells, values, tuple(args), copy)
     a, b = results["bitonic"], results["counting"]
     assert a[0] == b[0] and a[1] == b[1] == 600
     np.testing.assert_array_equal(a[2], b[2])
     np.testing.assert_array_equal(a[3], b[3])
-    assert a[4] == b[4]  # the same particles in every cell
+    # Each cell ordered by slot: the very same GridList, whichever build made it.
+    np.testing.assert_array_equal(a[4], b[4])
+    for cell in np.unique(a[2]):
+        assert (np.diff(a[4][a[2] == cell].astype(np.int64)) > 0).all()
     assert a[5] == b[5]
+    np.testing.assert_array_equal(a[6], b[6])
 
 
 # ---------------------------------------------------------------------------------------------

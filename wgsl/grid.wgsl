@@ -37,6 +37,38 @@ fn grid_dispatch_args() {
     args_out = DispatchArgs(x, select(0u, y, groups > 0u), 1u, n);
 }
 
+// Within a cell the GridList order so far follows the order the atomics ran in, which on most
+// GPUs (and across llvmpipe's threads) differs from run to run; the neighbour sums, and with
+// them the simulation, would differ by rounding. Each cell's slots are ordered ascending here:
+// the same particles give the same GridList every run, whichever build made it.
+@compute @workgroup_size(SIM_WORKGROUP)
+fn grid_order_cells(@builtin(global_invocation_id) gid: vec3<u32>,
+                    @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_index(gid, nwg);
+    let n = args.count;
+    if (i >= n) {
+        return;
+    }
+    let key = grid_keys[i];
+    if (i > 0u && grid_keys[i - 1u] == key) {
+        return;  // not the first of its cell
+    }
+    var end = i + 1u;
+    while (end < n && grid_keys[end] == key) {
+        end++;
+    }
+    // Insertion sort: cells hold a few particles.
+    for (var a = i + 1u; a < end; a++) {
+        let v = grid_values[a];
+        var b = a;
+        while (b > i && grid_values[b - 1u] > v) {
+            grid_values[b] = grid_values[b - 1u];
+            b--;
+        }
+        grid_values[b] = v;
+    }
+}
+
 // StartIndexList entries are dense: an empty cell gets (s, s) with s the start of the next
 // non-empty cell, as the counting build's prefix sum gives. Then the cells x0..x1 of a row
 // cover the sorted range cells[x0].x .. cells[x1].y, two loads whatever the row holds.

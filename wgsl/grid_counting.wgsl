@@ -1,8 +1,9 @@
 // The counting-sort grid build, an alternative to stages 2-4 (divide, bitonic sort,
 // find_start) that the numbers favour (docs/benchmarks.md): an atomic count per cell that also
 // hands each particle its rank inside the cell, an exclusive prefix sum over the cells
-// (scan.wgsl), then a scatter to start + rank that copies the particle into
-// ParticlePoolSorted as well. O(n + cells) instead of O(n log^2 n).
+// (scan.wgsl), then a scatter to start + rank. The rest (ordering within cells, the
+// StartIndexList, the copy into ParticlePoolSorted) is grid.wgsl's, shared with the bitonic
+// build. O(n + cells) instead of O(n log^2 n).
 #include "grid_bindings.wgsl"
 
 @group(0) @binding(12) var<storage, read_write> cell_counts: array<atomic<u32>>;
@@ -34,17 +35,6 @@ fn grid_count_divide(@builtin(global_invocation_id) gid: vec3<u32>,
 }
 
 @compute @workgroup_size(SIM_WORKGROUP)
-fn grid_cell_ranges(@builtin(global_invocation_id) gid: vec3<u32>,
-                    @builtin(num_workgroups) nwg: vec3<u32>) {
-    let c = linear_index(gid, nwg);
-    if (c >= u.num_cells) {
-        return;
-    }
-    let start = cell_starts[c];
-    cells[c] = vec2<u32>(start, start + atomicLoad(&cell_counts[c]));
-}
-
-@compute @workgroup_size(SIM_WORKGROUP)
 fn grid_scatter(@builtin(global_invocation_id) gid: vec3<u32>,
                 @builtin(num_workgroups) nwg: vec3<u32>) {
     let slot = linear_index(gid, nwg);
@@ -58,5 +48,4 @@ fn grid_scatter(@builtin(global_invocation_id) gid: vec3<u32>,
     let at = cell_starts[c] + slot_rank[slot];
     grid_keys[at] = c;
     grid_values[at] = slot;
-    sorted[at] = pool[slot];
 }
