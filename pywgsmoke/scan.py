@@ -27,12 +27,12 @@ def level_sizes(n: int) -> list[int]:
 class PrefixScan:
     """Exclusive scan of ``n`` u32 from one storage buffer into another (n >= 1)."""
 
-    def __init__(self, device, n: int, input_buf, output_buf):
+    def __init__(self, device, n: int, input_buf, output_buf, label: str = "scan"):
         if n < 1:
             raise ValueError(f"n={n}: a scan needs at least one element")
         if n > BLOCK * gpu.WEBGPU_DEFAULT_LIMITS["max-compute-workgroups-per-dimension"]:
             raise ValueError(f"n={n}: at most {BLOCK * 65535} elements")
-        self.device, self.n = device, n
+        self.device, self.n, self.label = device, n, label
         self.sizes = level_sizes(n)
         usage = wgpu.BufferUsage
         # raw[k]: block totals of level k (input of level k+1); scanned[k]: level k+1 scanned.
@@ -70,8 +70,8 @@ class PrefixScan:
 
     def encode(self, encoder, timer=None) -> None:
         for pipeline, group, groups in self._passes:
-            cpass = timer.compute_pass(encoder, "scan") if timer else \
-                encoder.begin_compute_pass(label="scan")
+            cpass = timer.compute_pass(encoder, self.label) if timer else \
+                encoder.begin_compute_pass(label=self.label)
             cpass.set_pipeline(pipeline)
             cpass.set_bind_group(0, group)
             cpass.dispatch_workgroups(groups)

@@ -55,6 +55,7 @@ STAGES = (
 _B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_KEYS, _B_VALUES = 0, 1, 2, 3, 4, 5
 _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 8, 9, 10, 11
 _B_CELL_COUNTS, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 13, 14, 15
+_B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
@@ -62,13 +63,13 @@ _KERNELS = {
     "emit_reserve": ("emit.wgsl", (_B_UNIFORMS, _B_COUNTERS)),
     "emit_particle": ("emit.wgsl", (_B_UNIFORMS, _B_POOL, _B_DEAD, _B_COUNTERS, _B_EMIT_POINTS)),
     "grid_particle_divide": (
-        "grid.wgsl", (_B_UNIFORMS, _B_POOL, _B_DEAD, _B_KEYS, _B_VALUES, _B_COUNTERS)),
+        "grid.wgsl", (_B_UNIFORMS, _B_POOL, _B_RELEASED, _B_KEYS, _B_VALUES, _B_COUNTERS)),
     "grid_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_ARGS_OUT)),
     "grid_particle_find_start": (
         "grid.wgsl", (_B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_ARGS)),
     # The counting-sort grid build (grid_sort="counting").
     "grid_count_divide": ("grid_counting.wgsl", (
-        _B_UNIFORMS, _B_POOL, _B_DEAD, _B_COUNTERS, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
+        _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_scatter": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_order_cells": ("grid.wgsl", (_B_KEYS, _B_VALUES, _B_ARGS)),
@@ -77,8 +78,12 @@ _KERNELS = {
     "simulate_particle_force": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS)),
     "simulate_particle": (
         "integrate.wgsl",
-        (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_VALUES, _B_COUNTERS, _B_ARGS, _B_SPHERES),
+        (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_RELEASED, _B_VALUES, _B_ARGS, _B_SPHERES),
     ),
+    # The end of every step: released slots back to DeadList, in slot order.
+    "dead_push": ("dead.wgsl", (
+        _B_UNIFORMS, _B_DEAD, _B_COUNTERS, _B_RELEASED, _B_RELEASED_RANK)),
+    "dead_commit": ("dead.wgsl", (_B_COUNTERS, _B_RELEASED_TOTAL)),
 }
 
 
@@ -188,7 +193,11 @@ class Simulation:
                                        extra_usage=wgpu.BufferUsage.INDIRECT),
             "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
             "slot_rank": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_rank"),
+            "released": gpu.storage_buffer(dev, 4 * n, label="Released"),
+            "released_rank": gpu.storage_buffer(dev, 4 * n, label="Released.rank"),
         }
+        self._release_scan = PrefixScan(dev, n, self.buffers["released"],
+                                        self.buffers["released_rank"], label="release_scan")
         self._make_scene_buffers()
         self.particle_buffer = self.buffers["pool"]
         self.counters_buffer = self.buffers["counters"]
@@ -222,6 +231,8 @@ class Simulation:
             _B_SPHERES: b["spheres"], _B_EMIT_POINTS: b["emit_points"], _B_ARGS_OUT: b["args"],
             _B_CELL_COUNTS: b["cell_counts"], _B_CELL_STARTS: b["cell_starts"],
             _B_SLOT_CELL: b["slot_cell"], _B_SLOT_RANK: b["slot_rank"],
+            _B_RELEASED: b["released"], _B_RELEASED_RANK: b["released_rank"],
+            _B_RELEASED_TOTAL: self._release_scan.total[0],
         }
         self._kernels = {}
         for entry, (file, bindings) in _KERNELS.items():
@@ -398,8 +409,10 @@ class Simulation:
             self.buffers["uniforms"], 0, self._uniforms(dt, emission).tobytes())
         encoder = self.device.create_command_encoder(label="simulation step")
         self._emission = emission
+        encoder.clear_buffer(self.buffers["released"])
         for stage in stages:
             getattr(self, f"_{stage}")(encoder, timer)
+        self._return_released(encoder, timer)
         if timer is not None:
             timer.resolve(encoder)
         self.device.queue.submit([encoder.finish()])
@@ -477,6 +490,12 @@ class Simulation:
 
     def _simulate_particle(self, encoder, timer):
         self._dispatch(encoder, timer, "simulate_particle", indirect=True)
+
+    def _return_released(self, encoder, timer):
+        """The slots released by this step's stages back to DeadList, in slot order."""
+        self._release_scan.encode(encoder, timer)
+        self._dispatch(encoder, timer, "dead_push", dispatch_size(self.capacity))
+        self._dispatch(encoder, timer, "dead_commit", (1, 1, 1))
 
 
 def _as_array(name: str, value, shape) -> np.ndarray:

@@ -100,17 +100,23 @@ def test_emission_is_deterministic_for_a_seed(device):
 
 
 def test_full_steps_are_repeatable(device):
+    # Particles die and their slots are reused all the time here. Released slots return to
+    # DeadList in slot order and each grid cell is ordered by slot, so the order the GPU ran
+    # its atomics in does not matter: two runs agree exactly.
     def run():
-        sim = Simulation(emitter_params(emit_rate=400.0), device=device)
-        for _ in range(60):
+        p = emitter_params(emit_rate=900.0, lifetime=0.3, lifetime_jitter=0.1,
+                           max_particles=600, open_top=True)
+        sim = Simulation(p, device=device)
+        for _ in range(300):
             sim.step()
         s = sim.read_particles()
-        return s.position[np.argsort(s.index)]
+        dead = sim.read_buffer("dead_list", np.uint32, sim.dead_count)
+        return s.index, s.position, s.velocity, dead, int(sim.read_counters()["killed"])
 
     a, b = run(), run()
-    assert a.shape == b.shape and len(a) > 50
-    # Summation order inside a cell may differ between runs: equal up to float rounding.
-    np.testing.assert_allclose(a, b, atol=1e-4)
+    assert a[4] > 500  # slots were reused many times over
+    for x, y in zip(a[:4], b[:4]):
+        np.testing.assert_array_equal(x, y)
 
 
 def test_exhausted_deadlist_stops_and_resumes_emission(device):

@@ -6,10 +6,11 @@
 @group(0) @binding(0) var<uniform> u: SimUniforms;
 @group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
 @group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
-@group(0) @binding(3) var<storage, read_write> dead_list: array<u32>;
 @group(0) @binding(4) var<storage, read_write> grid_keys: array<u32>;
 @group(0) @binding(5) var<storage, read_write> grid_values: array<u32>;
 // StartIndexList: per cell (start, end) into the sorted GridList, end exclusive; dense: an
 // empty cell holds (s, s), s where the next cell's particles start.
 @group(0) @binding(6) var<storage, read_write> cells: array<vec2<u32>>;
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
+// Per slot: 1 when released this step (release.wgsl).
+@group(0) @binding(16) var<storage, read_write> released: array<u32>;

@@ -7,12 +7,12 @@
 @group(0) @binding(0) var<uniform> u: SimUniforms;
 @group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
 @group(0) @binding(2) var<storage, read> sorted: array<Particle>;
-@group(0) @binding(3) var<storage, read_write> dead_list: array<u32>;
 @group(0) @binding(5) var<storage, read> grid_values: array<u32>;
-@group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 // Sphere obstacles: centre xyz and radius w, world m.
 @group(0) @binding(9) var<storage, read> spheres: array<vec4<f32>>;
+// Per slot: 1 when released this step (release.wgsl).
+@group(0) @binding(16) var<storage, read_write> released: array<u32>;
 
 // Particles are put back this far (m) inside a wall, so that the next grid_particle_divide
 // sees them inside the half-open domain.

@@ -1,10 +1,10 @@
-// Returning a slot to DeadList, shared by the stages that kill particles
-// (grid_particle_divide, simulate_particle). The including file declares `pool`, `dead_list`
-// and `counters` as read_write storage.
+// Freeing a slot, shared by the stages that kill particles (grid_particle_divide and its
+// counting twin, simulate_particle). Here the slot is only marked: dead.wgsl returns the
+// marked slots to DeadList at the end of the step, in slot order, so which slot the next
+// emission reuses does not depend on the order the killing invocations happened to run in.
+// The including file declares `pool` and `released` as read_write storage.
 
 fn release_slot(slot: u32) {
     pool[slot].lifetime = 0.0;
-    let at = atomicAdd(&counters.dead, 1u);
-    dead_list[at] = slot;
-    atomicAdd(&counters.killed, 1u);
+    released[slot] = 1u;
 }
