@@ -10,20 +10,11 @@
 fn grid_particle_divide(@builtin(global_invocation_id) gid: vec3<u32>,
                         @builtin(num_workgroups) nwg: vec3<u32>) {
     let slot = linear_index(gid, nwg);
-    if (slot >= u.capacity) {
-        return;
-    }
-    let p = pool[slot];
-    if (!(p.lifetime > 0.0)) {
-        return;
-    }
-    if (!inside_domain(p.position)) {
-        // Outside the grid (or not a number): back to DeadList, as the seed does.
-        release_slot(slot);
+    if (slot >= u.capacity || !in_grid(slot)) {
         return;
     }
     let at = atomicAdd(&counters.grid, 1u);
-    grid_keys[at] = cell_index(cell_coords(p.position));
+    grid_keys[at] = cell_index(cell_coords(pool[slot].position));
     grid_values[at] = slot;
 }
 

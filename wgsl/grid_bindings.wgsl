@@ -14,3 +14,17 @@
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 // Per slot: 1 when released this step (release.wgsl).
 @group(0) @binding(16) var<storage, read_write> released: array<u32>;
+
+// Is the particle in `slot` in the grid this step? A free slot is not; a particle outside the
+// grid (or not a number) is not either and goes back to the DeadList, as the seed does.
+fn in_grid(slot: u32) -> bool {
+    let p = pool[slot];
+    if (!(p.lifetime > 0.0)) {
+        return false;
+    }
+    if (!inside_domain(p.position)) {
+        release_slot(slot);
+        return false;
+    }
+    return true;
+}

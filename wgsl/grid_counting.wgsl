@@ -19,17 +19,11 @@ fn grid_count_divide(@builtin(global_invocation_id) gid: vec3<u32>,
     if (slot >= u.capacity) {
         return;
     }
-    let p = pool[slot];
-    if (!(p.lifetime > 0.0)) {
+    if (!in_grid(slot)) {
         slot_cell[slot] = INVALID;
         return;
     }
-    if (!inside_domain(p.position)) {
-        release_slot(slot);
-        slot_cell[slot] = INVALID;
-        return;
-    }
-    let c = cell_index(cell_coords(p.position));
+    let c = cell_index(cell_coords(pool[slot].position));
     slot_cell[slot] = c;
     slot_rank[slot] = atomicAdd(&cell_counts[c], 1u);
 }
