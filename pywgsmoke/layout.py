@@ -102,6 +102,10 @@ SIM_UNIFORMS_DTYPE = np.dtype(
 #: Bit flags of ``SimUniforms.flags`` (same values as in common.wgsl).
 FLAG_OPEN_TOP = 1
 FLAG_CLAMP_PRESSURE = 2
+FLAG_NEIGHBOUR_LIST = 4
+
+#: Neighbour-list slots per particle (NEIGHBOURS_MAX in sph.wgsl).
+NEIGHBOURS_MAX = 24
 
 #: A sphere obstacle on the GPU: centre xyz (world m) and radius (m) in one vec4.
 SPHERE_DTYPE = np.dtype([("center", *_V3), ("radius", "<f4")])

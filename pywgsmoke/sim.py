@@ -28,8 +28,10 @@ from .layout import (
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
     FLAG_CLAMP_PRESSURE,
+    FLAG_NEIGHBOUR_LIST,
     FLAG_OPEN_TOP,
     MAX_GROUPS_X,
+    NEIGHBOURS_MAX,
     PARTICLE_DTYPE,
     SIM_UNIFORMS_DTYPE,
     SIM_WORKGROUP,
@@ -56,6 +58,7 @@ _B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_KEYS, _B_VALUES = 0, 1, 2, 3, 4, 5
 _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 8, 9, 10, 11
 _B_CELL_COUNTS, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 13, 14, 15
 _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
+_B_NEIGHBOURS, _B_NEIGHBOUR_COUNT = 19, 20
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
@@ -73,9 +76,11 @@ _KERNELS = {
     "grid_scatter": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_order_cells": ("grid.wgsl", (_B_KEYS, _B_VALUES, _B_ARGS)),
-    "simulate_particle_density": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS)),
+    "simulate_particle_density": ("sph.wgsl", (
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS, _B_NEIGHBOURS, _B_NEIGHBOUR_COUNT)),
     "simulate_particle_pressure": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_ARGS)),
-    "simulate_particle_force": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS)),
+    "simulate_particle_force": ("sph.wgsl", (
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS, _B_NEIGHBOURS, _B_NEIGHBOUR_COUNT)),
     "simulate_particle": (
         "integrate.wgsl",
         (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_RELEASED, _B_VALUES, _B_ARGS, _B_SPHERES),
@@ -141,6 +146,13 @@ class Simulation:
         self.device = device if device is not None else gpu.get_device()
         self.capacity = self.params.max_particles
         self._check_device_limits()
+        limits = self.device.limits
+        fits = 4 * self.capacity * (NEIGHBOURS_MAX + 1) <= min(
+            limits["max-storage-buffer-binding-size"], limits["max-buffer-size"])
+        #: The force pass reads a neighbour list written by the density pass, when the list
+        #: fits the device's buffer limit (NEIGHBOURS_MAX slots a particle); otherwise it
+        #: searches the grid again. Same sums either way.
+        self.neighbour_list = self.params.neighbour_list and fits
 
         from .sort import BitonicSorter
 
@@ -193,6 +205,11 @@ class Simulation:
                                        extra_usage=wgpu.BufferUsage.INDIRECT),
             "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
             "slot_rank": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_rank"),
+            "neighbours": gpu.storage_buffer(
+                dev, 4 * n * (NEIGHBOURS_MAX + 1) if self.neighbour_list else 16,
+                label="Neighbours"),
+            "neighbour_count": gpu.storage_buffer(
+                dev, 4 * n if self.neighbour_list else 16, label="Neighbours.count"),
             "released": gpu.storage_buffer(dev, 4 * n, label="Released"),
             "released_rank": gpu.storage_buffer(dev, 4 * n, label="Released.rank"),
         }
@@ -233,6 +250,7 @@ class Simulation:
             _B_SLOT_CELL: b["slot_cell"], _B_SLOT_RANK: b["slot_rank"],
             _B_RELEASED: b["released"], _B_RELEASED_RANK: b["released_rank"],
             _B_RELEASED_TOTAL: self._release_scan.total[0],
+            _B_NEIGHBOURS: b["neighbours"], _B_NEIGHBOUR_COUNT: b["neighbour_count"],
         }
         self._kernels = {}
         for entry, (file, bindings) in _KERNELS.items():
@@ -257,7 +275,8 @@ class Simulation:
             u[name] = value
         u["capacity"], u["sphere_count"] = self.capacity, len(p.spheres)
         u["flags"] = (FLAG_OPEN_TOP if p.open_top else 0) | (
-            FLAG_CLAMP_PRESSURE if p.clamp_pressure else 0)
+            FLAG_CLAMP_PRESSURE if p.clamp_pressure else 0) | (
+            FLAG_NEIGHBOUR_LIST if self.neighbour_list else 0)
         u["emitter_center"], u["emitter_radius"] = p.emitter_position, p.emitter_radius
         u["emitter_velocity"], u["emit_jitter"] = p.emit_velocity, p.emit_jitter
         u["emitter_u"], u["emitter_v"] = eu, ev

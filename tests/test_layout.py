@@ -39,6 +39,9 @@ def test_wgsl_flags_match_python():
     assert f"FLAG_OPEN_TOP: u32 = {layout.FLAG_OPEN_TOP}u" in code
     assert f"FLAG_CLAMP_PRESSURE: u32 = {layout.FLAG_CLAMP_PRESSURE}u" in code
     assert f"SIM_WORKGROUP: u32 = {layout.SIM_WORKGROUP}u" in code
+    assert f"FLAG_NEIGHBOUR_LIST: u32 = {layout.FLAG_NEIGHBOUR_LIST}u" in code
+    sph = load_source("sph.wgsl").code
+    assert f"NEIGHBOURS_MAX: u32 = {layout.NEIGHBOURS_MAX}u" in sph
     assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code
 
 

@@ -322,3 +322,38 @@ def test_finer_grid_gives_the_same_sums(device, cells_per_h):
     np.testing.assert_allclose(s.density[order], rho, rtol=2e-5)
     force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
     np.testing.assert_allclose(s.force[order], force, rtol=0, atol=2e-4 * np.abs(force).max())
+
+
+def test_neighbour_list_gives_the_grid_search_sums_exactly(device):
+    results = []
+    for listed in (True, False):
+        sim = make(device, neighbour_list=listed, clamp_pressure=False)
+        assert sim.neighbour_list is listed
+        pos, vel, life = block(sim, 500, seed=31, speed=0.2)
+        sim.set_particles(pos, vel, life)
+        sim.step(dt=1e-4)
+        s = sim.read_particles()
+        results.append(s.force[np.argsort(s.index)])
+    # The list holds the pairs in the grid search's order: the same sums to the bit.
+    np.testing.assert_array_equal(results[0], results[1])
+    assert np.abs(results[0]).max() > 0
+
+
+def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
+    from pywgsmoke.layout import NEIGHBOURS_MAX
+
+    sim = make(device, clamp_pressure=False)
+    p = sim.params
+    # A dense clump: every particle has far more than NEIGHBOURS_MAX neighbours within h.
+    rng = np.random.default_rng(5)
+    pos = (np.array([0.0, 0.7, 0.0]) + (rng.random((120, 3)) - 0.5) * 0.05).astype(np.float32)
+    vel = (rng.standard_normal((120, 3)) * 0.1).astype(np.float32)
+    sim.set_particles(pos, vel, np.ones(120))
+    sim.step(dt=1e-4)
+    counts = sim.read_buffer("neighbour_count", np.uint32, 120)
+    assert (counts > NEIGHBOURS_MAX).all()
+    s = sim.read_particles()
+    order = np.argsort(s.index)
+    rho = ref.density(pos, p)
+    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
+    np.testing.assert_allclose(s.force[order], force, rtol=0, atol=2e-4 * np.abs(force).max())

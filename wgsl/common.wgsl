@@ -71,6 +71,7 @@ struct SimUniforms {
 
 const FLAG_OPEN_TOP: u32 = 1u;        // the box has no lid: particles above domain_max.y die
 const FLAG_CLAMP_PRESSURE: u32 = 2u;  // p = max(k (rho - rho0), 0)
+const FLAG_NEIGHBOUR_LIST: u32 = 4u;  // density pass lists neighbours for the force pass
 
 const INVALID: u32 = 0xffffffffu;
 
