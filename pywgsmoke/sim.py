@@ -146,13 +146,6 @@ class Simulation:
         self.device = device if device is not None else gpu.get_device()
         self.capacity = self.params.max_particles
         self._check_device_limits()
-        limits = self.device.limits
-        fits = 4 * self.capacity * (NEIGHBOURS_MAX + 1) <= min(
-            limits["max-storage-buffer-binding-size"], limits["max-buffer-size"])
-        #: The force pass reads a neighbour list written by the density pass, when the list
-        #: fits the device's buffer limit (NEIGHBOURS_MAX slots a particle); otherwise it
-        #: searches the grid again. Same sums either way.
-        self.neighbour_list = self.params.neighbour_list and fits
 
         from .sort import BitonicSorter
 
@@ -205,11 +198,6 @@ class Simulation:
                                        extra_usage=wgpu.BufferUsage.INDIRECT),
             "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
             "slot_rank": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_rank"),
-            "neighbours": gpu.storage_buffer(
-                dev, 4 * n * (NEIGHBOURS_MAX + 1) if self.neighbour_list else 16,
-                label="Neighbours"),
-            "neighbour_count": gpu.storage_buffer(
-                dev, 4 * n if self.neighbour_list else 16, label="Neighbours.count"),
             "released": gpu.storage_buffer(dev, 4 * n, label="Released"),
             "released_rank": gpu.storage_buffer(dev, 4 * n, label="Released.rank"),
         }
@@ -220,8 +208,20 @@ class Simulation:
         self.counters_buffer = self.buffers["counters"]
 
     def _make_scene_buffers(self) -> None:
-        """The buffers whose size follows the parameters: grid cells, spheres, emitter."""
-        dev, p = self.device, self.params
+        """The buffers whose size follows the parameters: grid cells, spheres, emitter, the
+        neighbour list."""
+        dev, p, n = self.device, self.params, self.capacity
+        limits = dev.limits
+        fits = 4 * n * (NEIGHBOURS_MAX + 1) <= min(
+            limits["max-storage-buffer-binding-size"], limits["max-buffer-size"])
+        #: The force pass reads a neighbour list written by the density pass, when the list
+        #: fits the device's buffer limit (NEIGHBOURS_MAX slots a particle); otherwise it
+        #: searches the grid again. Same sums either way.
+        self.neighbour_list = p.neighbour_list and fits
+        self.buffers["neighbours"] = gpu.storage_buffer(
+            dev, 4 * n * (NEIGHBOURS_MAX + 1) if self.neighbour_list else 16, label="Neighbours")
+        self.buffers["neighbour_count"] = gpu.storage_buffer(
+            dev, 4 * n if self.neighbour_list else 16, label="Neighbours.count")
         self._emit_points = disc_lattice(p.emitter_radius, p.lattice_spacing)
         points4 = np.zeros((len(self._emit_points), 4), np.float32)
         points4[:, :2] = self._emit_points

@@ -357,3 +357,16 @@ def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
     rho = ref.density(pos, p)
     force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
     np.testing.assert_allclose(s.force[order], force, rtol=0, atol=2e-4 * np.abs(force).max())
+
+
+def test_neighbour_list_can_be_switched_live(device):
+    sim = make(device, neighbour_list=False)
+    pos, vel, life = block(sim, 300, seed=41)
+    sim.set_particles(pos, vel, life)
+    sim.step(dt=1e-4)
+    off = sim.read_particles().force
+    sim.set_particles(pos, vel, life)
+    sim.set_params(sim.params.replace(neighbour_list=True))
+    assert sim.neighbour_list and sim.buffers["neighbours"].size > 16
+    sim.step(dt=1e-4)
+    np.testing.assert_array_equal(sim.read_particles().force, off)
