@@ -67,3 +67,19 @@ def test_bench_bad_input_one_line_exit_2(device, args, match):
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and match in lines[0], r.stderr
+
+
+@pytest.mark.parametrize(
+    "args,match",
+    [
+        (("--time-scale", "0"), "--time-scale=0.0"),
+        (("--time-scale", "2"), "--time-scale=2.0"),
+        (("--dt", "0.5"), "--dt=0.5"),
+        (("--plot", "/no/such/folder/growth.png"), "folder does not exist"),
+    ],
+)
+def test_bench_growth_bad_input(args, match):
+    r = run_cli("bench", "growth", *args)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and match in lines[0], r.stderr
