@@ -241,7 +241,8 @@ class SmokeApp:
             p = self.sim.params
             changes = {}
             for name, low, high in (("stiffness", 0.1, 20.0), ("viscosity", 0.0, 0.2),
-                                    ("buoyancy", 0.0, 20.0), ("emit_rate", 0.0, 2000.0)):
+                                    ("buoyancy", 0.0, 20.0), ("air_drag", 0.0, 20.0),
+                                    ("emit_rate", 0.0, 2000.0)):
                 moved, value = imgui.slider_float(name, getattr(p, name), low, high)
                 if moved:
                     changes[name] = max(value, 1e-6) if name == "stiffness" else value

@@ -96,6 +96,10 @@ SIM_UNIFORMS_DTYPE = np.dtype(
         ("emit_layer_interval", "<f4"),
         ("emit_spacing", "<f4"),
         ("cell_reach", "<u4"),
+        ("air_drag", "<f4"),
+        ("_pad3", "<f4"),
+        ("_pad4", "<f4"),
+        ("_pad5", "<f4"),
     ]
 )
 

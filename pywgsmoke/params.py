@@ -65,6 +65,9 @@ class SimParams:
     clamp_pressure: bool = True
     """True: p = max(k (rho - rho0), 0), no attraction between sparse particles (see
     docs/physics.md). False: eq. 6 as written, negative pressures included."""
+    air_drag: float = 0.0
+    """Drag toward still air, 1/s: an extra acceleration -air_drag * v. 0 (the seed's model)
+    is none; a few per second calms the fast rise of sparse smoke (docs/physics.md)."""
     wind: Vec3 = (0.0, 0.0, 0.0)
     """External force density added to every particle's force, N/m^3; (0, 0, 0) is none."""
     spheres: tuple = field(default_factory=_default_spheres)
@@ -121,6 +124,7 @@ class SimParams:
         _range("buoyancy", self.buoyancy, -math.inf, math.inf)
         _range("dt", self.dt, 0.0, MAX_DT, low_open=True)
         _range("restitution", self.restitution, 0.0, 1.0)
+        _range("air_drag", self.air_drag, 0.0, 1000.0)
         _range("emitter_radius", self.emitter_radius, 0.0, math.inf, low_open=True)
         _range("emit_rate", self.emit_rate, 0.0, 1e7)
         _range("emit_jitter", self.emit_jitter, 0.0, 1.0)

@@ -52,6 +52,7 @@ HELP = {
     "simulation.open_top": "no lid: smoke leaving at the top is removed",
     "simulation.restitution": "normal velocity kept on a bounce, 0..1",
     "simulation.clamp_pressure": "p = max(k (rho - rho0), 0)",
+    "simulation.air_drag": "1/s, drag toward still air (0: none, the seed's model)",
     "simulation.seed": "random seed of the emission",
     "simulation.grid_sort": '"counting" or "bitonic"',
     "emitter.position": "disc centre, m",

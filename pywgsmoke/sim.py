@@ -266,6 +266,7 @@ class Simulation:
         u["domain_min"], u["domain_max"] = p.domain_min, p.domain_max
         u["cell_size"], u["particle_mass"] = p.cell_size, p.particle_mass
         u["cell_reach"] = p.cells_per_h
+        u["air_drag"] = p.air_drag
         u["grid_dims"], u["num_cells"] = p.grid_dims, p.num_cells
         u["gravity"], u["dt"], u["wind"] = p.gravity, dt, p.wind
         u["rest_density"], u["stiffness"], u["viscosity"] = p.rest_density, p.stiffness, p.viscosity

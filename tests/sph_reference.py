@@ -60,7 +60,7 @@ def integrate(pos, vel, rho, force, p: SimParams, dt: float):
     """
     g = np.asarray(p.gravity)
     ext = p.buoyancy * (rho - p.rest_density)[:, None] * g[None, :] + np.asarray(p.wind)
-    acc = (force + ext) / rho[:, None]
+    acc = (force + ext) / rho[:, None] - p.air_drag * vel.astype(np.float64)
     v = vel.astype(np.float64) + dt * acc
     x = pos.astype(np.float64) + dt * v
     gap = 1e-5

@@ -46,6 +46,7 @@ BAD = [
     ("spheres", (((0.0, math.nan, 0.0), 0.1),), r"spheres\[0\].center\[1\]=nan"),
     ("spheres", ((1, 2, 3),), r"spheres\[0\]"),
     ("seed", -1, "seed=-1"),
+    ("air_drag", -1.0, "air_drag=-1.0"),
     ("cells_per_h", 0, "cells_per_h=0"),
     ("grid_sort", "quick", "grid_sort=.quick."),
     ("domain_min", (0.6, 0.0, 0.0), "domain_min"),

@@ -223,8 +223,9 @@ def test_internal_forces_conserve_momentum(device):
 # simulate_particle: buoyancy, wind, Euler, collisions, write-back, lifetime
 
 
-def test_integrate_against_reference(device):
-    sim = make(device, wind=(0.3, 0.0, -0.2), clamp_pressure=False)
+@pytest.mark.parametrize("air_drag", [0.0, 3.0])
+def test_integrate_against_reference(device, air_drag):
+    sim = make(device, wind=(0.3, 0.0, -0.2), clamp_pressure=False, air_drag=air_drag)
     pos, vel, life = block(sim, 300, seed=5, speed=0.2)
     sim.set_particles(pos, vel, life)
     dt = 0.005

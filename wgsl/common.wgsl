@@ -67,6 +67,10 @@ struct SimUniforms {
     emit_layer_interval: f32,   // s between layers
     emit_spacing: f32,          // lattice spacing of emitted particles, m
     cell_reach: u32,            // cells per h: a neighbour is at most this many cells away
+    air_drag: f32,              // 1/s: drag toward still air, a = -air_drag v (0: none)
+    _pad3: f32,
+    _pad4: f32,
+    _pad5: f32,
 }
 
 const FLAG_OPEN_TOP: u32 = 1u;        // the box has no lid: particles above domain_max.y die

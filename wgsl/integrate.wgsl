@@ -46,7 +46,8 @@ fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
 
     // Buoyancy replaces gravity: f_b = b (rho - rho0) g, upward where rho < rho0.
     let external_force = u.buoyancy * (p.density - u.rest_density) * u.gravity + u.wind;
-    let acceleration = (p.force + external_force) / p.density;
+    // Drag toward still air (SimParams.air_drag; 0 in the seed's model) as an acceleration.
+    let acceleration = (p.force + external_force) / p.density - u.air_drag * p.velocity;
     p.velocity += u.dt * acceleration;
     p.position += u.dt * p.velocity;
 
