@@ -28,6 +28,11 @@ fn grid_dispatch_args() {
     args_out = DispatchArgs(x, select(0u, y, groups > 0u), 1u, n);
 }
 
+// Is sorted GridList entry i the first of its cell?
+fn first_of_cell(i: u32) -> bool {
+    return i == 0u || grid_keys[i - 1u] != grid_keys[i];
+}
+
 // Within a cell the GridList order so far follows the order the atomics ran in, which on most
 // GPUs (and across llvmpipe's threads) differs from run to run; the neighbour sums, and with
 // them the simulation, would differ by rounding. Each cell's slots are ordered ascending here:
@@ -40,10 +45,10 @@ fn grid_order_cells(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= n) {
         return;
     }
-    let key = grid_keys[i];
-    if (i > 0u && grid_keys[i - 1u] == key) {
-        return;  // not the first of its cell
+    if (!first_of_cell(i)) {
+        return;
     }
+    let key = grid_keys[i];
     var end = i + 1u;
     while (end < n && grid_keys[end] == key) {
         end++;
@@ -72,9 +77,13 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
         return;
     }
     let key = grid_keys[i];
-    if (i == 0u || grid_keys[i - 1u] != key) {
+    if (first_of_cell(i)) {
         // The empty cells between the previous key and this one start (and end) here.
-        var c = select(0u, grid_keys[i - 1u] + 1u, i > 0u);
+        // (Not a select(): it would read grid_keys[i - 1] for i = 0 too.)
+        var c = 0u;
+        if (i > 0u) {
+            c = grid_keys[i - 1u] + 1u;
+        }
         for (; c < key; c++) {
             cells[c] = vec2<u32>(i, i);
         }
