@@ -68,6 +68,7 @@ class SmokeApp:
         self.fps = 0.0
         self.speed = 1.0  # simulated seconds per wall second, last frame
         self.pass_ms: dict[str, float] = {}
+        self.alive = 0  # living particles, as of the last timed frame
         self.frames = 0
         self._last_time = None
         self._drag = None  # (mode, x, y) while a button is held
@@ -193,7 +194,9 @@ class SmokeApp:
         self.renderer.render(self.sim, self.camera, target=texture,
                              timer=self.timer if timed else None)
         if timed:
+            # Readbacks wait for the GPU: the overlay's figures refresh every 30th frame only.
             self.pass_ms = self.timer.read()
+            self.alive = self.sim.alive_count
         if self.gui is not None:
             self.gui.render()
         self.frames += 1
@@ -207,7 +210,7 @@ class SmokeApp:
     def title(self) -> str:
         state = "paused" if self.paused else f"x{self.speed:.2f} real time"
         gpu_ms = sum(self.pass_ms.values())
-        return (f"pywgsmoke - {self.fps:.1f} FPS - {self.sim.alive_count} particles - "
+        return (f"pywgsmoke - {self.fps:.1f} FPS - {self.alive} particles - "
                 f"GPU {gpu_ms:.1f} ms - {state} - view {self.view} (h: help)")
 
     # ----------------------------------------------------------------------------------------
@@ -231,7 +234,7 @@ class SmokeApp:
         imgui.set_next_window_pos((10, 10), imgui.Cond_.once)
         imgui.set_next_window_size((330, 0), imgui.Cond_.once)
         imgui.begin("pywgsmoke")
-        imgui.text(f"{self.fps:.1f} FPS, {self.sim.alive_count} particles")
+        imgui.text(f"{self.fps:.1f} FPS, {self.alive} particles")
         imgui.text(f"{'paused' if self.paused else f'x{self.speed:.2f} real time'}, "
                    f"t = {self.sim.time:.2f} s")
         if self.pass_ms and imgui.collapsing_header("GPU ms per pass"):
