@@ -44,7 +44,7 @@ COUNTERS_DTYPE = np.dtype(
         ("emit_base", "<u4"),
         ("emitted", "<u4"),
         ("killed", "<u4"),
-        ("_pad0", "<u4"),
+        ("groups", "<u4"),
         ("_pad1", "<u4"),
     ]
 )
@@ -108,8 +108,12 @@ FLAG_OPEN_TOP = 1
 FLAG_CLAMP_PRESSURE = 2
 FLAG_NEIGHBOUR_LIST = 4
 
-#: Neighbour-list slots per particle (NEIGHBOURS_MAX in sph.wgsl).
-NEIGHBOURS_MAX = 24
+#: Neighbour-list entries (first sorted index, 32 neighbour bits) per particle
+#: (NEIGHBOUR_ENTRIES in sph.wgsl), and the neighbour count that says they did not fit.
+NEIGHBOUR_ENTRIES = 12
+LIST_OVERFLOW = 0xFFFFFFFF
+#: Particles of one cell the density pass handles together (GROUP_SIZE in common.wgsl).
+GROUP_SIZE = 4
 
 #: A sphere obstacle on the GPU: centre xyz (world m) and radius (m) in one vec4.
 SPHERE_DTYPE = np.dtype([("center", *_V3), ("radius", "<f4")])

@@ -31,7 +31,7 @@ from .layout import (
     FLAG_NEIGHBOUR_LIST,
     FLAG_OPEN_TOP,
     MAX_GROUPS_X,
-    NEIGHBOURS_MAX,
+    NEIGHBOUR_ENTRIES,
     PARTICLE_DTYPE,
     SIM_UNIFORMS_DTYPE,
     SIM_WORKGROUP,
@@ -58,7 +58,7 @@ _B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_KEYS, _B_VALUES = 0, 1, 2, 3, 4, 5
 _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 8, 9, 10, 11
 _B_CELL_COUNTS, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 13, 14, 15
 _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
-_B_NEIGHBOURS, _B_NEIGHBOUR_COUNT = 19, 20
+_B_NEIGHBOURS, _B_NEIGHBOUR_COUNT, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 20, 21, 22, 23
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
@@ -76,8 +76,11 @@ _KERNELS = {
     "grid_scatter": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_order_cells": ("grid.wgsl", (_B_KEYS, _B_VALUES, _B_ARGS)),
+    "grid_groups": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_COUNTERS, _B_ARGS, _B_GROUPS)),
+    "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
     "simulate_particle_density": ("sph.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS, _B_NEIGHBOURS, _B_NEIGHBOUR_COUNT)),
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_NEIGHBOUR_COUNT, _B_GROUPS,
+        _B_GROUP_ARGS)),
     "simulate_particle_pressure": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_ARGS)),
     "simulate_particle_force": ("sph.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS, _B_NEIGHBOURS, _B_NEIGHBOUR_COUNT)),
@@ -196,6 +199,11 @@ class Simulation:
             "counters": gpu.storage_buffer(dev, COUNTERS_DTYPE.itemsize, label="Counters"),
             "args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize, label="DispatchArgs",
                                        extra_usage=wgpu.BufferUsage.INDIRECT),
+            # Density groups (up to GROUP_SIZE particles of a cell) and the dispatch over them.
+            "groups": gpu.storage_buffer(dev, 4 * n, label="DensityGroups"),
+            "group_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
+                                             label="DensityGroups.args",
+                                             extra_usage=wgpu.BufferUsage.INDIRECT),
             "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
             "slot_rank": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_rank"),
             "released": gpu.storage_buffer(dev, 4 * n, label="Released"),
@@ -212,14 +220,15 @@ class Simulation:
         neighbour list."""
         dev, p, n = self.device, self.params, self.capacity
         limits = dev.limits
-        fits = 4 * n * (NEIGHBOURS_MAX + 1) <= min(
+        list_bytes = 8 * n * NEIGHBOUR_ENTRIES
+        fits = list_bytes <= min(
             limits["max-storage-buffer-binding-size"], limits["max-buffer-size"])
         #: The force pass reads a neighbour list written by the density pass, when the list
-        #: fits the device's buffer limit (NEIGHBOURS_MAX slots a particle); otherwise it
+        #: fits the device's buffer limit (NEIGHBOUR_ENTRIES a particle); otherwise it
         #: searches the grid again. Same sums either way.
         self.neighbour_list = p.neighbour_list and fits
         self.buffers["neighbours"] = gpu.storage_buffer(
-            dev, 4 * n * (NEIGHBOURS_MAX + 1) if self.neighbour_list else 16, label="Neighbours")
+            dev, list_bytes if self.neighbour_list else 16, label="Neighbours")
         self.buffers["neighbour_count"] = gpu.storage_buffer(
             dev, 4 * n if self.neighbour_list else 16, label="Neighbours.count")
         self._emit_points = disc_lattice(p.emitter_radius, p.lattice_spacing)
@@ -251,6 +260,8 @@ class Simulation:
             _B_RELEASED: b["released"], _B_RELEASED_RANK: b["released_rank"],
             _B_RELEASED_TOTAL: self._release_scan.total[0],
             _B_NEIGHBOURS: b["neighbours"], _B_NEIGHBOUR_COUNT: b["neighbour_count"],
+            _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
+            _B_GROUP_ARGS_OUT: b["group_args"],
         }
         self._kernels = {}
         for entry, (file, bindings) in _KERNELS.items():
@@ -447,14 +458,16 @@ class Simulation:
             raise ValueError(f"dt={dt!r}: allowed range (0, {MAX_DT}] s")
         return float(dt)
 
-    def _dispatch(self, encoder, timer, entry: str, groups=None, indirect: bool = False):
+    def _dispatch(self, encoder, timer, entry: str, groups=None, indirect: bool | str = False):
         pipeline, group = self._kernels[entry]
         cpass = timer.compute_pass(encoder, entry) if timer else encoder.begin_compute_pass(
             label=entry)
         cpass.set_pipeline(pipeline)
         cpass.set_bind_group(0, group)
         if indirect:
-            cpass.dispatch_workgroups_indirect(self.buffers["args"], 0)
+            # indirect=True: over the particles in the grid; a buffer name: its own args.
+            args = self.buffers["args" if indirect is True else indirect]
+            cpass.dispatch_workgroups_indirect(args, 0)
         else:
             cpass.dispatch_workgroups(*groups)
         cpass.end()
@@ -498,9 +511,12 @@ class Simulation:
         self._dispatch(encoder, timer, "grid_order_cells", indirect=True)
         encoder.clear_buffer(self.buffers["cells"])
         self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
+        encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
+        self._dispatch(encoder, timer, "grid_groups", indirect=True)
+        self._dispatch(encoder, timer, "group_dispatch_args", (1, 1, 1))
 
     def _simulate_particle_density(self, encoder, timer):
-        self._dispatch(encoder, timer, "simulate_particle_density", indirect=True)
+        self._dispatch(encoder, timer, "simulate_particle_density", indirect="group_args")
 
     def _simulate_particle_pressure(self, encoder, timer):
         self._dispatch(encoder, timer, "simulate_particle_pressure", indirect=True)

@@ -41,8 +41,22 @@ def test_wgsl_flags_match_python():
     assert f"SIM_WORKGROUP: u32 = {layout.SIM_WORKGROUP}u" in code
     assert f"FLAG_NEIGHBOUR_LIST: u32 = {layout.FLAG_NEIGHBOUR_LIST}u" in code
     sph = load_source("sph.wgsl").code
-    assert f"NEIGHBOURS_MAX: u32 = {layout.NEIGHBOURS_MAX}u" in sph
+    assert f"NEIGHBOUR_ENTRIES: u32 = {layout.NEIGHBOUR_ENTRIES}u" in sph
+    assert f"LIST_OVERFLOW: u32 = {layout.LIST_OVERFLOW:#x}u" in sph
+    assert f"GROUP_SIZE: u32 = {layout.GROUP_SIZE}u" in code
     assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code
+
+
+def test_particle_is_three_vec4s_for_the_vec4_views():
+    # sph.wgsl reads ParticlePoolSorted as (position, density), (velocity, pressure),
+    # (force, lifetime): one vec4 load brings two fields.
+    d = layout.PARTICLE_DTYPE
+    assert d.itemsize == 48
+    offsets = {name: d.fields[name][1] for name in d.names}
+    assert offsets == {"position": 0, "density": 12, "velocity": 16, "pressure": 28,
+                       "force": 32, "lifetime": 44}
+    size, fields = layout.wgsl_struct_layout(load_source("particle.wgsl").code, "Particle")
+    assert size == 48 and {k: v[0] for k, v in fields.items()} == offsets
 
 
 def test_every_wgsl_struct_is_defined_once():

@@ -340,19 +340,49 @@ def test_neighbour_list_gives_the_grid_search_sums_exactly(device):
     assert np.abs(results[0]).max() > 0
 
 
-def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
-    from pywgsmoke.layout import NEIGHBOURS_MAX
+def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
+    from pywgsmoke.layout import NEIGHBOUR_ENTRIES, PARTICLE_DTYPE
 
-    sim = make(device, clamp_pressure=False)
-    p = sim.params
-    # A dense clump: every particle has far more than NEIGHBOURS_MAX neighbours within h.
-    rng = np.random.default_rng(5)
-    pos = (np.array([0.0, 0.7, 0.0]) + (rng.random((120, 3)) - 0.5) * 0.05).astype(np.float32)
-    vel = (rng.standard_normal((120, 3)) * 0.1).astype(np.float32)
-    sim.set_particles(pos, vel, np.ones(120))
+    sim = make(device)
+    n = 500
+    pos, vel, life = block(sim, n, seed=7)
+    sim.set_particles(pos, vel, life)
     sim.step(dt=1e-4)
-    counts = sim.read_buffer("neighbour_count", np.uint32, 120)
-    assert (counts > NEIGHBOURS_MAX).all()
+    sorted_pos = sim.read_buffer("sorted", PARTICLE_DTYPE, n)["position"].astype(np.float64)
+    counts = sim.read_buffer("neighbour_count", np.uint32, n)
+    entries = sim.read_buffer("neighbours", np.uint32, 2 * n * NEIGHBOUR_ENTRIES)
+    entries = entries.reshape(n, NEIGHBOUR_ENTRIES, 2)
+    h2 = sim.params.smoothing_radius ** 2
+    d2 = ((sorted_pos[:, None, :] - sorted_pos[None, :, :]) ** 2).sum(axis=2)
+    near = (d2 < h2) & ~np.eye(n, dtype=bool)
+    assert near.sum(axis=1).mean() > 5  # a real test: the block is at rest density
+    for i in range(n):
+        listed = []
+        for first, bits in entries[i]:
+            listed += [int(first) + b for b in range(32) if bits >> b & 1]
+            if len(listed) >= counts[i]:
+                break
+        # Every neighbour once, none else, in ascending order within each window.
+        assert counts[i] == len(listed) == near[i].sum()
+        assert sorted(listed) == list(np.flatnonzero(near[i]))
+
+
+def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
+    from pywgsmoke.layout import LIST_OVERFLOW, NEIGHBOUR_ENTRIES
+
+    n = 600
+    sim = make(device, clamp_pressure=False, max_particles=n)
+    p = sim.params
+    # A dense clump inside a 2x2x2 block of cells: each particle sees at most 4 occupied rows
+    # of ~150 candidates, far more than NEIGHBOUR_ENTRIES windows of 32.
+    assert n / 4 / 32 * 4 > NEIGHBOUR_ENTRIES
+    rng = np.random.default_rng(5)
+    pos = (np.array([0.0, 0.7, 0.0]) + (rng.random((n, 3)) - 0.5) * 0.05).astype(np.float32)
+    vel = (rng.standard_normal((n, 3)) * 0.1).astype(np.float32)
+    sim.set_particles(pos, vel, np.ones(n))
+    sim.step(dt=1e-4)
+    counts = sim.read_buffer("neighbour_count", np.uint32, n)
+    assert (counts == LIST_OVERFLOW).all()
     s = sim.read_particles()
     order = np.argsort(s.index)
     rho = ref.density(pos, p)

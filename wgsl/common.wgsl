@@ -14,7 +14,7 @@ struct Counters {
     emit_base: atomic<u32>,   // DeadList index of the first reserved slot
     emitted: atomic<u32>,     // particles emitted since the last reset
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
-    _pad0: u32,
+    groups: atomic<u32>,      // density groups listed this frame (grid.wgsl: grid_groups)
     _pad1: u32,
 }
 
@@ -78,6 +78,10 @@ const FLAG_CLAMP_PRESSURE: u32 = 2u;  // p = max(k (rho - rho0), 0)
 const FLAG_NEIGHBOUR_LIST: u32 = 4u;  // density pass lists neighbours for the force pass
 
 const INVALID: u32 = 0xffffffffu;
+
+// Particles of one cell that the density pass handles together, one per vec4 lane
+// (pywgsmoke.layout.GROUP_SIZE; sph.wgsl explains why).
+const GROUP_SIZE: u32 = 4u;
 
 // Invocations per workgroup of the simulation kernels (pywgsmoke.layout.SIM_WORKGROUP).
 const SIM_WORKGROUP: u32 = 64u;

@@ -1,10 +1,20 @@
 // Stages 2 and 4 of the seed: grid_particle_divide (cell index per particle, the GridList) and
 // grid_particle_find_start (StartIndexList from the sorted GridList, and the copy of the
-// particles into ParticlePoolSorted). The sort of stage 3 is sort.wgsl.
+// particles into ParticlePoolSorted, then the list of density groups). The sort of stage 3 is
+// sort.wgsl.
 #include "grid_bindings.wgsl"
 
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(11) var<storage, read_write> args_out: DispatchArgs;
+// The density groups: the sorted index where each starts (sph.wgsl reads them), and the
+// indirect dispatch over them.
+@group(0) @binding(21) var<storage, read_write> groups: array<u32>;
+@group(0) @binding(23) var<storage, read_write> group_args_out: DispatchArgs;
+// ParticlePool and ParticlePoolSorted as three vec4 a particle, for the copy in
+// grid_particle_find_start only (no entry point uses both views of a buffer): three loads and
+// three stores instead of one per field (on llvmpipe each is a loop over the SIMD lanes).
+@group(0) @binding(1) var<storage, read_write> pool4: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> sorted4: array<vec4<f32>>;
 
 @compute @workgroup_size(SIM_WORKGROUP)
 fn grid_particle_divide(@builtin(global_invocation_id) gid: vec3<u32>,
@@ -18,14 +28,18 @@ fn grid_particle_divide(@builtin(global_invocation_id) gid: vec3<u32>,
     grid_values[at] = slot;
 }
 
+// The indirect dispatch over n invocations (folded into y past MAX_GROUPS_X workgroups).
+fn dispatch_over(n: u32) -> DispatchArgs {
+    let wgs = (n + SIM_WORKGROUP - 1u) / SIM_WORKGROUP;
+    let x = min(wgs, MAX_GROUPS_X);
+    let y = select(1u, (wgs + MAX_GROUPS_X - 1u) / MAX_GROUPS_X, wgs > 0u);
+    return DispatchArgs(x, select(0u, y, wgs > 0u), 1u, n);
+}
+
 // One invocation: the indirect dispatch size over the particles now in the grid.
 @compute @workgroup_size(1)
 fn grid_dispatch_args() {
-    let n = atomicLoad(&counters.grid);
-    let groups = (n + SIM_WORKGROUP - 1u) / SIM_WORKGROUP;
-    let x = min(groups, MAX_GROUPS_X);
-    let y = select(1u, (groups + MAX_GROUPS_X - 1u) / MAX_GROUPS_X, groups > 0u);
-    args_out = DispatchArgs(x, select(0u, y, groups > 0u), 1u, n);
+    args_out = dispatch_over(atomicLoad(&counters.grid));
 }
 
 // Is sorted GridList entry i the first of its cell?
@@ -97,5 +111,29 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
             }
         }
     }
-    sorted[i] = pool[grid_values[i]];
+    let src = 3u * grid_values[i];
+    sorted4[3u * i] = pool4[src];
+    sorted4[3u * i + 1u] = pool4[src + 1u];
+    sorted4[3u * i + 2u] = pool4[src + 2u];
+}
+
+// Density groups: each cell's sorted range cut into runs of GROUP_SIZE from its start (the
+// last run may be shorter); every particle is in exactly one. The list's order follows the
+// atomics, which changes nothing: each group's results depend on its particles only.
+@compute @workgroup_size(SIM_WORKGROUP)
+fn grid_groups(@builtin(global_invocation_id) gid: vec3<u32>,
+               @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_index(gid, nwg);
+    if (i >= args.count) {
+        return;
+    }
+    if ((i - cells[grid_keys[i]].x) % GROUP_SIZE == 0u) {
+        groups[atomicAdd(&counters.groups, 1u)] = i;
+    }
+}
+
+// One invocation: the indirect dispatch size over the density groups.
+@compute @workgroup_size(1)
+fn group_dispatch_args() {
+    group_args_out = dispatch_over(atomicLoad(&counters.groups));
 }

@@ -23,6 +23,7 @@ fn in_grid(slot: u32) -> bool {
         return false;
     }
     if (!inside_domain(p.position)) {
+        pool[slot].lifetime = 0.0;
         release_slot(slot);
         return false;
     }

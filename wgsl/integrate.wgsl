@@ -5,8 +5,9 @@
 #include "release.wgsl"
 
 @group(0) @binding(0) var<uniform> u: SimUniforms;
-@group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
-@group(0) @binding(2) var<storage, read> sorted: array<Particle>;
+// ParticlePool and ParticlePoolSorted as three vec4 a particle (see simulate_particle).
+@group(0) @binding(1) var<storage, read_write> pool: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> sorted: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read> grid_values: array<u32>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 // Sphere obstacles: centre xyz and radius w, world m.
@@ -27,6 +28,9 @@ fn bounce(v: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return v;
 }
 
+// One exit for every path: a particle is read and written as three vec4 (position|density,
+// velocity|pressure, force|lifetime; tests/test_layout.py checks the layout), three loads and
+// three stores instead of one per field (on llvmpipe each is a loop over the SIMD lanes).
 @compute @workgroup_size(SIM_WORKGROUP)
 fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
                      @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -34,56 +38,61 @@ fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= args.count) {
         return;
     }
-    var p = sorted[i];
+    let a = sorted[3u * i];
+    let b = sorted[3u * i + 1u];
+    let f = sorted[3u * i + 2u];
+    var position = a.xyz;
+    let density = a.w;
+    var velocity = b.xyz;
+    let lifetime = f.w - u.dt;
     let slot = grid_values[i];
 
-    p.lifetime -= u.dt;
-    if (!(p.lifetime > 0.0)) {
-        pool[slot] = p;
-        release_slot(slot);
-        return;
-    }
+    var gone = !(lifetime > 0.0);
+    if (!gone) {
+        // Buoyancy replaces gravity: f_b = b (rho - rho0) g, upward where rho < rho0.
+        let external_force = u.buoyancy * (density - u.rest_density) * u.gravity + u.wind;
+        // Drag toward still air (SimParams.air_drag; 0 in the seed's model) as an
+        // acceleration.
+        let acceleration = (f.xyz + external_force) / density - u.air_drag * velocity;
+        velocity += u.dt * acceleration;
+        position += u.dt * velocity;
 
-    // Buoyancy replaces gravity: f_b = b (rho - rho0) g, upward where rho < rho0.
-    let external_force = u.buoyancy * (p.density - u.rest_density) * u.gravity + u.wind;
-    // Drag toward still air (SimParams.air_drag; 0 in the seed's model) as an acceleration.
-    let acceleration = (p.force + external_force) / p.density - u.air_drag * p.velocity;
-    p.velocity += u.dt * acceleration;
-    p.position += u.dt * p.velocity;
+        for (var s = 0u; s < u.sphere_count; s++) {
+            let sphere = spheres[s];
+            let d = position - sphere.xyz;
+            let dist = length(d);
+            if (dist < sphere.w) {
+                let n = select(vec3<f32>(0.0, 1.0, 0.0), d / dist, dist > 0.0);
+                position = sphere.xyz + n * (sphere.w + WALL_GAP);
+                velocity = bounce(velocity, n);
+            }
+        }
 
-    for (var s = 0u; s < u.sphere_count; s++) {
-        let sphere = spheres[s];
-        let d = p.position - sphere.xyz;
-        let dist = length(d);
-        if (dist < sphere.w) {
-            let n = select(vec3<f32>(0.0, 1.0, 0.0), d / dist, dist > 0.0);
-            p.position = sphere.xyz + n * (sphere.w + WALL_GAP);
-            p.velocity = bounce(p.velocity, n);
+        let lo = u.domain_min + vec3<f32>(WALL_GAP);
+        let hi = u.domain_max - vec3<f32>(WALL_GAP);
+        let open_top = (u.flags & FLAG_OPEN_TOP) != 0u;
+        if (open_top && position.y > hi.y) {
+            gone = true;
+        } else {
+            for (var axis = 0; axis < 3; axis++) {
+                var n = vec3<f32>(0.0);
+                n[axis] = 1.0;
+                if (position[axis] < lo[axis]) {
+                    position[axis] = lo[axis];
+                    velocity = bounce(velocity, n);
+                } else if (position[axis] > hi[axis]) {
+                    position[axis] = hi[axis];
+                    velocity = bounce(velocity, -n);
+                }
+            }
+            // Only a position that is not a number is outside now (the walls clamp the rest).
+            gone = !inside_domain(position);
         }
     }
-
-    let lo = u.domain_min + vec3<f32>(WALL_GAP);
-    let hi = u.domain_max - vec3<f32>(WALL_GAP);
-    let open_top = (u.flags & FLAG_OPEN_TOP) != 0u;
-    if (open_top && p.position.y > hi.y) {
-        pool[slot] = p;
-        release_slot(slot);
-        return;
-    }
-    for (var axis = 0; axis < 3; axis++) {
-        var n = vec3<f32>(0.0);
-        n[axis] = 1.0;
-        if (p.position[axis] < lo[axis]) {
-            p.position[axis] = lo[axis];
-            p.velocity = bounce(p.velocity, n);
-        } else if (p.position[axis] > hi[axis]) {
-            p.position[axis] = hi[axis];
-            p.velocity = bounce(p.velocity, -n);
-        }
-    }
-    pool[slot] = p;
-    if (!inside_domain(p.position)) {
-        // Only a position that is not a number gets here (the walls clamp the rest).
+    if (gone) {
         release_slot(slot);
     }
+    pool[3u * slot] = vec4<f32>(position, density);
+    pool[3u * slot + 1u] = vec4<f32>(velocity, b.w);
+    pool[3u * slot + 2u] = vec4<f32>(f.xyz, select(lifetime, 0.0, gone));
 }

@@ -2,9 +2,9 @@
 // counting twin, simulate_particle). Here the slot is only marked: dead.wgsl returns the
 // marked slots to DeadList at the end of the step, in slot order, so which slot the next
 // emission reuses does not depend on the order the killing invocations happened to run in.
-// The including file declares `pool` and `released` as read_write storage.
+// The including file declares `released` as read_write storage; the caller also sets the
+// slot's lifetime to 0 (through whichever view of ParticlePool it holds).
 
 fn release_slot(slot: u32) {
-    pool[slot].lifetime = 0.0;
     released[slot] = 1u;
 }

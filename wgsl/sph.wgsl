@@ -6,83 +6,167 @@
 #include "common.wgsl"
 
 @group(0) @binding(0) var<uniform> u: SimUniforms;
-@group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
+// ParticlePoolSorted seen as three vec4 a particle, particle.wgsl's fields in order:
+// (position, density), (velocity, pressure), (force, lifetime); tests/test_layout.py checks
+// the offsets. One load brings two fields: on llvmpipe every load of another invocation's
+// data is a loop over the SIMD lanes, and the field-by-field loads of a Particle were four.
+@group(0) @binding(2) var<storage, read_write> sorted: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read> cells: array<vec2<u32>>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 // The neighbour list the density pass writes and the force pass reads (when FLAG_NEIGHBOUR_LIST
-// is set): for sorted particle i, neighbour_count[i] sorted indices j != i with r_ij < h at
-// neighbours[i * (NEIGHBOURS_MAX + 1) ..], in the order the grid search meets them; the last
-// slot is a spare the branch-free writes dump non-neighbours into. A count above
-// NEIGHBOURS_MAX means they did not fit: the force pass searches the grid again for i.
-@group(0) @binding(19) var<storage, read_write> neighbours: array<u32>;
+// is set). For sorted particle i, neighbour_count[i] neighbours j != i with r_ij < h, stored
+// as entries (first, bits) at neighbours[i * NEIGHBOUR_ENTRIES ..]: bit b of `bits` stands for
+// sorted particle first + b. Entries follow the grid search's order (rows, then j ascending),
+// so the force pass meets the pairs in the order the search would. LIST_OVERFLOW in
+// neighbour_count means they did not fit: the force pass searches the grid again for i.
+// Bit masks instead of one index per neighbour: the density pass stores once per row, not
+// once per candidate.
+@group(0) @binding(19) var<storage, read_write> neighbours: array<vec2<u32>>;
 @group(0) @binding(20) var<storage, read_write> neighbour_count: array<u32>;
+// The density groups (grid.wgsl: grid_groups): the sorted index of each group's first
+// particle, group_args.count of them.
+@group(0) @binding(21) var<storage, read> groups: array<u32>;
+@group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
 
-// Slots per particle in the neighbour list (pywgsmoke.layout.NEIGHBOURS_MAX). About 11
-// particles lie within h at rest density; compressed smoke holds more, and overflows to the
-// grid search.
-const NEIGHBOURS_MAX: u32 = 24u;
+// Entries per particle in the neighbour list (pywgsmoke.layout.NEIGHBOUR_ENTRIES): a row of
+// cells within reach gives one entry per 32 candidates, and with one cell per h a particle
+// sees 9 rows.
+const NEIGHBOUR_ENTRIES: u32 = 12u;
+const LIST_OVERFLOW: u32 = 0xffffffffu;
 
 // Below this distance (as a fraction of h) two particles count as coincident: r_ij/|r_ij| is
 // undefined there, so the pair is pushed apart along x, in opposite directions for the two
 // partners (momentum stays conserved).
 const COINCIDENT: f32 = 1e-5;
 
-// The sorted range of the particles in row (y, z) of the grid that can lie within h of p:
-// empty when the row's y-z extent is h or more away, otherwise only the cells the sphere of
-// radius h around p cuts in x. StartIndexList is dense (see grid.wgsl), so the cells x0..x1
-// are the range cells[x0].x .. cells[x1].y.
-fn row_range(p: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
+// The sorted range of the particles in row (y, z) of the grid that can lie within h of a
+// point of the box [lo3, hi3] (world m): empty when the row's y-z extent is h or more away,
+// otherwise only the cells the box grown by h cuts in x. StartIndexList is dense (see
+// grid.wgsl), so the cells x0..x1 are the range cells[x0].x .. cells[x1].y. For a box that is
+// a point this is exactly the search of one particle; a bigger box gives a superset, in the
+// same order.
+fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
     let lo = u.domain_min.yz + vec2<f32>(f32(y), f32(z)) * u.cell_size;
-    let gap = max(max(lo - p.yz, p.yz - (lo + u.cell_size)), vec2<f32>(0.0));
+    let gap = max(max(lo - hi3.yz, lo3.yz - (lo + u.cell_size)), vec2<f32>(0.0));
     let d2 = dot(gap, gap);
     if (d2 >= u.h2) {
         return vec2<u32>(0u, 0u);
     }
     let w = sqrt(u.h2 - d2);
     let last = i32(u.grid_dims.x) - 1;
-    let x0 = clamp(i32(floor((p.x - w - u.domain_min.x) / u.cell_size)), 0, last);
-    let x1 = clamp(i32(floor((p.x + w - u.domain_min.x) / u.cell_size)), 0, last);
+    let x0 = clamp(i32(floor((lo3.x - w - u.domain_min.x) / u.cell_size)), 0, last);
+    let x1 = clamp(i32(floor((hi3.x + w - u.domain_min.x) / u.cell_size)), 0, last);
     let base = u.grid_dims.x * (u32(y) + u.grid_dims.y * u32(z));
     return vec2<u32>(cells[base + u32(x0)].x, cells[base + u32(x1)].y);
 }
 
+// Store one entry of particle i's neighbour list (when there is room) and return how many it
+// has now. The entries past NEIGHBOUR_ENTRIES are only counted: the force pass then searches.
+fn list_entry(i: u32, entries: u32, first: u32, bits: u32) -> u32 {
+    if (entries < NEIGHBOUR_ENTRIES) {
+        neighbours[i * NEIGHBOUR_ENTRIES + entries] = vec2<u32>(first, bits);
+    }
+    return entries + 1u;
+}
+
+// The neighbour bits of one window of candidates [first, first + 32) for the group's four
+// lanes, self bits cleared, into the lists; returns the entry counts.
+fn list_window(ids: vec4<u32>, valid: vec4<bool>, first: u32, bits_in: vec4<u32>,
+               entries_in: vec4<u32>) -> vec4<u32> {
+    let rel = ids - vec4<u32>(first);  // wraps past 32 for ids before the window
+    let self_bit = select(vec4<u32>(0u), vec4<u32>(1u) << (rel & vec4<u32>(31u)),
+                          rel < vec4<u32>(32u));
+    let bits = select(vec4<u32>(0u), bits_in & ~self_bit, valid);
+    var entries = entries_in;
+    if (bits.x != 0u) { entries.x = list_entry(ids.x, entries.x, first, bits.x); }
+    if (bits.y != 0u) { entries.y = list_entry(ids.y, entries.y, first, bits.y); }
+    if (bits.z != 0u) { entries.z = list_entry(ids.z, entries.z, first, bits.z); }
+    if (bits.w != 0u) { entries.w = list_entry(ids.w, entries.w, first, bits.w); }
+    return entries;
+}
+
+// Density (eq. 2) for a group of up to GROUP_SIZE = 4 particles of one cell, one per vec4
+// lane: every candidate position is loaded once for the four, which is what the neighbour
+// search costs (on llvmpipe a load of another invocation's data is a loop over the SIMD lanes).
+// The rows searched cover the group's bounding box grown by h, a superset of each particle's
+// own search in the same order; the candidates beyond h add exactly 0, so every sum is the
+// one the particle's own search gives, to the bit.
 @compute @workgroup_size(SIM_WORKGROUP)
 fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                              @builtin(num_workgroups) nwg: vec3<u32>) {
-    let i = linear_index(gid, nwg);
-    if (i >= args.count) {
+    let g = linear_index(gid, nwg);
+    if (g >= group_args.count) {
         return;
     }
-    let pi = sorted[i].position;
-    let c = cell_coords(pi);
+    let first = groups[g];
+    let p0 = sorted[3u * first].xyz;
+    let c = cell_coords(p0);
+    let size = min(cells[cell_index(c)].y - first, GROUP_SIZE);
+    // Lanes past the group's end repeat its last particle; their results are dropped.
+    let ids = min(vec4<u32>(first) + vec4<u32>(0u, 1u, 2u, 3u), vec4<u32>(first + size - 1u));
+    let valid = vec4<u32>(0u, 1u, 2u, 3u) < vec4<u32>(size);
+    let p1 = sorted[3u * ids.y].xyz;
+    let p2 = sorted[3u * ids.z].xyz;
+    let p3 = sorted[3u * ids.w].xyz;
+    let px = vec4<f32>(p0.x, p1.x, p2.x, p3.x);
+    let py = vec4<f32>(p0.y, p1.y, p2.y, p3.y);
+    let pz = vec4<f32>(p0.z, p1.z, p2.z, p3.z);
+    let lo3 = min(min(p0, p1), min(p2, p3));
+    let hi3 = max(max(p0, p1), max(p2, p3));
+    let h2 = vec4<f32>(u.h2);
     let dims = vec3<i32>(u.grid_dims);
     let reach = i32(u.cell_reach);
     let listed = (u.flags & FLAG_NEIGHBOUR_LIST) != 0u;
-    let first = i * (NEIGHBOURS_MAX + 1u);
-    var count = 0u;
-    var sum = 0.0;
+    var sum = vec4<f32>(0.0);
+    var entries = vec4<u32>(0u);
+    var listed_count = vec4<u32>(0u);
     for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
         for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
-            let range = row_range(pi, y, z);
-            for (var j = range.x; j < range.y; j++) {
-                let d = pi - sorted[j].position;
-                let r2 = dot(d, d);
-                // The self term (j = i, r = 0) is included, as eq. 2 says.
-                sum += w_poly6(r2, u.h2, 1.0);
-                // Branch free: every candidate is stored, at the next free slot, or over the
-                // spare slot NEIGHBOURS_MAX when it is no neighbour or the list is full.
+            let range = row_range(lo3, hi3, y, z);
+            // Windows of 32 candidates, one neighbour bit each. (On llvmpipe an `if` runs its
+            // body under a lane mask whatever the condition: the list stores sit outside the
+            // candidate loop so that they run once a window, not once a candidate.)
+            for (var window = range.x; window < range.y; window += 32u) {
+                var bits = vec4<u32>(0u);
+                for (var j = window; j < min(window + 32u, range.y); j++) {
+                    let q = sorted[3u * j].xyz;
+                    let dx = px - q.x;
+                    let dy = py - q.y;
+                    let dz = pz - q.z;
+                    // Written out as w_poly6(dot(d, d), h2, 1) is for one particle (the same
+                    // operations, so the same rounding); the self term j = i is included
+                    // (eq. 2).
+                    let r2 = dx * dx + dy * dy + dz * dz;
+                    let d = max(h2 - r2, vec4<f32>(0.0));
+                    sum += d * d * d;
+                    bits |= select(vec4<u32>(0u), vec4<u32>(1u << (j - window)), r2 < h2);
+                }
                 if (listed) {
-                    let near = r2 < u.h2 && j != i;
-                    let slot = select(NEIGHBOURS_MAX, min(count, NEIGHBOURS_MAX), near);
-                    neighbours[first + slot] = j;
-                    count += select(0u, 1u, near);
+                    entries = list_window(ids, valid, window, bits, entries);
+                    listed_count += countOneBits(bits);
                 }
             }
         }
     }
-    sorted[i].density = u.particle_mass * u.poly6 * sum;
+    let rho = u.particle_mass * u.poly6 * sum;
+    // Each particle counted itself once in its own cell's row (the self bit is not stored).
+    let count = select(listed_count - vec4<u32>(1u), vec4<u32>(LIST_OVERFLOW),
+                       entries > vec4<u32>(NEIGHBOUR_ENTRIES));
+    sorted[3u * ids.x].w = rho.x;
     if (listed) {
-        neighbour_count[i] = count;
+        neighbour_count[ids.x] = count.x;
+    }
+    if (valid.y) {
+        sorted[3u * ids.y].w = rho.y;
+        if (listed) { neighbour_count[ids.y] = count.y; }
+    }
+    if (valid.z) {
+        sorted[3u * ids.z].w = rho.z;
+        if (listed) { neighbour_count[ids.z] = count.z; }
+    }
+    if (valid.w) {
+        sorted[3u * ids.w].w = rho.w;
+        if (listed) { neighbour_count[ids.w] = count.w; }
     }
 }
 
@@ -93,11 +177,25 @@ fn simulate_particle_pressure(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= args.count) {
         return;
     }
-    var p = u.stiffness * (sorted[i].density - u.rest_density);
+    var p = u.stiffness * (sorted[3u * i].w - u.rest_density);
     if ((u.flags & FLAG_CLAMP_PRESSURE) != 0u) {
         p = max(p, 0.0);
     }
-    sorted[i].pressure = p;
+    sorted[3u * i + 1u].w = p;
+}
+
+// What the force pass reads of a particle: (position, density) and (velocity, pressure).
+struct ForceInput {
+    position: vec3<f32>,
+    density: f32,
+    velocity: vec3<f32>,
+    pressure: f32,
+}
+
+fn force_input(j: u32) -> ForceInput {
+    let a = sorted[3u * j];
+    let b = sorted[3u * j + 1u];
+    return ForceInput(a.xyz, a.w, b.xyz, b.w);
 }
 
 // The pressure and viscosity terms of one pair (i, j) with r_ij < h, without the constant
@@ -107,7 +205,8 @@ struct PairTerms {
     viscosity: vec3<f32>,
 }
 
-fn pair_terms(i: u32, me: Particle, j: u32, other: Particle, d: vec3<f32>, r2: f32) -> PairTerms {
+fn pair_terms(i: u32, me: ForceInput, j: u32, other: ForceInput, d: vec3<f32>,
+              r2: f32) -> PairTerms {
     var r = sqrt(r2);
     var dir = vec3<f32>(select(-1.0, 1.0, i < j), 0.0, 0.0);
     if (r > COINCIDENT * u.h) {
@@ -130,20 +229,30 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= args.count) {
         return;
     }
-    let me = sorted[i];
+    let me = force_input(i);
     var pressure_sum = vec3<f32>(0.0);
     var viscosity_sum = vec3<f32>(0.0);
-    var count = NEIGHBOURS_MAX + 1u;
+    var count = LIST_OVERFLOW;
     if ((u.flags & FLAG_NEIGHBOUR_LIST) != 0u) {
         count = neighbour_count[i];
     }
-    if (count <= NEIGHBOURS_MAX) {
+    if (count != LIST_OVERFLOW) {
         // The density pass listed exactly the pairs within h, in the grid search's order: the
         // same sums as below, over about a fifth of the pairs.
-        let first = i * (NEIGHBOURS_MAX + 1u);
+        let base = i * NEIGHBOUR_ENTRIES;
+        var entry = 0u;
+        var window = 0u;
+        var bits = 0u;
         for (var n = 0u; n < count; n++) {
-            let j = neighbours[first + n];
-            let other = sorted[j];
+            if (bits == 0u) {
+                let e = neighbours[base + entry];
+                window = e.x;
+                bits = e.y;
+                entry++;
+            }
+            let j = window + firstTrailingBit(bits);
+            bits &= bits - 1u;
+            let other = force_input(j);
             let d = me.position - other.position;
             let t = pair_terms(i, me, j, other, d, dot(d, d));
             pressure_sum += t.pressure;
@@ -155,9 +264,9 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
         let reach = i32(u.cell_reach);
         for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
             for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
-                let range = row_range(me.position, y, z);
+                let range = row_range(me.position, me.position, y, z);
                 for (var j = range.x; j < range.y; j++) {
-                    let other = sorted[j];
+                    let other = force_input(j);
                     let d = me.position - other.position;
                     let r2 = dot(d, d);
                     if (j == i || r2 >= u.h2) {
@@ -170,6 +279,7 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
             }
         }
     }
-    sorted[i].force = u.particle_mass
+    let force = u.particle_mass
         * (u.spiky_grad * pressure_sum + (u.viscosity * u.visc_lap) * viscosity_sum);
+    sorted[3u * i + 2u] = vec4<f32>(force, sorted[3u * i + 2u].w);
 }
