@@ -38,7 +38,7 @@ from .layout import (
     SPHERE_DTYPE,
     counters_offset,
 )
-from .params import MAX_DT, SimParams
+from .params import MAX_DT, MAX_SPHERES, SimParams
 from .scan import PrefixScan
 
 #: The stages of one step, in the seed's order.
@@ -74,7 +74,8 @@ _KERNELS = {
     "grid_count_divide": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_scatter": ("grid_counting.wgsl", (
-        _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK)),
+        _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK,
+        _B_COUNTERS, _B_GROUPS)),
     "grid_order_cells": ("grid.wgsl", (_B_KEYS, _B_VALUES, _B_ARGS)),
     "grid_groups": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_COUNTERS, _B_ARGS, _B_GROUPS)),
     "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
@@ -234,7 +235,10 @@ class Simulation:
         self._emit_points = disc_lattice(p.emitter_radius, p.lattice_spacing)
         points4 = np.zeros((len(self._emit_points), 4), np.float32)
         points4[:, :2] = self._emit_points
-        spheres = np.zeros(max(1, len(p.spheres)), SPHERE_DTYPE)
+        # A uniform buffer of MAX_SPHERES: every invocation reads the same sphere at a time,
+        # and a uniform load is one load where a storage load is one per SIMD lane on
+        # llvmpipe.
+        spheres = np.zeros(MAX_SPHERES, SPHERE_DTYPE)
         for i, (center, radius) in enumerate(p.spheres):
             spheres[i] = (center, radius)
         self.buffers["cells"] = gpu.storage_buffer(
@@ -245,7 +249,8 @@ class Simulation:
                                                          label="GridCount.cell_starts")
         self._scan = PrefixScan(dev, p.num_cells, self.buffers["cell_counts"],
                                 self.buffers["cell_starts"])
-        self.buffers["spheres"] = gpu.upload(dev, spheres, label="Spheres")
+        self.buffers["spheres"] = dev.create_buffer_with_data(
+            label="Spheres", data=spheres.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
         self.buffers["emit_points"] = gpu.upload(dev, points4, label="EmitterLattice")
 
     def _make_kernels(self) -> None:
@@ -506,13 +511,15 @@ class Simulation:
             (self.buffers["counters"], counters_offset("grid")), timer=timer)
 
     def _grid_particle_find_start(self, encoder, timer):
-        if self.params.grid_sort == "counting":
+        counting = self.params.grid_sort == "counting"
+        encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
+        if counting:  # the scatter also lists the density groups
             self._dispatch(encoder, timer, "grid_scatter", dispatch_size(self.capacity))
         self._dispatch(encoder, timer, "grid_order_cells", indirect=True)
         encoder.clear_buffer(self.buffers["cells"])
         self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
-        encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
-        self._dispatch(encoder, timer, "grid_groups", indirect=True)
+        if not counting:
+            self._dispatch(encoder, timer, "grid_groups", indirect=True)
         self._dispatch(encoder, timer, "group_dispatch_args", (1, 1, 1))
 
     def _simulate_particle_density(self, encoder, timer):

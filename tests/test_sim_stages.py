@@ -141,7 +141,10 @@ def test_counting_and_bitonic_builds_agree(device):
         cells = sim.read_buffer("cells", np.uint32, 2 * sim.params.num_cells).reshape(-1, 2)
         args = sim.read_buffer("args", DISPATCH_ARGS_DTYPE, 1)[0]
         copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
-        results[grid_sort] = (int(c["dead"]), n, keys, cells, values, tuple(args), copy)
+        groups = np.sort(sim.read_buffer("groups", np.uint32, int(c["groups"])))
+        group_args = sim.read_buffer("group_args", DISPATCH_ARGS_DTYPE, 1)[0]
+        assert group_args["count"] == len(groups)
+        results[grid_sort] = (int(c["dead"]), n, keys, cells, values, tuple(args), copy, groups)
     a, b = results["bitonic"], results["counting"]
     assert a[0] == b[0] and a[1] == b[1] == 600
     np.testing.assert_array_equal(a[2], b[2])
@@ -152,6 +155,12 @@ def test_counting_and_bitonic_builds_agree(device):
         assert (np.diff(a[4][a[2] == cell].astype(np.int64)) > 0).all()
     assert a[5] == b[5]
     np.testing.assert_array_equal(a[6], b[6])
+    # Density groups: every GROUP_SIZE-th place of each cell, from both builds.
+    from pywgsmoke.layout import GROUP_SIZE
+
+    starts = [s for lo, hi in a[3] if hi > lo for s in range(lo, hi, GROUP_SIZE)]
+    np.testing.assert_array_equal(a[7], np.array(starts))
+    np.testing.assert_array_equal(b[7], a[7])
 
 
 # ---------------------------------------------------------------------------------------------

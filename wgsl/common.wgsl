@@ -79,6 +79,9 @@ const FLAG_NEIGHBOUR_LIST: u32 = 4u;  // density pass lists neighbours for the f
 
 const INVALID: u32 = 0xffffffffu;
 
+// Most sphere obstacles (pywgsmoke.params.MAX_SPHERES).
+const MAX_SPHERES: u32 = 64u;
+
 // Particles of one cell that the density pass handles together, one per vec4 lane
 // (pywgsmoke.layout.GROUP_SIZE; sph.wgsl explains why).
 const GROUP_SIZE: u32 = 4u;

@@ -6,9 +6,7 @@
 
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(11) var<storage, read_write> args_out: DispatchArgs;
-// The density groups: the sorted index where each starts (sph.wgsl reads them), and the
-// indirect dispatch over them.
-@group(0) @binding(21) var<storage, read_write> groups: array<u32>;
+// The indirect dispatch over the density groups.
 @group(0) @binding(23) var<storage, read_write> group_args_out: DispatchArgs;
 // ParticlePool and ParticlePoolSorted as three vec4 a particle, for the copy in
 // grid_particle_find_start only (no entry point uses both views of a buffer): three loads and
@@ -117,9 +115,10 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
     sorted4[3u * i + 2u] = pool4[src + 2u];
 }
 
-// Density groups: each cell's sorted range cut into runs of GROUP_SIZE from its start (the
-// last run may be shorter); every particle is in exactly one. The list's order follows the
-// atomics, which changes nothing: each group's results depend on its particles only.
+// Density groups for the bitonic build (the counting build lists them in grid_scatter): each
+// cell's sorted range cut into runs of GROUP_SIZE from its start (the last run may be
+// shorter); every particle is in exactly one. The list's order follows the atomics, which
+// changes nothing: each group's results depend on its particles only.
 @compute @workgroup_size(SIM_WORKGROUP)
 fn grid_groups(@builtin(global_invocation_id) gid: vec3<u32>,
                @builtin(num_workgroups) nwg: vec3<u32>) {

@@ -12,6 +12,9 @@
 // empty cell holds (s, s), s where the next cell's particles start.
 @group(0) @binding(6) var<storage, read_write> cells: array<vec2<u32>>;
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
+// The density groups: the sorted index where each starts (sph.wgsl reads them; grid.wgsl
+// explains them), Counters.groups of them.
+@group(0) @binding(21) var<storage, read_write> groups: array<u32>;
 // Per slot: 1 when released this step (release.wgsl).
 @group(0) @binding(16) var<storage, read_write> released: array<u32>;
 

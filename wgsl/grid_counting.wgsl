@@ -39,7 +39,13 @@ fn grid_scatter(@builtin(global_invocation_id) gid: vec3<u32>,
     if (c == INVALID) {
         return;
     }
-    let at = cell_starts[c] + slot_rank[slot];
+    let rank = slot_rank[slot];
+    let at = cell_starts[c] + rank;
     grid_keys[at] = c;
     grid_values[at] = slot;
+    // The density groups start at every GROUP_SIZE-th place of a cell (grid.wgsl:
+    // grid_groups); places, not slots, so ordering the cells later changes nothing.
+    if (rank % GROUP_SIZE == 0u) {
+        groups[atomicAdd(&counters.groups, 1u)] = at;
+    }
 }

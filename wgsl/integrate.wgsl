@@ -10,8 +10,8 @@
 @group(0) @binding(2) var<storage, read> sorted: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read> grid_values: array<u32>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
-// Sphere obstacles: centre xyz and radius w, world m.
-@group(0) @binding(9) var<storage, read> spheres: array<vec4<f32>>;
+// Sphere obstacles: centre xyz and radius w, world m; the first u.sphere_count are in use.
+@group(0) @binding(9) var<uniform> spheres: array<vec4<f32>, MAX_SPHERES>;
 // Per slot: 1 when released this step (release.wgsl).
 @group(0) @binding(16) var<storage, read_write> released: array<u32>;
 
