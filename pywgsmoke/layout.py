@@ -108,8 +108,9 @@ FLAG_OPEN_TOP = 1
 FLAG_CLAMP_PRESSURE = 2
 FLAG_NEIGHBOUR_LIST = 4
 
-#: Neighbour-list entries (first sorted index, 32 neighbour bits) per particle
-#: (NEIGHBOUR_ENTRIES in sph.wgsl), and the neighbour count that says they did not fit.
+#: Neighbour-list slots (first sorted index, 32 neighbour bits) per particle
+#: (NEIGHBOUR_ENTRIES in sph.wgsl; the last is a spare, so one fewer entries fit), and the
+#: neighbour count that says they did not fit.
 NEIGHBOUR_ENTRIES = 12
 LIST_OVERFLOW = 0xFFFFFFFF
 #: Particles of one cell the density pass handles together (GROUP_SIZE in common.wgsl).

@@ -28,9 +28,10 @@
 @group(0) @binding(21) var<storage, read> groups: array<u32>;
 @group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
 
-// Entries per particle in the neighbour list (pywgsmoke.layout.NEIGHBOUR_ENTRIES): a row of
-// cells within reach gives one entry per 32 candidates, and with one cell per h a particle
-// sees 9 rows.
+// Slots per particle in the neighbour list (pywgsmoke.layout.NEIGHBOUR_ENTRIES): a row of
+// cells within reach gives one entry per 32 candidates that hold a neighbour, and with one
+// cell per h a particle sees 9 rows. The last slot is a spare that the branch-free writes dump
+// into, so NEIGHBOUR_ENTRIES - 1 entries fit.
 const NEIGHBOUR_ENTRIES: u32 = 12u;
 const LIST_OVERFLOW: u32 = 0xffffffffu;
 
@@ -60,13 +61,16 @@ fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
     return vec2<u32>(cells[base + u32(x0)].x, cells[base + u32(x1)].y);
 }
 
-// Store one entry of particle i's neighbour list (when there is room) and return how many it
-// has now. The entries past NEIGHBOUR_ENTRIES are only counted: the force pass then searches.
-fn list_entry(i: u32, entries: u32, first: u32, bits: u32) -> u32 {
-    if (entries < NEIGHBOUR_ENTRIES) {
-        neighbours[i * NEIGHBOUR_ENTRIES + entries] = vec2<u32>(first, bits);
-    }
-    return entries + 1u;
+// Write one window of particle i's neighbour list and return how many entries it has now. The
+// write happens whether the window holds a neighbour or not (at the next free slot, which the
+// next window then overwrites; at the spare slot when the list is full or the lane is not a
+// particle): on llvmpipe a store under a data-dependent condition costs a mispredicted branch
+// per SIMD lane, a plain one does not. Entries past the spare are only counted: the force pass
+// then searches the grid.
+fn list_entry(i: u32, entries: u32, first: u32, bits: u32, valid: bool) -> u32 {
+    let slot = select(NEIGHBOUR_ENTRIES - 1u, min(entries, NEIGHBOUR_ENTRIES - 1u), valid);
+    neighbours[i * NEIGHBOUR_ENTRIES + slot] = vec2<u32>(first, bits);
+    return entries + select(0u, 1u, bits != 0u);
 }
 
 // The neighbour bits of one window of candidates [first, first + 32) for the group's four
@@ -78,10 +82,10 @@ fn list_window(ids: vec4<u32>, valid: vec4<bool>, first: u32, bits_in: vec4<u32>
                           rel < vec4<u32>(32u));
     let bits = select(vec4<u32>(0u), bits_in & ~self_bit, valid);
     var entries = entries_in;
-    if (bits.x != 0u) { entries.x = list_entry(ids.x, entries.x, first, bits.x); }
-    if (bits.y != 0u) { entries.y = list_entry(ids.y, entries.y, first, bits.y); }
-    if (bits.z != 0u) { entries.z = list_entry(ids.z, entries.z, first, bits.z); }
-    if (bits.w != 0u) { entries.w = list_entry(ids.w, entries.w, first, bits.w); }
+    entries.x = list_entry(ids.x, entries.x, first, bits.x, valid.x);
+    entries.y = list_entry(ids.y, entries.y, first, bits.y, valid.y);
+    entries.z = list_entry(ids.z, entries.z, first, bits.z, valid.z);
+    entries.w = list_entry(ids.w, entries.w, first, bits.w, valid.w);
     return entries;
 }
 
@@ -151,7 +155,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let rho = u.particle_mass * u.poly6 * sum;
     // Each particle counted itself once in its own cell's row (the self bit is not stored).
     let count = select(listed_count - vec4<u32>(1u), vec4<u32>(LIST_OVERFLOW),
-                       entries > vec4<u32>(NEIGHBOUR_ENTRIES));
+                       entries > vec4<u32>(NEIGHBOUR_ENTRIES - 1u));
     sorted[3u * ids.x].w = rho.x;
     if (listed) {
         neighbour_count[ids.x] = count.x;
@@ -244,12 +248,13 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
         var window = 0u;
         var bits = 0u;
         for (var n = 0u; n < count; n++) {
-            if (bits == 0u) {
-                let e = neighbours[base + entry];
-                window = e.x;
-                bits = e.y;
-                entry++;
-            }
+            // The next entry is loaded every time and used when the last one is spent (a
+            // load under a data-dependent condition is slower on llvmpipe, see list_entry).
+            let e = neighbours[base + min(entry, NEIGHBOUR_ENTRIES - 1u)];
+            let refill = bits == 0u;
+            window = select(window, e.x, refill);
+            bits = select(bits, e.y, refill);
+            entry += select(0u, 1u, refill);
             let j = window + firstTrailingBit(bits);
             bits &= bits - 1u;
             let other = force_input(j);
