@@ -20,7 +20,7 @@ _STAGE_OF = {
     "grid_count_divide": "grid_particle_divide",
     "scan": "sort_grid",
     "grid_scatter": "grid_particle_find_start",
-    "grid_order_cells": "grid_particle_find_start",
+    "grid_order_copy": "grid_particle_find_start",
     "grid_groups": "grid_particle_find_start",
     "group_dispatch_args": "grid_particle_find_start",
     "release_scan": "simulate_particle",

@@ -68,15 +68,15 @@ _KERNELS = {
     "grid_particle_divide": (
         "grid.wgsl", (_B_UNIFORMS, _B_POOL, _B_RELEASED, _B_KEYS, _B_VALUES, _B_COUNTERS)),
     "grid_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_ARGS_OUT)),
-    "grid_particle_find_start": (
-        "grid.wgsl", (_B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_ARGS)),
+    "grid_particle_find_start": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_ARGS)),
+    "grid_order_copy": ("grid.wgsl", (
+        _B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_ARGS, _B_SLOT_RANK)),
     # The counting-sort grid build (grid_sort="counting").
     "grid_count_divide": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_scatter": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK,
         _B_COUNTERS, _B_GROUPS)),
-    "grid_order_cells": ("grid.wgsl", (_B_KEYS, _B_VALUES, _B_ARGS)),
     "grid_groups": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_COUNTERS, _B_ARGS, _B_GROUPS)),
     "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
     "simulate_particle_density": ("sph.wgsl", (
@@ -515,9 +515,13 @@ class Simulation:
         encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
         if counting:  # the scatter also lists the density groups
             self._dispatch(encoder, timer, "grid_scatter", dispatch_size(self.capacity))
-        self._dispatch(encoder, timer, "grid_order_cells", indirect=True)
         encoder.clear_buffer(self.buffers["cells"])
         self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
+        # grid_order_copy orders each cell from a copy of the GridList values, in the
+        # counting build's rank buffer (free by now).
+        encoder.copy_buffer_to_buffer(
+            self.buffers["grid_values"], 0, self.buffers["slot_rank"], 0, 4 * self.capacity)
+        self._dispatch(encoder, timer, "grid_order_copy", indirect=True)
         if not counting:
             self._dispatch(encoder, timer, "grid_groups", indirect=True)
         self._dispatch(encoder, timer, "group_dispatch_args", (1, 1, 1))

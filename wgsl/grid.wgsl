@@ -1,7 +1,7 @@
 // Stages 2 and 4 of the seed: grid_particle_divide (cell index per particle, the GridList) and
-// grid_particle_find_start (StartIndexList from the sorted GridList, and the copy of the
-// particles into ParticlePoolSorted, then the list of density groups). The sort of stage 3 is
-// sort.wgsl.
+// grid_particle_find_start (StartIndexList from the sorted GridList, each cell ordered by slot
+// with the copy of the particles into ParticlePoolSorted, and the list of density groups). The
+// sort of stage 3 is sort.wgsl.
 #include "grid_bindings.wgsl"
 
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
@@ -9,10 +9,13 @@
 // The indirect dispatch over the density groups.
 @group(0) @binding(23) var<storage, read_write> group_args_out: DispatchArgs;
 // ParticlePool and ParticlePoolSorted as three vec4 a particle, for the copy in
-// grid_particle_find_start only (no entry point uses both views of a buffer): three loads and
+// grid_order_copy only (no entry point uses both views of a buffer): three loads and
 // three stores instead of one per field (on llvmpipe each is a loop over the SIMD lanes).
 @group(0) @binding(1) var<storage, read_write> pool4: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> sorted4: array<vec4<f32>>;
+// The GridList values before grid_order_copy orders each cell (a copy; the buffer is the
+// counting build's slot ranks, free by then).
+@group(0) @binding(15) var<storage, read> unordered: array<u32>;
 
 @compute @workgroup_size(SIM_WORKGROUP)
 fn grid_particle_divide(@builtin(global_invocation_id) gid: vec3<u32>,
@@ -43,38 +46,6 @@ fn grid_dispatch_args() {
 // Is sorted GridList entry i the first of its cell?
 fn first_of_cell(i: u32) -> bool {
     return i == 0u || grid_keys[i - 1u] != grid_keys[i];
-}
-
-// Within a cell the GridList order so far follows the order the atomics ran in, which on most
-// GPUs (and across llvmpipe's threads) differs from run to run; the neighbour sums, and with
-// them the simulation, would differ by rounding. Each cell's slots are ordered ascending here:
-// the same particles give the same GridList every run, whichever build made it.
-@compute @workgroup_size(SIM_WORKGROUP)
-fn grid_order_cells(@builtin(global_invocation_id) gid: vec3<u32>,
-                    @builtin(num_workgroups) nwg: vec3<u32>) {
-    let i = linear_index(gid, nwg);
-    let n = args.count;
-    if (i >= n) {
-        return;
-    }
-    if (!first_of_cell(i)) {
-        return;
-    }
-    let key = grid_keys[i];
-    var end = i + 1u;
-    while (end < n && grid_keys[end] == key) {
-        end++;
-    }
-    // Insertion sort: cells hold a few particles.
-    for (var a = i + 1u; a < end; a++) {
-        let v = grid_values[a];
-        var b = a;
-        while (b > i && grid_values[b - 1u] > v) {
-            grid_values[b] = grid_values[b - 1u];
-            b--;
-        }
-        grid_values[b] = v;
-    }
 }
 
 // StartIndexList entries are dense: an empty cell gets (s, s) with s the start of the next
@@ -109,10 +80,33 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
             }
         }
     }
-    let src = 3u * grid_values[i];
-    sorted4[3u * i] = pool4[src];
-    sorted4[3u * i + 1u] = pool4[src + 1u];
-    sorted4[3u * i + 2u] = pool4[src + 2u];
+}
+
+// Within a cell the GridList order so far follows the order the atomics ran in, which on most
+// GPUs (and across llvmpipe's threads) differs from run to run; the neighbour sums, and with
+// them the simulation, would differ by rounding. Each cell's slots are ordered ascending here
+// (from the copy of the GridList values in `unordered`), whichever build made the list, and
+// each particle is copied to its place in ParticlePoolSorted: a particle's place in its cell
+// is the number of smaller slots there (cells hold a few particles; no branch depends on the
+// data, which llvmpipe would pay per SIMD lane).
+@compute @workgroup_size(SIM_WORKGROUP)
+fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
+                   @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_index(gid, nwg);
+    if (i >= args.count) {
+        return;
+    }
+    let range = cells[grid_keys[i]];
+    let slot = unordered[i];
+    var place = range.x;
+    for (var k = range.x; k < range.y; k++) {
+        place += select(0u, 1u, unordered[k] < slot);
+    }
+    grid_values[place] = slot;
+    let src = 3u * slot;
+    sorted4[3u * place] = pool4[src];
+    sorted4[3u * place + 1u] = pool4[src + 1u];
+    sorted4[3u * place + 2u] = pool4[src + 2u];
 }
 
 // Density groups for the bitonic build (the counting build lists them in grid_scatter): each
