@@ -119,8 +119,6 @@ GROUP_SIZE = 4
 #: A sphere obstacle on the GPU: centre xyz (world m) and radius (m) in one vec4.
 SPHERE_DTYPE = np.dtype([("center", *_V3), ("radius", "<f4")])
 
-#: StartIndexList entry.
-CELL_RANGE_DTYPE = np.dtype([("start", "<u4"), ("end", "<u4")])
 
 
 def counters_offset(name: str) -> int:

@@ -27,7 +27,7 @@ def simulation_bytes(n: int, device, params=None) -> dict:
     sizes["sorter (plan, state, indirect args)"] = sum(b.size for b in _buffers_of(sim.sorter))
     sizes["scan levels"] = sum(b.size for b in _buffers_of(sim._scan))
     cells = params.num_cells
-    cell_names = ("cells", "cell_counts", "cell_starts")
+    cell_names = ("cell_counts", "cell_starts")
     per_cell = sum(sizes[k] for k in cell_names) / cells
     fixed_names = ("uniforms", "counters", "args", "spheres", "emit_points", "scan levels",
                    *cell_names)

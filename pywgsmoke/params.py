@@ -14,7 +14,7 @@ Vec3 = tuple[float, float, float]
 
 #: Most spheres a scene may hold (they are tested against every particle each step).
 MAX_SPHERES = 64
-#: Most grid cells (StartIndexList entries, 8 bytes each).
+#: Most grid cells (StartIndexList entries, 4 bytes each).
 MAX_CELLS = 1 << 24
 #: Grid build methods (SimParams.grid_sort).
 GRID_SORTS = ("counting", "bitonic")

@@ -24,7 +24,6 @@ import wgpu
 from . import gpu
 from .emitter import EmissionClock, EmissionStep, disc_basis, disc_lattice
 from .layout import (
-    CELL_RANGE_DTYPE,
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
     FLAG_CLAMP_PRESSURE,
@@ -56,7 +55,7 @@ STAGES = (
 # Buffer bindings shared by every simulation shader (the same numbers in each .wgsl file).
 _B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_KEYS, _B_VALUES = 0, 1, 2, 3, 4, 5
 _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 8, 9, 10, 11
-_B_CELL_COUNTS, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 13, 14, 15
+_B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 14, 15
 _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
 _B_NEIGHBOURS, _B_NEIGHBOUR_COUNT, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 20, 21, 22, 23
 
@@ -75,7 +74,7 @@ _KERNELS = {
     "grid_count_divide": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_scatter": ("grid_counting.wgsl", (
-        _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELL_STARTS, _B_SLOT_CELL, _B_SLOT_RANK,
+        _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELLS, _B_SLOT_CELL, _B_SLOT_RANK,
         _B_COUNTERS, _B_GROUPS)),
     "grid_groups": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_COUNTERS, _B_ARGS, _B_GROUPS)),
     "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
@@ -177,7 +176,7 @@ class Simulation:
                 f"max_particles={self.capacity}: needs {pool_bytes} bytes per particle buffer, "
                 f"the device allows {limit} (at most {limit // PARTICLE_DTYPE.itemsize} particles)"
             )
-        cell_bytes = self.params.num_cells * CELL_RANGE_DTYPE.itemsize
+        cell_bytes = 4 * (self.params.num_cells + 1)
         if cell_bytes > limit:
             raise ValueError(
                 f"grid of {self.params.num_cells} cells needs {cell_bytes} bytes, the device "
@@ -241,12 +240,12 @@ class Simulation:
         spheres = np.zeros(MAX_SPHERES, SPHERE_DTYPE)
         for i, (center, radius) in enumerate(p.spheres):
             spheres[i] = (center, radius)
-        self.buffers["cells"] = gpu.storage_buffer(
-            dev, p.num_cells * CELL_RANGE_DTYPE.itemsize, label="StartIndexList")
         self.buffers["cell_counts"] = gpu.storage_buffer(dev, 4 * p.num_cells,
                                                          label="GridCount.cell_counts")
-        self.buffers["cell_starts"] = gpu.storage_buffer(dev, 4 * p.num_cells,
-                                                         label="GridCount.cell_starts")
+        # The StartIndexList: num_cells + 1 starts (the counting build's prefix sum and its
+        # total), so that cell c holds starts[c] .. starts[c + 1].
+        self.buffers["cell_starts"] = gpu.storage_buffer(dev, 4 * (p.num_cells + 1),
+                                                         label="StartIndexList")
         self._scan = PrefixScan(dev, p.num_cells, self.buffers["cell_counts"],
                                 self.buffers["cell_starts"])
         self.buffers["spheres"] = dev.create_buffer_with_data(
@@ -258,9 +257,9 @@ class Simulation:
         by_binding = {
             _B_UNIFORMS: b["uniforms"], _B_POOL: b["pool"], _B_SORTED: b["sorted"],
             _B_DEAD: b["dead_list"], _B_KEYS: b["grid_keys"], _B_VALUES: b["grid_values"],
-            _B_CELLS: b["cells"], _B_COUNTERS: b["counters"], _B_ARGS: b["args"],
+            _B_CELLS: b["cell_starts"], _B_COUNTERS: b["counters"], _B_ARGS: b["args"],
             _B_SPHERES: b["spheres"], _B_EMIT_POINTS: b["emit_points"], _B_ARGS_OUT: b["args"],
-            _B_CELL_COUNTS: b["cell_counts"], _B_CELL_STARTS: b["cell_starts"],
+            _B_CELL_COUNTS: b["cell_counts"],
             _B_SLOT_CELL: b["slot_cell"], _B_SLOT_RANK: b["slot_rank"],
             _B_RELEASED: b["released"], _B_RELEASED_RANK: b["released_rank"],
             _B_RELEASED_TOTAL: self._release_scan.total[0],
@@ -501,9 +500,12 @@ class Simulation:
     def _sort_grid(self, encoder, timer):
         if self.params.grid_sort == "counting":
             self._scan.encode(encoder, timer)
+            # The scan is the StartIndexList already; its total is the last entry.
             total, offset = self._scan.total
             encoder.copy_buffer_to_buffer(
                 total, offset, self.buffers["counters"], counters_offset("grid"), 4)
+            encoder.copy_buffer_to_buffer(
+                total, offset, self.buffers["cell_starts"], 4 * self.params.num_cells, 4)
             self._dispatch(encoder, timer, "grid_dispatch_args", (1, 1, 1))
             return
         self.sorter.encode(
@@ -515,8 +517,9 @@ class Simulation:
         encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
         if counting:  # the scatter also lists the density groups
             self._dispatch(encoder, timer, "grid_scatter", dispatch_size(self.capacity))
-        encoder.clear_buffer(self.buffers["cells"])
-        self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
+        if not counting:  # the counting build's prefix sum is the StartIndexList
+            encoder.clear_buffer(self.buffers["cell_starts"])
+            self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
         # grid_order_copy orders each cell from a copy of the GridList values, in the
         # counting build's rank buffer (free by now).
         encoder.copy_buffer_to_buffer(

@@ -88,11 +88,11 @@ def test_find_start_ranges_and_sorted_copy(device):
     q.write_buffer(sim.buffers["args"], 0, args.tobytes())
     sim.run_stages(["grid_particle_find_start"])
 
-    cells = sim.read_buffer("cells", np.uint32, 2 * p.num_cells).reshape(-1, 2)
-    # Dense ranges: an empty cell is (s, s) with s where the next cell's particles start.
+    starts = sim.read_buffer("cell_starts", np.uint32, p.num_cells + 1)
+    # Dense: an empty cell starts (and ends) where the next cell's particles start.
     all_cells = np.arange(p.num_cells)
-    np.testing.assert_array_equal(cells[:, 0], np.searchsorted(keys, all_cells, "left"))
-    np.testing.assert_array_equal(cells[:, 1], np.searchsorted(keys, all_cells, "right"))
+    np.testing.assert_array_equal(starts[:-1], np.searchsorted(keys, all_cells, "left"))
+    np.testing.assert_array_equal(starts[1:], np.searchsorted(keys, all_cells, "right"))
     # Each cell's slots come out ascending (the run-to-run order of atomics must not matter).
     ordered = values[np.lexsort((values, keys))]
     np.testing.assert_array_equal(sim.read_buffer("grid_values", np.uint32, n), ordered)
@@ -115,10 +115,10 @@ def test_grid_after_sort_is_consistent(device, grid_sort):
     assert (np.diff(keys.astype(np.int64)) >= 0).all()
     np.testing.assert_array_equal(np.sort(values), np.arange(n))
     np.testing.assert_array_equal(keys, ref.cell_index(pos[values], sim.params))
-    cells = sim.read_buffer("cells", np.uint32, 2 * sim.params.num_cells).reshape(-1, 2)
+    starts = sim.read_buffer("cell_starts", np.uint32, sim.params.num_cells + 1)
     all_cells = np.arange(sim.params.num_cells)
-    np.testing.assert_array_equal(cells[:, 0], np.searchsorted(keys, all_cells, "left"))
-    np.testing.assert_array_equal(cells[:, 1], np.searchsorted(keys, all_cells, "right"))
+    np.testing.assert_array_equal(starts[:-1], np.searchsorted(keys, all_cells, "left"))
+    np.testing.assert_array_equal(starts[1:], np.searchsorted(keys, all_cells, "right"))
     copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
     np.testing.assert_array_equal(copy["position"], pos[values])
 
@@ -138,7 +138,7 @@ def test_counting_and_bitonic_builds_agree(device):
         n = int(c["grid"])
         keys = sim.read_buffer("grid_keys", np.uint32, n)
         values = sim.read_buffer("grid_values", np.uint32, n)
-        cells = sim.read_buffer("cells", np.uint32, 2 * sim.params.num_cells).reshape(-1, 2)
+        cells = sim.read_buffer("cell_starts", np.uint32, sim.params.num_cells + 1)
         args = sim.read_buffer("args", DISPATCH_ARGS_DTYPE, 1)[0]
         copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
         groups = np.sort(sim.read_buffer("groups", np.uint32, int(c["groups"])))
@@ -158,7 +158,7 @@ def test_counting_and_bitonic_builds_agree(device):
     # Density groups: every GROUP_SIZE-th place of each cell, from both builds.
     from pywgsmoke.layout import GROUP_SIZE
 
-    starts = [s for lo, hi in a[3] if hi > lo for s in range(lo, hi, GROUP_SIZE)]
+    starts = [s for lo, hi in zip(a[3][:-1], a[3][1:]) for s in range(lo, hi, GROUP_SIZE)]
     np.testing.assert_array_equal(a[7], np.array(starts))
     np.testing.assert_array_equal(b[7], a[7])
 

@@ -1,7 +1,7 @@
 // Stages 2 and 4 of the seed: grid_particle_divide (cell index per particle, the GridList) and
-// grid_particle_find_start (StartIndexList from the sorted GridList, each cell ordered by slot
-// with the copy of the particles into ParticlePoolSorted, and the list of density groups). The
-// sort of stage 3 is sort.wgsl.
+// grid_particle_find_start (the StartIndexList from the sorted GridList, each cell ordered by
+// slot with the copy of the particles into ParticlePoolSorted, and the list of density
+// groups). The sort of stage 3 is sort.wgsl.
 #include "grid_bindings.wgsl"
 
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
@@ -48,9 +48,10 @@ fn first_of_cell(i: u32) -> bool {
     return i == 0u || grid_keys[i - 1u] != grid_keys[i];
 }
 
-// StartIndexList entries are dense: an empty cell gets (s, s) with s the start of the next
-// non-empty cell, as the counting build's prefix sum gives. Then the cells x0..x1 of a row
-// cover the sorted range cells[x0].x .. cells[x1].y, two loads whatever the row holds.
+// The StartIndexList from the sorted GridList, for the bitonic build (the counting build's
+// prefix sum writes it): the first particle of a cell writes its start for the cell and for
+// the empty cells before it, the last particle the count for the empty cells after it and
+// for the end. The list was cleared (no particles: every cell starts and ends at 0).
 @compute @workgroup_size(SIM_WORKGROUP)
 fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
                             @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -61,23 +62,18 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     let key = grid_keys[i];
     if (first_of_cell(i)) {
-        // The empty cells between the previous key and this one start (and end) here.
         // (Not a select(): it would read grid_keys[i - 1] for i = 0 too.)
         var c = 0u;
         if (i > 0u) {
             c = grid_keys[i - 1u] + 1u;
         }
-        for (; c < key; c++) {
-            cells[c] = vec2<u32>(i, i);
+        for (; c <= key; c++) {
+            starts[c] = i;
         }
-        cells[key].x = i;
     }
-    if (i + 1u == n || grid_keys[i + 1u] != key) {
-        cells[key].y = i + 1u;
-        if (i + 1u == n) {
-            for (var c = key + 1u; c < arrayLength(&cells); c++) {
-                cells[c] = vec2<u32>(n, n);
-            }
+    if (i + 1u == n) {
+        for (var c = key + 1u; c < arrayLength(&starts); c++) {
+            starts[c] = n;
         }
     }
 }
@@ -96,7 +92,8 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= args.count) {
         return;
     }
-    let range = cells[grid_keys[i]];
+    let key = grid_keys[i];
+    let range = vec2<u32>(starts[key], starts[key + 1u]);
     let slot = unordered[i];
     var place = range.x;
     for (var k = range.x; k < range.y; k++) {
@@ -120,7 +117,7 @@ fn grid_groups(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= args.count) {
         return;
     }
-    if ((i - cells[grid_keys[i]].x) % GROUP_SIZE == 0u) {
+    if ((i - starts[grid_keys[i]]) % GROUP_SIZE == 0u) {
         groups[atomicAdd(&counters.groups, 1u)] = i;
     }
 }

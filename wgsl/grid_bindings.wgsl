@@ -8,9 +8,10 @@
 @group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
 @group(0) @binding(4) var<storage, read_write> grid_keys: array<u32>;
 @group(0) @binding(5) var<storage, read_write> grid_values: array<u32>;
-// StartIndexList: per cell (start, end) into the sorted GridList, end exclusive; dense: an
-// empty cell holds (s, s), s where the next cell's particles start.
-@group(0) @binding(6) var<storage, read_write> cells: array<vec2<u32>>;
+// StartIndexList: where each cell's particles start in the sorted GridList, num_cells + 1
+// entries (the last is the count): cell c holds starts[c] .. starts[c + 1], an empty cell
+// starts where the next one does. The counting build's prefix sum is exactly this.
+@group(0) @binding(6) var<storage, read_write> starts: array<u32>;
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 // The density groups: the sorted index where each starts (sph.wgsl reads them; grid.wgsl
 // explains them), Counters.groups of them.

@@ -7,7 +7,6 @@
 #include "grid_bindings.wgsl"
 
 @group(0) @binding(12) var<storage, read_write> cell_counts: array<atomic<u32>>;
-@group(0) @binding(13) var<storage, read> cell_starts: array<u32>;
 // Per ParticlePool slot: its cell (INVALID when not in the grid) and rank inside the cell.
 @group(0) @binding(14) var<storage, read_write> slot_cell: array<u32>;
 @group(0) @binding(15) var<storage, read_write> slot_rank: array<u32>;
@@ -40,7 +39,7 @@ fn grid_scatter(@builtin(global_invocation_id) gid: vec3<u32>,
         return;
     }
     let rank = slot_rank[slot];
-    let at = cell_starts[c] + rank;
+    let at = starts[c] + rank;
     grid_keys[at] = c;
     grid_values[at] = slot;
     // The density groups start at every GROUP_SIZE-th place of a cell (grid.wgsl:

@@ -11,7 +11,8 @@
 // the offsets. One load brings two fields: on llvmpipe every load of another invocation's
 // data is a loop over the SIMD lanes, and the field-by-field loads of a Particle were four.
 @group(0) @binding(2) var<storage, read_write> sorted: array<vec4<f32>>;
-@group(0) @binding(6) var<storage, read> cells: array<vec2<u32>>;
+// StartIndexList: where each cell starts in the sorted order (num_cells + 1 entries; grid.wgsl).
+@group(0) @binding(6) var<storage, read> starts: array<u32>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 // The neighbour list the density pass writes and the force pass reads (when FLAG_NEIGHBOUR_LIST
 // is set). For sorted particle i, neighbour_count[i] neighbours j != i with r_ij < h, stored
@@ -43,7 +44,7 @@ const COINCIDENT: f32 = 1e-5;
 // The sorted range of the particles in row (y, z) of the grid that can lie within h of a
 // point of the box [lo3, hi3] (world m): empty when the row's y-z extent is h or more away,
 // otherwise only the cells the box grown by h cuts in x. StartIndexList is dense (see
-// grid.wgsl), so the cells x0..x1 are the range cells[x0].x .. cells[x1].y. For a box that is
+// grid.wgsl), so the cells x0..x1 are the range starts[x0] .. starts[x1 + 1]. For a box that is
 // a point this is exactly the search of one particle; a bigger box gives a superset, in the
 // same order.
 fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
@@ -58,7 +59,7 @@ fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
     let x0 = clamp(i32(floor((lo3.x - w - u.domain_min.x) / u.cell_size)), 0, last);
     let x1 = clamp(i32(floor((hi3.x + w - u.domain_min.x) / u.cell_size)), 0, last);
     let base = u.grid_dims.x * (u32(y) + u.grid_dims.y * u32(z));
-    return vec2<u32>(cells[base + u32(x0)].x, cells[base + u32(x1)].y);
+    return vec2<u32>(starts[base + u32(x0)], starts[base + u32(x1) + 1u]);
 }
 
 // Write one window of particle i's neighbour list and return how many entries it has now. The
@@ -105,7 +106,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let first = groups[g];
     let p0 = sorted[3u * first].xyz;
     let c = cell_coords(p0);
-    let size = min(cells[cell_index(c)].y - first, GROUP_SIZE);
+    let size = min(starts[cell_index(c) + 1u] - first, GROUP_SIZE);
     // Lanes past the group's end repeat its last particle; their results are dropped.
     let ids = min(vec4<u32>(first) + vec4<u32>(0u, 1u, 2u, 3u), vec4<u32>(first + size - 1u));
     let valid = vec4<u32>(0u, 1u, 2u, 3u) < vec4<u32>(size);
