@@ -74,8 +74,7 @@ _KERNELS = {
     "grid_count_divide": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_scatter": ("grid_counting.wgsl", (
-        _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELLS, _B_SLOT_CELL, _B_SLOT_RANK,
-        _B_COUNTERS, _B_GROUPS)),
+        _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELLS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_groups": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_COUNTERS, _B_ARGS, _B_GROUPS)),
     "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
     "simulate_particle_density": ("sph.wgsl", (
@@ -515,7 +514,7 @@ class Simulation:
     def _grid_particle_find_start(self, encoder, timer):
         counting = self.params.grid_sort == "counting"
         encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
-        if counting:  # the scatter also lists the density groups
+        if counting:
             self._dispatch(encoder, timer, "grid_scatter", dispatch_size(self.capacity))
         if not counting:  # the counting build's prefix sum is the StartIndexList
             encoder.clear_buffer(self.buffers["cell_starts"])
@@ -525,8 +524,7 @@ class Simulation:
         encoder.copy_buffer_to_buffer(
             self.buffers["grid_values"], 0, self.buffers["slot_rank"], 0, 4 * self.capacity)
         self._dispatch(encoder, timer, "grid_order_copy", indirect=True)
-        if not counting:
-            self._dispatch(encoder, timer, "grid_groups", indirect=True)
+        self._dispatch(encoder, timer, "grid_groups", indirect=True)
         self._dispatch(encoder, timer, "group_dispatch_args", (1, 1, 1))
 
     def _simulate_particle_density(self, encoder, timer):

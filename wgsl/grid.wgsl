@@ -6,7 +6,9 @@
 
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(11) var<storage, read_write> args_out: DispatchArgs;
-// The indirect dispatch over the density groups.
+// The density groups: the sorted index where each starts (sph.wgsl reads them; see
+// grid_groups), Counters.groups of them, and the indirect dispatch over them.
+@group(0) @binding(21) var<storage, read_write> groups: array<u32>;
 @group(0) @binding(23) var<storage, read_write> group_args_out: DispatchArgs;
 // ParticlePool and ParticlePoolSorted as three vec4 a particle, for the copy in
 // grid_order_copy only (no entry point uses both views of a buffer): three loads and
@@ -106,10 +108,12 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
     sorted4[3u * place + 2u] = pool4[src + 2u];
 }
 
-// Density groups for the bitonic build (the counting build lists them in grid_scatter): each
-// cell's sorted range cut into runs of GROUP_SIZE from its start (the last run may be
-// shorter); every particle is in exactly one. The list's order follows the atomics, which
-// changes nothing: each group's results depend on its particles only.
+// Density groups: each cell's sorted range cut into runs of GROUP_SIZE from its start (the
+// last run may be shorter); every particle is in exactly one. The list's order follows the
+// atomics, which changes no result (each group's depend on its particles only) but matters
+// for speed: invocations next to each other in the sorted order append next to each other,
+// so the density pass's neighbouring invocations search neighbouring cells (listing them in
+// the counting build's scatter instead, in slot order, made the density pass 20 % slower).
 @compute @workgroup_size(SIM_WORKGROUP)
 fn grid_groups(@builtin(global_invocation_id) gid: vec3<u32>,
                @builtin(num_workgroups) nwg: vec3<u32>) {

@@ -13,9 +13,6 @@
 // starts where the next one does. The counting build's prefix sum is exactly this.
 @group(0) @binding(6) var<storage, read_write> starts: array<u32>;
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
-// The density groups: the sorted index where each starts (sph.wgsl reads them; grid.wgsl
-// explains them), Counters.groups of them.
-@group(0) @binding(21) var<storage, read_write> groups: array<u32>;
 // Per slot: 1 when released this step (release.wgsl).
 @group(0) @binding(16) var<storage, read_write> released: array<u32>;
 

@@ -38,13 +38,7 @@ fn grid_scatter(@builtin(global_invocation_id) gid: vec3<u32>,
     if (c == INVALID) {
         return;
     }
-    let rank = slot_rank[slot];
-    let at = starts[c] + rank;
+    let at = starts[c] + slot_rank[slot];
     grid_keys[at] = c;
     grid_values[at] = slot;
-    // The density groups start at every GROUP_SIZE-th place of a cell (grid.wgsl:
-    // grid_groups); places, not slots, so ordering the cells later changes nothing.
-    if (rank % GROUP_SIZE == 0u) {
-        groups[atomicAdd(&counters.groups, 1u)] = at;
-    }
 }
