@@ -29,8 +29,8 @@ def simulation_bytes(n: int, device, params=None) -> dict:
     cells = params.num_cells
     cell_names = ("cell_counts", "cell_starts")
     per_cell = sum(sizes[k] for k in cell_names) / cells
-    fixed_names = ("uniforms", "counters", "args", "spheres", "emit_points", "scan levels",
-                   *cell_names)
+    fixed_names = ("uniforms", "counters", "args", "group_args", "spheres", "emit_points",
+                   "scan levels", *cell_names)
     fixed = sum(v for k, v in sizes.items() if k in fixed_names or k.startswith("sorter"))
     per_particle = (sum(sizes.values()) - fixed) / n
     return {"particles": n, "cells": cells, "buffers": sizes, "total": sum(sizes.values()),

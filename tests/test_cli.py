@@ -27,6 +27,22 @@ def test_info_lists_the_chosen_adapter(device):
     assert "timestamp-query" in r.stdout
 
 
+def test_info_memory_reports_bytes_per_particle_and_cell(device):
+    from pywgsmoke.memory import simulation_bytes
+
+    report = simulation_bytes(4000, device)
+    # Every buffer counted once, and the split into per-particle and per-cell figures adds up.
+    assert report["total"] == sum(report["buffers"].values())
+    assert 150 < report["per_particle"] < 256
+    assert 0 < report["per_cell"] <= 16
+    # Issue 6: a million particles in the default box within 256 MB.
+    assert report["per_particle"] * 1_000_000 + report["per_cell"] * report["cells"] < 256e6
+    r = run_cli("info", "--memory", "4000")
+    assert r.returncode == 0, r.stderr
+    assert f"bytes per particle: {report['per_particle']:.1f}" in r.stdout
+    assert "per grid cell" in r.stdout
+
+
 def test_unknown_adapter_is_one_line_exit_2(device):
     r = run_cli("--adapter", "no-such-gpu", "info")
     assert r.returncode == 2

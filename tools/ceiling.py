@@ -6,8 +6,10 @@ Measures with GPU timestamps (wall clock where the adapter has none):
 - Copy bandwidth: a shader copying vec4s from one storage buffer to another (bytes read plus
   bytes written), and copy_buffer_to_buffer.
 Then runs the `bench sim` scenario and counts what the density and force passes really
-evaluate: every candidate pair the row-pruned search visits (numpy replays the same search),
-at FLOPS_DENSITY / FLOPS_FORCE flops a pair (counted from wgsl/sph.wgsl below).
+evaluate (numpy replays their searches): the density pass tests every candidate of a group's
+rows against the group's four vec4 lanes (counted as 4 lane-pairs, whether a lane holds a
+particle or not; the useful share is printed too), the force pass every listed neighbour
+pair, at FLOPS_DENSITY / FLOPS_FORCE flops a pair (counted from wgsl/sph.wgsl below).
 
     .venv/bin/python tools/ceiling.py [--particles 50000] [--json]
 """
@@ -23,7 +25,7 @@ import numpy as np
 
 # Flops per visited pair, counted from the inner loops of wgsl/sph.wgsl (add, mul, fma = 2,
 # compare/select/max = 1, sqrt and division = 1 each):
-#   density: d = pi - pj (3), dot (5), h2 - r2 (1), max (1), cube (2), accumulate (1)
+#   density, per lane: d = pi - pj (3), r2 (5), h2 - r2 (1), max (1), cube (2), accumulate (1)
 FLOPS_DENSITY = 13
 #   force: d (3), dot (5), compare (2), sqrt (1), r > eps (1), d / r (3), h - r and max (2),
 #   square (1), p_i + p_j (1), 2 rho_j (1), divide (1), scale and subtract the gradient (7),
@@ -137,31 +139,75 @@ def copy_gbps(device, mib: int) -> tuple[float, float]:
     return 2 * size / (ms_shader * 1e-3) / 1e9, 2 * size / (ms_copy * 1e-3) / 1e9
 
 
-def visited_pairs(pos: np.ndarray, params) -> int:
-    """Pairs the row-pruned neighbour search of sph.wgsl visits (numpy replay)."""
-    h, cs = params.smoothing_radius, params.cell_size
+def _grid(pos: np.ndarray, params):
+    """Cell coordinates, the sorted order (by cell, then index: the GPU orders each cell by
+    slot, and the bench puts particle i in slot i) and the StartIndexList."""
+    cs = params.cell_size
     lo = np.asarray(params.domain_min)
     dims = np.asarray(params.grid_dims)
     cells = np.clip(np.floor((pos - lo) / cs).astype(np.int64), 0, dims - 1)
     key = cells[:, 0] + dims[0] * (cells[:, 1] + dims[1] * cells[:, 2])
-    counts = np.bincount(key, minlength=int(np.prod(dims)))
-    starts = np.concatenate([[0], np.cumsum(counts)])
+    order = np.lexsort((np.arange(len(pos)), key))
+    starts = np.concatenate([[0], np.cumsum(np.bincount(key, minlength=int(np.prod(dims))))])
+    return cells[order], key[order], pos[order], starts
+
+
+def _row_ranges(lo3, hi3, cells, params, starts, dy, dz):
+    """sph.wgsl's row_range for boxes [lo3, hi3] in cells `cells`, row offset (dy, dz)."""
+    h, cs = params.smoothing_radius, params.cell_size
+    lo = np.asarray(params.domain_min)
+    dims = np.asarray(params.grid_dims)
+    y, z = cells[:, 1] + dy, cells[:, 2] + dz
+    ok = (y >= 0) & (y < dims[1]) & (z >= 0) & (z < dims[2])
+    ylo, zlo = lo[1] + y * cs, lo[2] + z * cs
+    gy = np.maximum(np.maximum(ylo - hi3[:, 1], lo3[:, 1] - (ylo + cs)), 0)
+    gz = np.maximum(np.maximum(zlo - hi3[:, 2], lo3[:, 2] - (zlo + cs)), 0)
+    d2 = gy**2 + gz**2
+    ok &= d2 < h * h
+    w = np.sqrt(np.maximum(h * h - d2, 0))
+    x0 = np.clip(np.floor((lo3[:, 0] - w - lo[0]) / cs), 0, dims[0] - 1).astype(np.int64)
+    x1 = np.clip(np.floor((hi3[:, 0] + w - lo[0]) / cs), 0, dims[0] - 1).astype(np.int64)
+    base = dims[0] * (np.clip(y, 0, dims[1] - 1) + dims[1] * np.clip(z, 0, dims[2] - 1))
+    first, end = starts[base + x0], starts[base + x1 + 1]
+    return np.where(ok, first, 0), np.where(ok, end, 0)
+
+
+def density_lane_pairs(pos: np.ndarray, params) -> tuple[int, int]:
+    """(lane-pairs the density pass evaluates, of which lanes holding a particle): every
+    candidate of a group's rows against its 4 lanes."""
+    cells, key, spos, starts = _grid(pos, params)
+    n = len(pos)
+    place = np.arange(n) - starts[key]
+    firsts = np.flatnonzero(place % 4 == 0)
+    size = np.minimum(starts[key[firsts] + 1] - firsts, 4)
+    lo3 = np.full((len(firsts), 3), np.inf)
+    hi3 = np.full((len(firsts), 3), -np.inf)
+    for k in range(4):
+        p = spos[np.minimum(firsts + k, firsts + size - 1)]
+        lo3, hi3 = np.minimum(lo3, p), np.maximum(hi3, p)
+    reach = params.cells_per_h
+    candidates = np.zeros(len(firsts), np.int64)
+    for dz in range(-reach, reach + 1):
+        for dy in range(-reach, reach + 1):
+            first, end = _row_ranges(lo3, hi3, cells[firsts], params, starts, dy, dz)
+            candidates += end - first
+    return int(4 * candidates.sum()), int((size * candidates).sum())
+
+
+def neighbour_pairs(pos: np.ndarray, params) -> int:
+    """Pairs (i, j), j != i, closer than h: what the force pass visits from the list."""
+    cells, key, spos, starts = _grid(pos, params)
+    h2 = params.smoothing_radius ** 2
     reach = params.cells_per_h
     total = 0
     for dz in range(-reach, reach + 1):
         for dy in range(-reach, reach + 1):
-            y, z = cells[:, 1] + dy, cells[:, 2] + dz
-            ok = (y >= 0) & (y < dims[1]) & (z >= 0) & (z < dims[2])
-            ylo, zlo = lo[1] + y * cs, lo[2] + z * cs
-            gy = np.maximum(np.maximum(ylo - pos[:, 1], pos[:, 1] - (ylo + cs)), 0)
-            gz = np.maximum(np.maximum(zlo - pos[:, 2], pos[:, 2] - (zlo + cs)), 0)
-            d2 = gy**2 + gz**2
-            ok &= d2 < h * h
-            w = np.sqrt(np.maximum(h * h - d2, 0))
-            x0 = np.clip(np.floor((pos[:, 0] - w - lo[0]) / cs), 0, dims[0] - 1).astype(np.int64)
-            x1 = np.clip(np.floor((pos[:, 0] + w - lo[0]) / cs), 0, dims[0] - 1).astype(np.int64)
-            base = dims[0] * (np.clip(y, 0, dims[1] - 1) + dims[1] * np.clip(z, 0, dims[2] - 1))
-            total += int((starts[base + x1 + 1] - starts[base + x0])[ok].sum())
+            first, end = _row_ranges(spos, spos, cells, params, starts, dy, dz)
+            lengths = end - first
+            i = np.repeat(np.arange(len(pos)), lengths)
+            j = np.repeat(first - np.cumsum(lengths) + lengths, lengths) + np.arange(lengths.sum())
+            d2 = ((spos[i] - spos[j]) ** 2).sum(axis=1)
+            total += int(((d2 < h2) & (i != j)).sum())
     return total
 
 
@@ -179,7 +225,8 @@ def main(argv=None) -> int:
     shader_bw_big, copy_bw_big = copy_gbps(device, 64)
     sim = bench_sim.run(args.particles, 10, 1e-4, device=device)
     params, pos, _ = bench_sim.scenario(args.particles)
-    pairs = visited_pairs(pos.astype(np.float64), params)
+    lane_pairs, useful = density_lane_pairs(pos.astype(np.float64), params)
+    pairs = neighbour_pairs(pos.astype(np.float64), params)
     result = {
         "adapter": sim["adapter"],
         "fma_gflops": gflops,
@@ -188,14 +235,15 @@ def main(argv=None) -> int:
         "copy_shader_gbps_64mib": shader_bw_big,
         "copy_buffer_gbps_64mib": copy_bw_big,
         "particles": args.particles,
-        "visited_pairs": pairs,
-        "visited_per_particle": pairs / args.particles,
+        "density_lane_pairs": lane_pairs,
+        "density_useful_pairs": useful,
+        "force_pairs": pairs,
     }
-    for stage, flops in (("simulate_particle_density", FLOPS_DENSITY),
-                         ("simulate_particle_force", FLOPS_FORCE)):
+    for stage, flops, count in (("simulate_particle_density", FLOPS_DENSITY, lane_pairs),
+                                ("simulate_particle_force", FLOPS_FORCE, pairs)):
         ms = sim["stages"].get(stage)
         if ms:
-            achieved = pairs * flops / (ms * 1e-3) / 1e9
+            achieved = count * flops / (ms * 1e-3) / 1e9
             result[stage] = {"ms": ms, "gflops": achieved, "fraction_of_fma": achieved / gflops}
     if args.json:
         print(json.dumps(result))
@@ -204,7 +252,9 @@ def main(argv=None) -> int:
     print(f"FMA throughput: {gflops:.1f} GFLOP/s")
     print(f"copy bandwidth, 16 MiB: shader {shader_bw:.1f} GB/s, copy_buffer_to_buffer "
           f"{copy_bw:.1f} GB/s; 64 MiB: {shader_bw_big:.1f} / {copy_bw_big:.1f} GB/s")
-    print(f"{args.particles} particles, {result['visited_per_particle']:.1f} pairs visited each")
+    n = args.particles
+    print(f"{n} particles: density evaluates {lane_pairs / n:.1f} lane-pairs a particle "
+          f"({useful / n:.1f} with a particle in the lane), force {pairs / n:.1f} pairs")
     for stage in ("simulate_particle_density", "simulate_particle_force"):
         if stage in result:
             r = result[stage]
