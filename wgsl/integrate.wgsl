@@ -74,17 +74,13 @@ fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
         if (open_top && position.y > hi.y) {
             gone = true;
         } else {
-            for (var axis = 0; axis < 3; axis++) {
-                var n = vec3<f32>(0.0);
-                n[axis] = 1.0;
-                if (position[axis] < lo[axis]) {
-                    position[axis] = lo[axis];
-                    velocity = bounce(velocity, n);
-                } else if (position[axis] > hi[axis]) {
-                    position[axis] = hi[axis];
-                    velocity = bounce(velocity, -n);
-                }
-            }
+            // The walls, all three axes at once: bounce() against an axis normal changes only
+            // that component, to v - (1 + restitution) v when v points into the wall.
+            let below = position < lo;
+            let above = (position > hi) & !below;
+            position = select(select(position, hi, above), lo, below);
+            let into = (below & (velocity < vec3<f32>(0.0))) | (above & (velocity > vec3<f32>(0.0)));
+            velocity = select(velocity, velocity - (1.0 + u.restitution) * velocity, into);
             // Only a position that is not a number is outside now (the walls clamp the rest).
             gone = !inside_domain(position);
         }
