@@ -78,8 +78,8 @@ SIM_UNIFORMS_DTYPE = np.dtype(
         ("spiky_grad", "<f4"),
         ("visc_lap", "<f4"),
         ("capacity", "<u4"),
-        ("sphere_count", "<u4"),
-        ("flags", "<u4"),
+        ("_pad6", "<u4"),
+        ("_pad7", "<u4"),
         ("emitter_center", *_V3),
         ("emitter_radius", "<f4"),
         ("emitter_velocity", *_V3),
@@ -102,11 +102,6 @@ SIM_UNIFORMS_DTYPE = np.dtype(
         ("_pad5", "<f4"),
     ]
 )
-
-#: Bit flags of ``SimUniforms.flags`` (same values as in common.wgsl).
-FLAG_OPEN_TOP = 1
-FLAG_CLAMP_PRESSURE = 2
-FLAG_NEIGHBOUR_LIST = 4
 
 #: Neighbour-list slots (first sorted index, 32 neighbour bits) per particle
 #: (NEIGHBOUR_ENTRIES in sph.wgsl; the last is a spare, so one fewer entries fit), and the

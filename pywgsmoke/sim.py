@@ -26,9 +26,6 @@ from .emitter import EmissionClock, EmissionStep, disc_basis, disc_lattice
 from .layout import (
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
-    FLAG_CLAMP_PRESSURE,
-    FLAG_NEIGHBOUR_LIST,
-    FLAG_OPEN_TOP,
     MAX_GROUPS_X,
     NEIGHBOUR_ENTRIES,
     PARTICLE_DTYPE,
@@ -266,9 +263,13 @@ class Simulation:
             _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
             _B_GROUP_ARGS_OUT: b["group_args"],
         }
+        # The switches of common.wgsl, as pipeline constants (made again with the parameters).
+        p = self.params
+        constants = {"OPEN_TOP": p.open_top, "CLAMP_PRESSURE": p.clamp_pressure,
+                     "NEIGHBOUR_LIST": self.neighbour_list, "SPHERE_COUNT": len(p.spheres)}
         self._kernels = {}
         for entry, (file, bindings) in _KERNELS.items():
-            pipeline = gpu.compute_pipeline(self.device, file, entry)
+            pipeline = gpu.compute_pipeline(self.device, file, entry, constants)
             group = gpu.bind_group(self.device, pipeline, 0, {k: by_binding[k] for k in bindings})
             self._kernels[entry] = (pipeline, group)
 
@@ -288,10 +289,7 @@ class Simulation:
         u["h"], u["h2"] = h, h * h
         for name, value in kernel_constants(h).items():
             u[name] = value
-        u["capacity"], u["sphere_count"] = self.capacity, len(p.spheres)
-        u["flags"] = (FLAG_OPEN_TOP if p.open_top else 0) | (
-            FLAG_CLAMP_PRESSURE if p.clamp_pressure else 0) | (
-            FLAG_NEIGHBOUR_LIST if self.neighbour_list else 0)
+        u["capacity"] = self.capacity
         u["emitter_center"], u["emitter_radius"] = p.emitter_position, p.emitter_radius
         u["emitter_velocity"], u["emit_jitter"] = p.emit_velocity, p.emit_jitter
         u["emitter_u"], u["emitter_v"] = eu, ev

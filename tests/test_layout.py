@@ -34,12 +34,12 @@ def test_layout_rules_catch_a_misaligned_vec3():
     assert size == 32
 
 
-def test_wgsl_flags_match_python():
+def test_wgsl_constants_match_python():
     code = load_source("common.wgsl").code
-    assert f"FLAG_OPEN_TOP: u32 = {layout.FLAG_OPEN_TOP}u" in code
-    assert f"FLAG_CLAMP_PRESSURE: u32 = {layout.FLAG_CLAMP_PRESSURE}u" in code
     assert f"SIM_WORKGROUP: u32 = {layout.SIM_WORKGROUP}u" in code
-    assert f"FLAG_NEIGHBOUR_LIST: u32 = {layout.FLAG_NEIGHBOUR_LIST}u" in code
+    # The switches sim.py passes as pipeline constants are declared there.
+    for name in ("OPEN_TOP", "CLAMP_PRESSURE", "NEIGHBOUR_LIST", "SPHERE_COUNT"):
+        assert f"override {name}:" in code
     sph = load_source("sph.wgsl").code
     assert f"NEIGHBOUR_ENTRIES: u32 = {layout.NEIGHBOUR_ENTRIES}u" in sph
     assert f"LIST_OVERFLOW: u32 = {layout.LIST_OVERFLOW:#x}u" in sph

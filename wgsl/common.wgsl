@@ -49,8 +49,8 @@ struct SimUniforms {
     spiky_grad: f32,            // 45 / (pi h^6)
     visc_lap: f32,              // 45 / (pi h^6)
     capacity: u32,              // ParticlePool length
-    sphere_count: u32,
-    flags: u32,                 // FLAG_* below
+    _pad6: u32,                 // (the sphere count and the switches are pipeline constants)
+    _pad7: u32,
     emitter_center: vec3<f32>,  // world m
     emitter_radius: f32,        // m
     emitter_velocity: vec3<f32>,// m/s
@@ -73,9 +73,14 @@ struct SimUniforms {
     _pad5: f32,
 }
 
-const FLAG_OPEN_TOP: u32 = 1u;        // the box has no lid: particles above domain_max.y die
-const FLAG_CLAMP_PRESSURE: u32 = 2u;  // p = max(k (rho - rho0), 0)
-const FLAG_NEIGHBOUR_LIST: u32 = 4u;  // density pass lists neighbours for the force pass
+// Per-simulation switches, fixed when pywgsmoke/sim.py makes the pipelines (it remakes them
+// when the parameters change). As pipeline constants they cost nothing at run time; read from
+// the uniform buffer, a branch on them made lavapipe (Mesa 22) recompile the shader with the
+// value inlined each time the pipeline was bound: 0.7-2 ms a dispatch for the big passes.
+override OPEN_TOP: bool = false;        // the box has no lid: particles above domain_max.y die
+override CLAMP_PRESSURE: bool = true;   // p = max(k (rho - rho0), 0)
+override NEIGHBOUR_LIST: bool = true;   // the density pass lists neighbours for the force pass
+override SPHERE_COUNT: u32 = 0u;        // sphere obstacles in use (at most MAX_SPHERES)
 
 const INVALID: u32 = 0xffffffffu;
 

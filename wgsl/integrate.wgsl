@@ -10,7 +10,7 @@
 @group(0) @binding(2) var<storage, read> sorted: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read> grid_values: array<u32>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
-// Sphere obstacles: centre xyz and radius w, world m; the first u.sphere_count are in use.
+// Sphere obstacles: centre xyz and radius w, world m; the first SPHERE_COUNT are in use.
 @group(0) @binding(9) var<uniform> spheres: array<vec4<f32>, MAX_SPHERES>;
 // Per slot: 1 when released this step (release.wgsl).
 @group(0) @binding(16) var<storage, read_write> released: array<u32>;
@@ -57,7 +57,7 @@ fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
         velocity += u.dt * acceleration;
         position += u.dt * velocity;
 
-        for (var s = 0u; s < u.sphere_count; s++) {
+        for (var s = 0u; s < SPHERE_COUNT; s++) {
             let sphere = spheres[s];
             let d = position - sphere.xyz;
             let dist = length(d);
@@ -70,8 +70,7 @@ fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
 
         let lo = u.domain_min + vec3<f32>(WALL_GAP);
         let hi = u.domain_max - vec3<f32>(WALL_GAP);
-        let open_top = (u.flags & FLAG_OPEN_TOP) != 0u;
-        if (open_top && position.y > hi.y) {
+        if (OPEN_TOP && position.y > hi.y) {
             gone = true;
         } else {
             // The walls, all three axes at once: bounce() against an axis normal changes only

@@ -14,8 +14,8 @@
 // StartIndexList: where each cell starts in the sorted order (num_cells + 1 entries; grid.wgsl).
 @group(0) @binding(6) var<storage, read> starts: array<u32>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
-// The neighbour list the density pass writes and the force pass reads (when FLAG_NEIGHBOUR_LIST
-// is set). For sorted particle i, neighbour_count[i] neighbours j != i with r_ij < h, stored
+// The neighbour list the density pass writes and the force pass reads (when NEIGHBOUR_LIST is
+// set). For sorted particle i, neighbour_count[i] neighbours j != i with r_ij < h, stored
 // as entries (first, bits) at neighbours[i * NEIGHBOUR_ENTRIES ..]: bit b of `bits` stands for
 // sorted particle first + b. Entries follow the grid search's order (rows, then j ascending),
 // so the force pass meets the pairs in the order the search would. LIST_OVERFLOW in
@@ -121,7 +121,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let h2 = vec4<f32>(u.h2);
     let dims = vec3<i32>(u.grid_dims);
     let reach = i32(u.cell_reach);
-    let listed = (u.flags & FLAG_NEIGHBOUR_LIST) != 0u;
+    let listed = NEIGHBOUR_LIST;
     var sum = vec4<f32>(0.0);
     var entries = vec4<u32>(0u);
     var listed_count = vec4<u32>(0u);
@@ -183,7 +183,7 @@ fn simulate_particle_pressure(@builtin(global_invocation_id) gid: vec3<u32>,
         return;
     }
     var p = u.stiffness * (sorted[3u * i].w - u.rest_density);
-    if ((u.flags & FLAG_CLAMP_PRESSURE) != 0u) {
+    if (CLAMP_PRESSURE) {
         p = max(p, 0.0);
     }
     sorted[3u * i + 1u].w = p;
@@ -238,7 +238,7 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
     var pressure_sum = vec3<f32>(0.0);
     var viscosity_sum = vec3<f32>(0.0);
     var count = LIST_OVERFLOW;
-    if ((u.flags & FLAG_NEIGHBOUR_LIST) != 0u) {
+    if (NEIGHBOUR_LIST) {
         count = neighbour_count[i];
     }
     if (count != LIST_OVERFLOW) {
