@@ -16,16 +16,21 @@ SHADER = "render/scene.wgsl"
 
 
 class OpaqueScenePass:
-    def __init__(self, device, graph):
+    def __init__(self, device, graph, spheres: int = 0):
         self.device = device
         self.graph = graph
-        module = gpu.shader_module(device, SHADER)
+        self.set_spheres(spheres)
+
+    def set_spheres(self, spheres: int) -> None:
+        """The scene's sphere count, a pipeline constant of the ray caster (trace.wgsl)."""
+        module = gpu.shader_module(self.device, SHADER)
+        constants = {"SCENE_SPHERES": spheres}
         depth = {"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "always"}
-        self.depth_pipeline = fullscreen_pipeline(device, module, "fs_depth", [], depth)
+        self.depth_pipeline = fullscreen_pipeline(
+            self.device, module, "fs_depth", [], depth, constants=constants)
         self.color_pipeline = fullscreen_pipeline(
-            device, module, "fs_color", [color_target(HDR_FORMAT)]
-        )
-        self.depth_group = bind(device, self.depth_pipeline, {0: graph.uniforms})
+            self.device, module, "fs_color", [color_target(HDR_FORMAT)], constants=constants)
+        self.depth_group = bind(self.device, self.depth_pipeline, {0: self.graph.uniforms})
         self._generation = -1
 
     def _rebind(self) -> None:

@@ -88,10 +88,11 @@ class Renderer:
         self.scene = (scene or Scene.default()).validated()
         self.graph = RenderGraph(device, check_size(device, size), params)
         self.frame = FrameState()
-        self.shadow = ShadowMapPass(device, self.graph)
-        self.opaque = OpaqueScenePass(device, self.graph)
+        spheres = len(self.scene.spheres)
+        self.shadow = ShadowMapPass(device, self.graph, spheres)
+        self.opaque = OpaqueScenePass(device, self.graph, spheres)
         self.slices = SlicePass(device, self.graph, self.scene.light_color, fast=fast_encode)
-        self.shafts = SunShaftsPass(device, self.graph)
+        self.shafts = SunShaftsPass(device, self.graph, params.shaft_samples)
         self.composite = CompositePass(device, self.graph, params.exposure)
         self._sorts: dict[int, HalfVectorSort] = {}
         self._scene_key = None
@@ -110,8 +111,12 @@ class Renderer:
 
     def set_scene(self, scene) -> None:
         """Change the scene (light, box, spheres, colours); takes effect next frame."""
+        old_spheres = len(self.scene.spheres)
         self.scene = scene.validated()
         self.slices.set_light_color(self.scene.light_color)
+        if len(self.scene.spheres) != old_spheres:  # a pipeline constant of the ray caster
+            self.shadow.set_spheres(len(self.scene.spheres))
+            self.opaque.set_spheres(len(self.scene.spheres))
         self._scene_key = None
 
     def invalidate_shadow_map(self) -> None:

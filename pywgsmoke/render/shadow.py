@@ -14,13 +14,10 @@ SHADER = "render/shadow.wgsl"
 
 
 class ShadowMapPass:
-    def __init__(self, device, graph):
+    def __init__(self, device, graph, spheres: int = 0):
         self.device = device
         self.graph = graph
-        module = gpu.shader_module(device, SHADER)
-        depth = {"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "always"}
-        self.pipeline = fullscreen_pipeline(device, module, "fs_shadow", [], depth, label="shadow")
-        self.bind_group = bind(device, self.pipeline, {0: graph.uniforms})
+        self.set_spheres(spheres)
         self.desc = {
             "label": "shadow map",
             "color_attachments": [],
@@ -31,6 +28,14 @@ class ShadowMapPass:
                 "depth_store_op": "store",
             },
         }
+
+    def set_spheres(self, spheres: int) -> None:
+        """The scene's sphere count, a pipeline constant of the ray caster (trace.wgsl)."""
+        module = gpu.shader_module(self.device, SHADER)
+        depth = {"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "always"}
+        self.pipeline = fullscreen_pipeline(self.device, module, "fs_shadow", [], depth,
+                                            constants={"SCENE_SPHERES": spheres}, label="shadow")
+        self.bind_group = bind(self.device, self.pipeline, {0: self.graph.uniforms})
 
     def encode(self, encoder, timer=None) -> None:
         rp = begin_render_pass(encoder, timer, "shadow_map", self.desc)

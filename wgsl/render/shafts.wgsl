@@ -13,6 +13,10 @@
 
 const BACKGROUND: vec3<f32> = vec3<f32>(0.01, 0.015, 0.05);
 
+// Blur samples (RenderParams.shaft_samples), a pipeline constant for the reason SCENE_SPHERES
+// is one (trace.wgsl).
+override SHAFT_SAMPLES: u32 = 64u;
+
 @vertex
 fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
     return fullscreen_vertex(i);
@@ -45,7 +49,7 @@ fn fs_occlusion(v: Fullscreen) -> @location(0) vec4<f32> {
 @fragment
 fn fs_blur(v: Fullscreen) -> @location(0) vec4<f32> {
     var uv = ndc_to_uv(v.ndc);
-    let samples = max(frame.counts.w, 1u);
+    let samples = max(SHAFT_SAMPLES, 1u);
     let density = frame.shafts.x;
     let weight = frame.shafts.y;
     let decay = frame.shafts.z;

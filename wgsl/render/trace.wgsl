@@ -9,6 +9,12 @@ const MAT_GROUND: u32 = 1u;
 const MAT_WALL: u32 = 2u;
 const MAT_SPHERE: u32 = 3u;
 
+// Spheres in the scene (at most MAX_SPHERES), a pipeline constant that the passes set from
+// the scene: a loop bounded by a uniform-buffer value made lavapipe (Mesa 22) recompile the
+// shader with the value inlined at every draw (scene_depth 6.5 -> 0.8 ms, scene_color 23 ->
+// 10 ms at 640x360).
+override SCENE_SPHERES: u32 = 0u;
+
 const NO_HIT: f32 = 1e30;
 // The ground ends this far (m) from the box centre; beyond it the sky shows below the horizon.
 const GROUND_EXTENT: f32 = 40.0;
@@ -70,7 +76,7 @@ fn trace_scene(frame: Frame, o: vec3<f32>, d: vec3<f32>, walls: bool) -> Hit {
         best = wall_hit(frame, o, d, 2u, lo.z, vec3<f32>(0.0, 0.0, 1.0), best);
         best = wall_hit(frame, o, d, 2u, hi.z, vec3<f32>(0.0, 0.0, -1.0), best);
     }
-    let count = min(frame.counts.x, MAX_SPHERES);
+    let count = min(SCENE_SPHERES, MAX_SPHERES);
     for (var i = 0u; i < count; i = i + 1u) {
         let s = frame.spheres[i];
         let oc = o - s.xyz;
