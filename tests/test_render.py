@@ -99,6 +99,25 @@ def test_sphere_casts_a_shadow_on_the_floor(device):
     assert luminance(img, lx, ly) == pytest.approx(luminance(without, lx, ly), abs=2.0)
 
 
+def test_set_scene_with_other_spheres_draws_them(device):
+    # The sphere count is a pipeline constant of the ray-cast passes: changing it through
+    # set_scene must give what a new Renderer for that scene draws, shadows included.
+    center, radius = (0.0, 0.45, 0.1), 0.12
+    bare = Scene.default().with_(spheres=(), light_direction=HIGH_SUN)
+    one = bare.with_(spheres=((center, radius),))
+    camera = OrbitCamera(target=(0.0, 0.2, 0.0), pitch=55.0, yaw=0.0, distance=2.6)
+    renderer = Renderer(device, SIZE, bare, RenderParams(slices=4))
+    before = renderer.render(empty(device), camera)
+    renderer.set_scene(one)
+    after = renderer.render(empty(device), camera)
+    fresh = Renderer(device, SIZE, one, RenderParams(slices=4)).render(empty(device), camera)
+    assert_sane(after)
+    np.testing.assert_array_equal(after, fresh)
+    assert np.abs(after.astype(int) - before.astype(int)).max() > 50  # the sphere is there
+    renderer.set_scene(bare)
+    np.testing.assert_array_equal(renderer.render(empty(device), camera), before)
+
+
 def test_smoke_between_sun_and_floor_darkens_the_floor(device):
     scene = Scene.default().with_(spheres=(), light_direction=HIGH_SUN)
     light = np.asarray(HIGH_SUN) / np.linalg.norm(HIGH_SUN)

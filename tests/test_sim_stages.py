@@ -306,6 +306,31 @@ def test_open_top_returns_particles_to_deadlist(device):
     assert sim.dead_count == sim.capacity - 1
 
 
+def test_switches_and_spheres_follow_set_params(device):
+    # Open top, pressure clamp and the sphere count are pipeline constants: set_params must
+    # remake the pipelines, and a step then behaves as a new Simulation with those params.
+    sphere = ((0.0, 0.6, 0.0), 0.1)
+    pos = np.array([[0.3, 1.495, 0.0], [0.0, 0.49, 0.0]], np.float32)
+    vel = np.array([[0, 1, 0], [0, 1.5, 0]], np.float32)
+    sim = make(device, buoyancy=0.0)
+    sim.set_particles(pos, vel, np.ones(2))
+    sim.step(dt=0.01)
+    closed = sim.read_particles()
+    assert len(closed) == 2 and closed.position[:, 1].max() < 1.5  # kept under the lid
+    changed = sim.params.replace(open_top=True, spheres=(sphere,))
+    sim.set_params(changed)
+    sim.set_particles(pos, vel, np.ones(2))
+    sim.step(dt=0.01)
+    s = sim.read_particles()
+    fresh = Simulation(changed, device=device)
+    fresh.set_particles(pos, vel, np.ones(2))
+    fresh.step(dt=0.01)
+    f = fresh.read_particles()
+    assert s.index.tolist() == f.index.tolist() == [1]  # the first left through the open top
+    np.testing.assert_array_equal(s.position, f.position)
+    assert np.linalg.norm(s.position[0] - sphere[0]) >= sphere[1]  # pushed out of the sphere
+
+
 def test_expired_particles_return_to_deadlist(device):
     sim = make(device)
     pos = np.array([[0.0, 0.5, 0.0], [0.3, 0.5, 0.3]], np.float32)
