@@ -21,7 +21,6 @@ _STAGE_OF = {
     "scan": "sort_grid",
     "grid_scatter": "grid_particle_find_start",
     "grid_order_copy": "grid_particle_find_start",
-    "grid_groups": "grid_particle_find_start",
     "group_dispatch_args": "grid_particle_find_start",
     "release_scan": "simulate_particle",
     "dead_push": "simulate_particle",

@@ -66,13 +66,12 @@ _KERNELS = {
     "grid_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_ARGS_OUT)),
     "grid_particle_find_start": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_ARGS)),
     "grid_order_copy": ("grid.wgsl", (
-        _B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_ARGS, _B_SLOT_RANK)),
+        _B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_COUNTERS, _B_SLOT_RANK, _B_GROUPS)),
     # The counting-sort grid build (grid_sort="counting").
     "grid_count_divide": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_scatter": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELLS, _B_SLOT_CELL, _B_SLOT_RANK)),
-    "grid_groups": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_COUNTERS, _B_ARGS, _B_GROUPS)),
     "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
     "simulate_particle_density": ("sph.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_NEIGHBOUR_COUNT, _B_GROUPS,
@@ -522,7 +521,6 @@ class Simulation:
         encoder.copy_buffer_to_buffer(
             self.buffers["grid_values"], 0, self.buffers["slot_rank"], 0, 4 * self.capacity)
         self._dispatch(encoder, timer, "grid_order_copy", indirect=True)
-        self._dispatch(encoder, timer, "grid_groups", indirect=True)
         self._dispatch(encoder, timer, "group_dispatch_args", (1, 1, 1))
 
     def _simulate_particle_density(self, encoder, timer):

@@ -5,7 +5,7 @@ import pytest
 import sph_reference as ref
 
 from pywgsmoke import SimParams, Simulation
-from pywgsmoke.layout import DISPATCH_ARGS_DTYPE, PARTICLE_DTYPE
+from pywgsmoke.layout import DISPATCH_ARGS_DTYPE, PARTICLE_DTYPE, counters_offset
 
 QUIET = dict(emit_rate=0.0, spheres=())  # no emission, no obstacles
 
@@ -86,6 +86,7 @@ def test_find_start_ranges_and_sorted_copy(device):
     q.write_buffer(sim.buffers["grid_values"], 0, values.tobytes())
     args = np.array([(1, 1, 1, n)], DISPATCH_ARGS_DTYPE)
     q.write_buffer(sim.buffers["args"], 0, args.tobytes())
+    q.write_buffer(sim.buffers["counters"], counters_offset("grid"), np.uint32(n).tobytes())
     sim.run_stages(["grid_particle_find_start"])
 
     starts = sim.read_buffer("cell_starts", np.uint32, p.num_cells + 1)

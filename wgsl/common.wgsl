@@ -14,7 +14,7 @@ struct Counters {
     emit_base: atomic<u32>,   // DeadList index of the first reserved slot
     emitted: atomic<u32>,     // particles emitted since the last reset
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
-    groups: atomic<u32>,      // density groups listed this frame (grid.wgsl: grid_groups)
+    groups: atomic<u32>,      // density groups listed this frame (grid.wgsl: grid_order_copy)
     _pad1: u32,
 }
 

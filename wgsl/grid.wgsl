@@ -7,7 +7,7 @@
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(11) var<storage, read_write> args_out: DispatchArgs;
 // The density groups: the sorted index where each starts (sph.wgsl reads them; see
-// grid_groups), Counters.groups of them, and the indirect dispatch over them.
+// grid_order_copy), Counters.groups of them, and the indirect dispatch over them.
 @group(0) @binding(21) var<storage, read_write> groups: array<u32>;
 @group(0) @binding(23) var<storage, read_write> group_args_out: DispatchArgs;
 // ParticlePool and ParticlePoolSorted as three vec4 a particle, for the copy in
@@ -87,15 +87,28 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
 // each particle is copied to its place in ParticlePoolSorted: a particle's place in its cell
 // is the number of smaller slots there (cells hold a few particles; no branch depends on the
 // data, which llvmpipe would pay per SIMD lane).
+//
+// The same pass lists the density groups: each cell's sorted range cut into runs of
+// GROUP_SIZE from its start (the last run may be shorter), so every particle is in exactly one.
+// The list's order follows the atomics, which changes no result (each group's depend on its
+// particles only) but matters for speed: invocations next to each other in the sorted order
+// append next to each other, so the density pass's neighbouring invocations search
+// neighbouring cells (listing them in the counting build's scatter instead, in slot order,
+// made the density pass 20 % slower).
 @compute @workgroup_size(SIM_WORKGROUP)
 fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
                    @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_index(gid, nwg);
-    if (i >= args.count) {
+    // The count from the counters, not DispatchArgs: that keeps the pass within WebGPU's 8
+    // storage buffers a stage.
+    if (i >= atomicLoad(&counters.grid)) {
         return;
     }
     let key = grid_keys[i];
     let range = vec2<u32>(starts[key], starts[key + 1u]);
+    if ((i - range.x) % GROUP_SIZE == 0u) {
+        groups[atomicAdd(&counters.groups, 1u)] = i;
+    }
     let slot = unordered[i];
     var place = range.x;
     for (var k = range.x; k < range.y; k++) {
@@ -106,24 +119,6 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
     sorted4[3u * place] = pool4[src];
     sorted4[3u * place + 1u] = pool4[src + 1u];
     sorted4[3u * place + 2u] = pool4[src + 2u];
-}
-
-// Density groups: each cell's sorted range cut into runs of GROUP_SIZE from its start (the
-// last run may be shorter); every particle is in exactly one. The list's order follows the
-// atomics, which changes no result (each group's depend on its particles only) but matters
-// for speed: invocations next to each other in the sorted order append next to each other,
-// so the density pass's neighbouring invocations search neighbouring cells (listing them in
-// the counting build's scatter instead, in slot order, made the density pass 20 % slower).
-@compute @workgroup_size(SIM_WORKGROUP)
-fn grid_groups(@builtin(global_invocation_id) gid: vec3<u32>,
-               @builtin(num_workgroups) nwg: vec3<u32>) {
-    let i = linear_index(gid, nwg);
-    if (i >= args.count) {
-        return;
-    }
-    if ((i - starts[grid_keys[i]]) % GROUP_SIZE == 0u) {
-        groups[atomicAdd(&counters.groups, 1u)] = i;
-    }
 }
 
 // One invocation: the indirect dispatch size over the density groups.

@@ -24,7 +24,7 @@
 // once per candidate.
 @group(0) @binding(19) var<storage, read_write> neighbours: array<vec2<u32>>;
 @group(0) @binding(20) var<storage, read_write> neighbour_count: array<u32>;
-// The density groups (grid.wgsl: grid_groups): the sorted index of each group's first
+// The density groups (grid.wgsl: grid_order_copy): the sorted index of each group's first
 // particle, group_args.count of them.
 @group(0) @binding(21) var<storage, read> groups: array<u32>;
 @group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
