@@ -152,14 +152,16 @@ class SmokeApp:
         self.renderer.set_scene(self.scene)
 
     def set_render_params(self, **changes) -> None:
-        """New render parameters (validated); the renderer is rebuilt when they change."""
+        """New render parameters (validated). The renderer takes them in place; one that sizes
+        a texture (Renderer.SIZED) makes a new renderer."""
         from .render.renderer import Renderer
 
         params = self.render_params.with_(**changes)
         if params == self.render_params:
             return
         self.render_params = params
-        self.renderer = Renderer(self.device, self.renderer.size, self.scene, params)
+        if not self.renderer.set_params(params):
+            self.renderer = Renderer(self.device, self.renderer.size, self.scene, params)
 
     def set_sim_params(self, **changes) -> None:
         """Physics changes take effect at the next step (the particles stay)."""

@@ -118,6 +118,25 @@ def test_set_scene_with_other_spheres_draws_them(device):
     np.testing.assert_array_equal(renderer.render(empty(device), camera), before)
 
 
+def test_set_params_in_place_draws_what_a_new_renderer_draws(device):
+    source = ParticleSet.column(device, 2000, (0.0, 0.1, 0.0), 0.12, 1.0, seed=3)
+    camera = OrbitCamera()
+    renderer = Renderer(device, SIZE, None, RenderParams(slices=8))
+    renderer.render(source, camera)
+    for change in (dict(slices=16), dict(exposure=1.6), dict(shaft_samples=20),
+                   dict(sprite_alpha=0.3, sprite_size=2.0, shadow_alpha=0.2)):
+        params = renderer.params.with_(**change)
+        assert renderer.set_params(params), change
+        img = renderer.render(source, camera)
+        fresh = Renderer(device, SIZE, None, params).render(source, camera)
+        assert_sane(img)
+        np.testing.assert_array_equal(img, fresh, err_msg=str(change))
+    # A parameter that sizes a texture needs a new Renderer: nothing changes.
+    before = renderer.params
+    assert not renderer.set_params(before.with_(light_buffer_size=128))
+    assert renderer.params == before
+
+
 def test_smoke_between_sun_and_floor_darkens_the_floor(device):
     scene = Scene.default().with_(spheres=(), light_direction=HIGH_SUN)
     light = np.asarray(HIGH_SUN) / np.linalg.norm(HIGH_SUN)

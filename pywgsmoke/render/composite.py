@@ -34,6 +34,11 @@ class CompositePass:
         self._generation = -1
         self._target_descs: dict[int, tuple] = {}
 
+    def set_exposure(self, exposure: float) -> None:
+        """New exposure (a pipeline constant of the tone map): its pipelines are made again."""
+        self.exposure = float(exposure)
+        self._tonemap.clear()
+
     def _rebind(self) -> None:
         g = self.graph
         self.composite_group = bind(self.device, self.composite_pipeline, {

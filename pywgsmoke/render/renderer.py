@@ -96,6 +96,7 @@ class Renderer:
         self.composite = CompositePass(device, self.graph, params.exposure)
         self._sorts: dict[int, HalfVectorSort] = {}
         self._scene_key = None
+        self._frame_dirty = True
         self._shadow_valid = False
         self.last_front_to_back = True
         #: What render() shows: "final", or a diagnostic texture (composite.VIEWS).
@@ -119,6 +120,28 @@ class Renderer:
             self.opaque.set_spheres(len(self.scene.spheres))
         self._scene_key = None
 
+    #: RenderParams fields that size the graph's textures: changing one needs a new Renderer.
+    SIZED = ("light_buffer_size", "shadow_map_size", "eye_scale", "shaft_scale")
+
+    def set_params(self, params: RenderParams) -> bool:
+        """Change the render parameters in place (a panel's slider: no textures made again, the
+        shadow map kept unless the sprite size moved the light's frustum). Returns False, and
+        changes nothing, when a field of ``SIZED`` differs: make a new Renderer for those."""
+        if not isinstance(params, RenderParams):
+            raise ValueError(f"params must be a RenderParams, got {type(params).__name__}")
+        old = self.params
+        if any(getattr(params, name) != getattr(old, name) for name in self.SIZED):
+            return False
+        self.params = self.graph.params = params
+        if params.slices != old.slices:
+            self._sorts.clear()
+        if params.shaft_samples != old.shaft_samples:
+            self.shafts.set_samples(params.shaft_samples)
+        if params.exposure != old.exposure:
+            self.composite.set_exposure(params.exposure)
+        self._frame_dirty = True
+        return True
+
     def invalidate_shadow_map(self) -> None:
         """Draw the shadow map again next frame (benchmarks time it this way)."""
         self._shadow_valid = False
@@ -137,11 +160,15 @@ class Renderer:
         if self.view not in VIEWS:
             raise ValueError(f"Renderer.view={self.view!r}: one of {', '.join(VIEWS)}")
         capacity, lifetime, radius = _check_source(self.device, source)
-        scene_key = (radius,)
+        # What the light's frustum (and so the shadow map) depends on besides the scene.
+        scene_key = (radius, self.params.sprite_size)
         if scene_key != self._scene_key:
-            self.frame.set_scene(self.scene, self.params, radius)
             self._scene_key = scene_key
+            self._frame_dirty = True
             self._shadow_valid = False
+        if self._frame_dirty:
+            self.frame.set_scene(self.scene, self.params, radius)
+            self._frame_dirty = False
         self.frame.set_view(camera, self.graph.size, self.params.light_buffer_size)
         self.frame.set_source(capacity, lifetime)
         self.last_front_to_back = self.frame.front_to_back

@@ -19,13 +19,16 @@ class SunShaftsPass:
     def __init__(self, device, graph, samples: int = 64):
         self.device = device
         self.graph = graph
-        module = gpu.shader_module(device, SHADER)
+        self.module = gpu.shader_module(device, SHADER)
         self.occlusion_pipeline = fullscreen_pipeline(
-            device, module, "fs_occlusion", [color_target(HDR_FORMAT)]
+            device, self.module, "fs_occlusion", [color_target(HDR_FORMAT)]
         )
-        # The blur's sample count (RenderParams.shaft_samples) is a pipeline constant.
+        self.set_samples(samples)
+
+    def set_samples(self, samples: int) -> None:
+        """The blur's sample count (RenderParams.shaft_samples), a pipeline constant."""
         self.blur_pipeline = fullscreen_pipeline(
-            device, module, "fs_blur", [color_target(HDR_FORMAT)],
+            self.device, self.module, "fs_blur", [color_target(HDR_FORMAT)],
             constants={"SHAFT_SAMPLES": samples}
         )
         self._generation = -1
