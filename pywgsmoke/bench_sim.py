@@ -1,7 +1,8 @@
 """Simulation step benchmark: ms per full step and GPU ms per stage.
 
 N particles uniformly at random in a cube at the seed's number density (m / rho0 each) in the
-middle of the domain, at rest, emitter off; 10 warm-up steps, then the median over S steps.
+middle of the domain, at rest, emitter off; 10 warm-up steps, then the median over S steps
+without timestamp queries (ms per step) and over S steps with them (the stage times).
 """
 
 from __future__ import annotations
@@ -95,13 +96,19 @@ def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting")
         sim.step(dt)
     gpu.sync(device)
     timer = gpu.PassTimer(device, max_passes=512)
-    wall, per_stage = [], {}
+    wall, wall_timed, per_stage = [], [], {}
     for _ in range(steps):
+        # One step as a program runs it (the wall clock to the GPU's end), then one with
+        # timestamp queries for the stages: those cost 5-10 % on llvmpipe.
+        t0 = time.perf_counter()
+        sim.step(dt)
+        gpu.sync(device)
+        wall.append((time.perf_counter() - t0) * 1e3)
         timer.begin()
         t0 = time.perf_counter()
         sim.step(dt, timer=timer)
         times = timer.read()  # waits for the GPU
-        wall.append((time.perf_counter() - t0) * 1e3)
+        wall_timed.append((time.perf_counter() - t0) * 1e3)
         totals: dict[str, float] = {}
         for name, ms in times.items():
             totals[_stage_of(name)] = totals.get(_stage_of(name), 0.0) + ms
@@ -111,6 +118,7 @@ def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting")
     return {
         "particles": n,
         "ms_per_step": statistics.median(wall),
+        "ms_per_step_timed": statistics.median(wall_timed),
         "stages": {k: statistics.median(v) for k, v in per_stage.items()},
         "neighbours": mean_neighbours(pos, params.smoothing_radius, side),
         "adapter": info.get("device") or info.get("description") or "unknown",
@@ -132,7 +140,8 @@ def main(args) -> int:
     print(f"particles: {result['particles']}  neighbours (mean, self included): "
           f"{result['neighbours']:.1f}")
     print(f"ms per step (median of {result['steps']}, wall clock incl. sync): "
-          f"{result['ms_per_step']:.2f}")
+          f"{result['ms_per_step']:.2f} ({result['ms_per_step_timed']:.2f} with the "
+          "timestamp queries of the stage times)")
     kind = "GPU timestamps" if result["gpu_timestamps"] else "wall clock"
     print(f"stages ({kind}, ms):")
     for name, ms in result["stages"].items():
