@@ -511,9 +511,9 @@ class Simulation:
     def _grid_particle_find_start(self, encoder, timer):
         counting = self.params.grid_sort == "counting"
         encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
-        if counting:
+        if counting:  # its prefix sum is the StartIndexList already
             self._dispatch(encoder, timer, "grid_scatter", dispatch_size(self.capacity))
-        if not counting:  # the counting build's prefix sum is the StartIndexList
+        else:
             encoder.clear_buffer(self.buffers["cell_starts"])
             self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
         # grid_order_copy orders each cell from a copy of the GridList values, in the

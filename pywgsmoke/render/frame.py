@@ -169,9 +169,9 @@ class FrameState:
         r["spheres"] = 0.0
         for i, (c, rad) in enumerate(scene.spheres):
             r["spheres"][i] = (*c, rad)
-        r["counts"][0] = len(scene.spheres)
+        # counts.x and .w are left 0: the sphere count and the shaft samples are pipeline
+        # constants of their passes (trace.wgsl, shafts.wgsl).
         r["counts"][1] = params.slices
-        r["counts"][3] = params.shaft_samples
         self.light_dir = glm.vec3(*scene.light_direction)
 
     def set_view(self, camera, size: tuple[int, int], light_size: int) -> None:

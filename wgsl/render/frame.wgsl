@@ -32,7 +32,7 @@ struct Frame {
     viewport: vec4<f32>,              // xy eye target px, zw light buffer px
     shafts: vec4<f32>,                // density, weight, decay, exposure
     sun_screen: vec4<f32>,            // xy sun uv (+Y down), z shaft visibility 0..1, w shadow bias
-    counts: vec4<u32>,                // x spheres, y slices, z capacity, w shaft samples
+    counts: vec4<u32>,                // y slices, z capacity (x, w unused: pipeline constants)
     spheres: array<vec4<f32>, 16>,    // xyz centre world m, w radius m
 }
 
