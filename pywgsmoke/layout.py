@@ -103,11 +103,22 @@ SIM_UNIFORMS_DTYPE = np.dtype(
     ]
 )
 
-#: Neighbour-list slots (first sorted index, 32 neighbour bits) per particle
-#: (NEIGHBOUR_ENTRIES in sph.wgsl; the last is a spare, so one fewer entries fit), and the
-#: neighbour count that says they did not fit.
+#: The neighbour list (sph.wgsl), kept per density group: NEIGHBOUR_ENTRIES slots of four u32
+#: a group (the last a spare, so one fewer windows fit), each a window of LIST_WINDOW
+#: candidates: (first sorted index, lane 0 | lane 1 << 16, lane 2 | lane 3 << 16, 0), one
+#: neighbour bit per candidate and lane. Per sorted particle a vec2 of u32: (its group's first
+#: slot, count | lane << 8 | slots << 16), or LIST_OVERFLOW in the second when the list did
+#: not fit and the force pass searches the grid.
 NEIGHBOUR_ENTRIES = 12
+LIST_WINDOW = 16
 LIST_OVERFLOW = 0xFFFFFFFF
+
+
+def list_groups(capacity: int) -> int:
+    """Density groups the neighbour list holds for a pool of ``capacity`` particles: one per
+    two particles (groups of the bench scene hold 2.4 on average); the particles of groups past
+    it fall back to the grid search, which is cheap where groups are that small."""
+    return (capacity + 1) // 2
 #: Particles of one cell the density pass handles together (GROUP_SIZE in common.wgsl).
 GROUP_SIZE = 4
 

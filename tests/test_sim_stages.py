@@ -375,8 +375,34 @@ def test_neighbour_list_gives_the_grid_search_sums_exactly(device):
     assert np.abs(results[0]).max() > 0
 
 
+def decode_neighbour_list(sim, n):
+    """Per sorted particle: its listed neighbours in list order, or None for LIST_OVERFLOW."""
+    from pywgsmoke.layout import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
+
+    refs = sim.read_buffer("neighbour_ref", np.uint32, 2 * n).reshape(n, 2)
+    slots = sim.read_buffer("neighbours", np.uint32).reshape(-1, 4).astype(np.int64)
+    lists = []
+    for base, word in refs:
+        if word == LIST_OVERFLOW:
+            lists.append(None)
+            continue
+        count, lane, held = word & 0xFF, (word >> 8) & 3, word >> 16
+        listed = []
+        assert held >> (NEIGHBOUR_ENTRIES - 1) == 0  # never the spare slot
+        for k in range(NEIGHBOUR_ENTRIES - 1):
+            if held >> k & 1:
+                first, lanes01, first_again, lanes23 = slots[base + k]
+                assert first == first_again
+                bits = ((lanes01, lanes23)[lane // 2] >> (16 * (lane % 2))) & 0xFFFF
+                assert bits != 0
+                listed += [int(first) + b for b in range(LIST_WINDOW) if bits >> b & 1]
+        assert len(listed) == count
+        lists.append(listed)
+    return lists
+
+
 def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
-    from pywgsmoke.layout import NEIGHBOUR_ENTRIES, PARTICLE_DTYPE
+    from pywgsmoke.layout import PARTICLE_DTYPE
 
     sim = make(device)
     n = 500
@@ -384,40 +410,69 @@ def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
     sim.set_particles(pos, vel, life)
     sim.step(dt=1e-4)
     sorted_pos = sim.read_buffer("sorted", PARTICLE_DTYPE, n)["position"].astype(np.float64)
-    counts = sim.read_buffer("neighbour_count", np.uint32, n)
-    entries = sim.read_buffer("neighbours", np.uint32, 2 * n * NEIGHBOUR_ENTRIES)
-    entries = entries.reshape(n, NEIGHBOUR_ENTRIES, 2)
+    lists = decode_neighbour_list(sim, n)
     h2 = sim.params.smoothing_radius ** 2
     d2 = ((sorted_pos[:, None, :] - sorted_pos[None, :, :]) ** 2).sum(axis=2)
     near = (d2 < h2) & ~np.eye(n, dtype=bool)
     assert near.sum(axis=1).mean() > 5  # a real test: the block is at rest density
-    for i in range(n):
-        listed = []
-        for first, bits in entries[i]:
-            listed += [int(first) + b for b in range(32) if bits >> b & 1]
-            if len(listed) >= counts[i]:
-                break
+    for i, listed in enumerate(lists):
+        assert listed is not None
         # Every neighbour once, none else, in ascending order within each window.
-        assert counts[i] == len(listed) == near[i].sum()
+        assert len(listed) == near[i].sum()
         assert sorted(listed) == list(np.flatnonzero(near[i]))
 
 
+def test_groups_past_the_list_fall_back_to_the_grid(device):
+    from pywgsmoke.layout import LIST_OVERFLOW, list_groups
+
+    # 100 pairs of particles 0.04 apart and 100 single particles, each alone in its cell
+    # (cells two apart): 200 groups, more than the 150 the list holds for 300 particles.
+    sim = make(device, clamp_pressure=False, max_particles=300)
+    p = sim.params
+    rng = np.random.default_rng(3)
+    cells = np.stack(np.meshgrid(np.arange(2, 18, 2), np.arange(2, 24, 2), np.arange(2, 18, 2)),
+                     axis=-1).reshape(-1, 3)[:200]
+    centre = np.asarray(p.domain_min) + (cells + 0.5) * p.cell_size
+    pos = np.concatenate([centre[:100] - [0.02, 0, 0], centre[:100] + [0.02, 0, 0],
+                          centre[100:]]).astype(np.float32)
+    pos += rng.uniform(-0.004, 0.004, pos.shape).astype(np.float32)
+    n = len(pos)
+    vel = (rng.standard_normal((n, 3)) * 0.1).astype(np.float32)
+    sim.set_particles(pos, vel, np.ones(n))
+    sim.step(dt=1e-4)
+    groups = int(sim.read_counters()["groups"])
+    assert groups == 200 and list_groups(sim.capacity) == 150
+    refs = sim.read_buffer("neighbour_ref", np.uint32, 2 * n).reshape(n, 2)
+    fell_back = refs[:, 1] == LIST_OVERFLOW
+    assert 0 < fell_back.sum() < n
+    s = sim.read_particles()
+    order = np.argsort(s.index)
+    rho = ref.density(pos, p)
+    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
+    paired = np.abs(force).max(axis=1) > 0
+    assert paired.sum() == 200
+    # Some of the pairs are in the groups past the list.
+    slot_of_sorted = sim.read_buffer("grid_values", np.uint32, n)
+    assert paired[slot_of_sorted[fell_back]].any()
+    np.testing.assert_allclose(s.force[order], force, rtol=0, atol=2e-4 * np.abs(force).max())
+
+
 def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
-    from pywgsmoke.layout import LIST_OVERFLOW, NEIGHBOUR_ENTRIES
+    from pywgsmoke.layout import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
 
     n = 600
     sim = make(device, clamp_pressure=False, max_particles=n)
     p = sim.params
     # A dense clump inside a 2x2x2 block of cells: each particle sees at most 4 occupied rows
-    # of ~150 candidates, far more than NEIGHBOUR_ENTRIES windows of 32.
-    assert n / 4 / 32 * 4 > NEIGHBOUR_ENTRIES
+    # of ~150 candidates, far more than NEIGHBOUR_ENTRIES windows.
+    assert n / 4 / LIST_WINDOW * 4 > NEIGHBOUR_ENTRIES
     rng = np.random.default_rng(5)
     pos = (np.array([0.0, 0.7, 0.0]) + (rng.random((n, 3)) - 0.5) * 0.05).astype(np.float32)
     vel = (rng.standard_normal((n, 3)) * 0.1).astype(np.float32)
     sim.set_particles(pos, vel, np.ones(n))
     sim.step(dt=1e-4)
-    counts = sim.read_buffer("neighbour_count", np.uint32, n)
-    assert (counts == LIST_OVERFLOW).all()
+    refs = sim.read_buffer("neighbour_ref", np.uint32, 2 * n).reshape(n, 2)
+    assert (refs[:, 1] == LIST_OVERFLOW).all()
     s = sim.read_particles()
     order = np.argsort(s.index)
     rho = ref.density(pos, p)

@@ -9,7 +9,8 @@ Then runs the `bench sim` scenario and counts what the density and force passes 
 evaluate (numpy replays their searches): the density pass tests every candidate of a group's
 rows against the group's four vec4 lanes (counted as 4 lane-pairs, whether a lane holds a
 particle or not; the useful share is printed too), the force pass every listed neighbour
-pair, at FLOPS_DENSITY / FLOPS_FORCE flops a pair (counted from wgsl/sph.wgsl below).
+pair, at FLOPS_DENSITY / FLOPS_FORCE flops a pair (counted from wgsl/sph_density.wgsl and
+wgsl/sph.wgsl below).
 
     .venv/bin/python tools/ceiling.py [--particles 50000] [--json]
 """
@@ -23,8 +24,8 @@ import sys
 
 import numpy as np
 
-# Flops per visited pair, counted from the inner loops of wgsl/sph.wgsl (add, mul, fma = 2,
-# compare/select/max = 1, sqrt and division = 1 each):
+# Flops per visited pair, counted from the inner loops of wgsl/sph_density.wgsl and sph.wgsl
+# (add, mul, fma = 2, compare/select/max = 1, sqrt and division = 1 each):
 #   density, per lane: d = pi - pj (3), r2 (5), h2 - r2 (1), max (1), cube (2), accumulate (1)
 FLOPS_DENSITY = 13
 #   force: d (3), dot (5), compare (2), sqrt (1), r > eps (1), d / r (3), h - r and max (2),
@@ -153,7 +154,7 @@ def _grid(pos: np.ndarray, params):
 
 
 def _row_ranges(lo3, hi3, cells, params, starts, dy, dz):
-    """sph.wgsl's row_range for boxes [lo3, hi3] in cells `cells`, row offset (dy, dz)."""
+    """sph_search.wgsl's row_range for boxes [lo3, hi3] in cells `cells`, row offset (dy, dz)."""
     h, cs = params.smoothing_radius, params.cell_size
     lo = np.asarray(params.domain_min)
     dims = np.asarray(params.grid_dims)

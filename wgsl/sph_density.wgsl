@@ -1,0 +1,128 @@
+// Stage 5 of the seed: simulate_particle_density (eq. 2) over ParticlePoolSorted (grid
+// order, for memory locality), in the density groups of grid.wgsl; it also writes the
+// neighbour list that the force pass reads (sph_search.wgsl).
+#include "sph_search.wgsl"
+
+// ParticlePoolSorted's positions: the particle's first vec4 (position, density; particle.wgsl)
+// seen as a vec3 (a vec3 array has a 16-byte stride), so the candidate loop loads three
+// components, not four (on llvmpipe each costs a bounds check per SIMD lane).
+@group(0) @binding(2) var<storage, read> sorted: array<vec3<f32>>;
+// The densities this pass computes, by sorted index; the pressure pass moves them into
+// ParticlePoolSorted (which this pass only reads).
+@group(0) @binding(24) var<storage, read_write> densities: array<f32>;
+@group(0) @binding(19) var<storage, read_write> neighbours: array<vec4<u32>>;
+@group(0) @binding(20) var<storage, read_write> neighbour_ref: array<vec2<u32>>;
+// The density groups (grid.wgsl: grid_order_copy): the sorted index of each group's first
+// particle, group_args.count of them.
+@group(0) @binding(21) var<storage, read> groups: array<u32>;
+@group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
+
+// The neighbour bits of one window of candidates [first, first + LIST_WINDOW) for the
+// group's four lanes: self bits cleared, zero for lanes that are not particles.
+fn lane_bits(ids: vec4<u32>, valid: vec4<bool>, first: u32, bits: vec4<u32>) -> vec4<u32> {
+    let rel = ids - vec4<u32>(first);  // wraps past LIST_WINDOW for ids before the window
+    let self_bit = select(vec4<u32>(0u), vec4<u32>(1u) << (rel & vec4<u32>(LIST_WINDOW - 1u)),
+                          rel < vec4<u32>(LIST_WINDOW));
+    return select(vec4<u32>(0u), bits & ~self_bit, valid);
+}
+
+// Density (eq. 2) for a group of up to GROUP_SIZE = 4 particles of one cell, one per vec4
+// lane: every candidate position is loaded once for the four, which is what the neighbour
+// search costs (on llvmpipe a load of another invocation's data is a loop over the SIMD lanes).
+// The rows searched cover the group's bounding box grown by h, a superset of each particle's
+// own search in the same order; the candidates beyond h add exactly 0, so every sum is the
+// one the particle's own search gives, to the bit.
+@compute @workgroup_size(SIM_WORKGROUP)
+fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
+                             @builtin(num_workgroups) nwg: vec3<u32>) {
+    let g = linear_index(gid, nwg);
+    if (g >= group_args.count) {
+        return;
+    }
+    let first = groups[g];
+    let p0 = sorted[3u * first];
+    let c = cell_coords(p0);
+    let size = min(starts[cell_index(c) + 1u] - first, GROUP_SIZE);
+    // Lanes past the group's end repeat its last particle; their results are dropped.
+    let ids = min(vec4<u32>(first) + vec4<u32>(0u, 1u, 2u, 3u), vec4<u32>(first + size - 1u));
+    let valid = vec4<u32>(0u, 1u, 2u, 3u) < vec4<u32>(size);
+    let p1 = sorted[3u * ids.y];
+    let p2 = sorted[3u * ids.z];
+    let p3 = sorted[3u * ids.w];
+    let px = vec4<f32>(p0.x, p1.x, p2.x, p3.x);
+    let py = vec4<f32>(p0.y, p1.y, p2.y, p3.y);
+    let pz = vec4<f32>(p0.z, p1.z, p2.z, p3.z);
+    let lo3 = min(min(p0, p1), min(p2, p3));
+    let hi3 = max(max(p0, p1), max(p2, p3));
+    let h2 = vec4<f32>(u.h2);
+    let dims = vec3<i32>(u.grid_dims);
+    let reach = i32(u.cell_reach);
+    let listed = NEIGHBOUR_LIST;
+    // Without a list a row needs no windows: one window longer than any row.
+    let width = select(0x40000000u, LIST_WINDOW, listed);
+    // Groups past what the buffer holds write into its spare group and fall back to the grid.
+    let spare_group = arrayLength(&neighbours) / NEIGHBOUR_ENTRIES - 1u;
+    let base = min(g, spare_group) * NEIGHBOUR_ENTRIES;
+    var sum = vec4<f32>(0.0);
+    var slot = 0u;
+    var slots = vec4<u32>(0u);   // per lane: the slots that hold its neighbours
+    var count = vec4<u32>(0u);
+    for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
+        for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
+            let range = row_range(lo3, hi3, y, z);
+            // Windows of LIST_WINDOW candidates, one neighbour bit each. (On llvmpipe an `if` runs its
+            // body under a lane mask whatever the condition: the list stores sit outside the
+            // candidate loop so that they run once a window, not once a candidate.)
+            for (var window = range.x; window < range.y; window += width) {
+                var bits = vec4<u32>(0u);
+                for (var j = window; j < min(window + width, range.y); j++) {
+                    let q = sorted[3u * j];
+                    let dx = px - q.x;
+                    let dy = py - q.y;
+                    let dz = pz - q.z;
+                    // Written out as w_poly6(dot(d, d), h2, 1) is for one particle (the same
+                    // operations, so the same rounding); the self term j = i is included
+                    // (eq. 2).
+                    let r2 = dx * dx + dy * dy + dz * dz;
+                    let d = max(h2 - r2, vec4<f32>(0.0));
+                    sum += d * d * d;
+                    bits |= select(vec4<u32>(0u), vec4<u32>(1u << (j - window)), r2 < h2);
+                }
+                if (listed) {
+                    // Written whether the window holds a neighbour or not (at the next free
+                    // slot, which the next window then overwrites; at the spare when the list
+                    // is full): on llvmpipe a store under a data-dependent condition costs a
+                    // mispredicted branch per SIMD lane, a plain one does not.
+                    let lb = lane_bits(ids, valid, window, bits);
+                    neighbours[base + min(slot, NEIGHBOUR_ENTRIES - 1u)] = vec4<u32>(
+                        window, lb.x | (lb.y << 16u), window, lb.z | (lb.w << 16u));
+                    let held = lb != vec4<u32>(0u);
+                    slots |= select(vec4<u32>(0u), vec4<u32>(1u << (slot & 31u)), held);
+                    count += countOneBits(lb);
+                    slot += select(0u, 1u, any(held));
+                }
+            }
+        }
+    }
+    let rho = u.particle_mass * u.poly6 * sum;
+    let overflow = slot > NEIGHBOUR_ENTRIES - 1u || g >= spare_group;
+    let word = select(count | (vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u)) | (slots << vec4<u32>(16u)),
+                      vec4<u32>(LIST_OVERFLOW), vec4<bool>(overflow));
+    densities[ids.x] = rho.x;
+    if (listed) {
+        neighbour_ref[ids.x] = vec2<u32>(base, word.x);
+    }
+    if (valid.y) {
+        densities[ids.y] = rho.y;
+        if (listed) { neighbour_ref[ids.y] = vec2<u32>(base, word.y); }
+    }
+    if (valid.z) {
+        densities[ids.z] = rho.z;
+        if (listed) { neighbour_ref[ids.z] = vec2<u32>(base, word.z); }
+    }
+    if (valid.w) {
+        densities[ids.w] = rho.w;
+        if (listed) { neighbour_ref[ids.w] = vec2<u32>(base, word.w); }
+    }
+}
+

@@ -1,0 +1,55 @@
+// What the SPH passes share (sph_density.wgsl, sph.wgsl): the uniforms, the StartIndexList,
+// the search of the rows of cells around a point or a box, and the neighbour list's layout.
+// Neighbours are searched in the 27 cells around a particle's cell (cell edge = h): the rows of
+// cells within reach, each cut to what a sphere of radius h can touch.
+#include "common.wgsl"
+
+@group(0) @binding(0) var<uniform> u: SimUniforms;
+// StartIndexList: where each cell starts in the sorted order (num_cells + 1 entries; grid.wgsl).
+@group(0) @binding(6) var<storage, read> starts: array<u32>;
+
+// The neighbour list the density pass writes and the force pass reads (when NEIGHBOUR_LIST is
+// set), kept per density group: group g owns the NEIGHBOUR_ENTRIES slots at
+// neighbours[g * NEIGHBOUR_ENTRIES ..], one a window of LIST_WINDOW candidates that holds a
+// neighbour of one of its lanes: (first sorted index of the window, lane 0 bits | lane 1 bits
+// << 16, first, lane 2 bits | lane 3 bits << 16), where bit b of a lane stands for sorted particle
+// first + b. Slots follow the grid search's order (rows, then j ascending), so the force pass
+// meets each particle's pairs in the order its own search would. Per sorted particle i,
+// neighbour_ref[i] = (g * NEIGHBOUR_ENTRIES, count | lane << 8 | slots << 16): its neighbour
+// count, its lane and a bit per slot that holds any of its neighbours; LIST_OVERFLOW in .y
+// means the list did not fit (too many windows, or g past the groups the buffer holds): the
+// force pass searches the grid again for i.
+// The first index is in the slot twice, so that the force pass reads what one lane needs, one
+// vec2 (sph.wgsl): on llvmpipe a load of another invocation's data costs a loop over the SIMD
+// lanes and a bounds check per component, and the density pass stores one vec4 a window for
+// all four lanes.
+
+// Slots per group in the neighbour list (pywgsmoke.layout.NEIGHBOUR_ENTRIES): a row of cells
+// within reach gives one slot per LIST_WINDOW candidates that hold a neighbour, and with one
+// cell per h a group sees about 9 rows. The last slot is a spare that the branch-free writes
+// dump into, so NEIGHBOUR_ENTRIES - 1 windows fit.
+const NEIGHBOUR_ENTRIES: u32 = 12u;
+const LIST_WINDOW: u32 = 16u;
+const LIST_OVERFLOW: u32 = 0xffffffffu;
+
+// The sorted range of the particles in row (y, z) of the grid that can lie within h of a
+// point of the box [lo3, hi3] (world m): empty when the row's y-z extent is h or more away,
+// otherwise only the cells the box grown by h cuts in x. StartIndexList is dense (see
+// grid.wgsl), so the cells x0..x1 are the range starts[x0] .. starts[x1 + 1]. For a box that is
+// a point this is exactly the search of one particle; a bigger box gives a superset, in the
+// same order.
+fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
+    let lo = u.domain_min.yz + vec2<f32>(f32(y), f32(z)) * u.cell_size;
+    let gap = max(max(lo - hi3.yz, lo3.yz - (lo + u.cell_size)), vec2<f32>(0.0));
+    let d2 = dot(gap, gap);
+    if (d2 >= u.h2) {
+        return vec2<u32>(0u, 0u);
+    }
+    let w = sqrt(u.h2 - d2);
+    let last = i32(u.grid_dims.x) - 1;
+    let x0 = clamp(i32(floor((lo3.x - w - u.domain_min.x) / u.cell_size)), 0, last);
+    let x1 = clamp(i32(floor((hi3.x + w - u.domain_min.x) / u.cell_size)), 0, last);
+    let base = u.grid_dims.x * (u32(y) + u.grid_dims.y * u32(z));
+    return vec2<u32>(starts[base + u32(x0)], starts[base + u32(x1) + 1u]);
+}
+
