@@ -96,9 +96,9 @@ class SimParams:
     smoothing_radius / cells_per_h. Smaller cells let the neighbour search skip more
     particles that are out of reach, at the cost of more cells; see docs/benchmarks.md."""
     neighbour_list: bool = True
-    """The density pass lists each particle's neighbours for the force pass (24 slots a
-    particle, 104 bytes with the count), which then visits only pairs within h; a particle
-    with more neighbours, or a pool too big for one list buffer, searches the grid again.
+    """The density pass lists each particle's neighbours for the force pass (96 bytes a
+    particle, 8 more for its reference), which then visits only pairs within h; a particle
+    whose list does not fit, or a pool too big for one list buffer, searches the grid again.
     False always searches the grid twice. Same sums either way; see docs/benchmarks.md."""
     grid_sort: str = "counting"
     """How the grid is built each step: "counting" (atomic counts per cell, a prefix sum and
