@@ -103,28 +103,23 @@ SIM_UNIFORMS_DTYPE = np.dtype(
     ]
 )
 
-#: The neighbour list (sph.wgsl), kept per density group: NEIGHBOUR_ENTRIES slots of four u32
-#: a group (the last a spare, so one fewer windows fit), each a window of LIST_WINDOW
-#: candidates: (first sorted index, lane 0 | lane 1 << 16, lane 2 | lane 3 << 16, 0), one
-#: neighbour bit per candidate and lane. Per sorted particle a vec2 of u32: (its group's first
-#: slot, count | lane << 8 | slots << 16), or LIST_OVERFLOW in the second when the list did
-#: not fit and the force pass searches the grid.
+#: The neighbour list (sph_search.wgsl), kept per density group in LIST_SLOTS vec4 of u32 a
+#: particle from the group's first sorted index f on: a group of two or more has up to
+#: NEIGHBOUR_ENTRIES slots (the last a spare, so one fewer windows fit), each a window of
+#: LIST_WINDOW candidates: (first sorted index, lane 0 | lane 1 << 16, first, lane 2 | lane 3 <<
+#: 16), one neighbour bit per candidate and lane; a particle alone in its cell has up to
+#: NEIGHBOUR_ENTRIES entries (first, bits), two to a vec4. Per sorted particle a vec2 of u32:
+#: (LIST_SLOTS * f, count | lane << 8 | alone << 10 | slots << 16), or LIST_OVERFLOW in the
+#: second when the list did not fit and the force pass searches the grid.
 NEIGHBOUR_ENTRIES = 12
 LIST_WINDOW = 16
+LIST_SLOTS = 6
 LIST_OVERFLOW = 0xFFFFFFFF
-
-
-def list_groups(capacity: int) -> int:
-    """Density groups the neighbour list holds for a pool of ``capacity`` particles: one per
-    two particles (groups of the bench scene hold 2.4 on average); the particles of groups past
-    it fall back to the grid search, which is cheap where groups are that small."""
-    return (capacity + 1) // 2
 #: Particles of one cell the density pass handles together (GROUP_SIZE in common.wgsl).
 GROUP_SIZE = 4
 
 #: A sphere obstacle on the GPU: centre xyz (world m) and radius (m) in one vec4.
 SPHERE_DTYPE = np.dtype([("center", *_V3), ("radius", "<f4")])
-
 
 
 def counters_offset(name: str) -> int:

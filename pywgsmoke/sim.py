@@ -26,14 +26,13 @@ from .emitter import EmissionClock, EmissionStep, disc_basis, disc_lattice
 from .layout import (
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
+    LIST_SLOTS,
     MAX_GROUPS_X,
-    NEIGHBOUR_ENTRIES,
     PARTICLE_DTYPE,
     SIM_UNIFORMS_DTYPE,
     SIM_WORKGROUP,
     SPHERE_DTYPE,
     counters_offset,
-    list_groups,
 )
 from .params import MAX_DT, MAX_SPHERES, SimParams
 from .scan import PrefixScan
@@ -220,12 +219,11 @@ class Simulation:
         neighbour list."""
         dev, p, n = self.device, self.params, self.capacity
         limits = dev.limits
-        # One spare group past list_groups(n) takes the writes of the groups beyond it.
-        list_bytes = 16 * NEIGHBOUR_ENTRIES * (list_groups(n) + 1)
+        list_bytes = 16 * LIST_SLOTS * n
         fits = list_bytes <= min(
             limits["max-storage-buffer-binding-size"], limits["max-buffer-size"])
         #: The force pass reads a neighbour list written by the density pass, when the list
-        #: fits the device's buffer limit (NEIGHBOUR_ENTRIES a group); otherwise it
+        #: fits the device's buffer limit (LIST_SLOTS vec4 a particle); otherwise it
         #: searches the grid again. Same sums either way.
         self.neighbour_list = p.neighbour_list and fits
         self.buffers["neighbours"] = gpu.storage_buffer(

@@ -380,20 +380,23 @@ def decode_neighbour_list(sim, n):
     from pywgsmoke.layout import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
 
     refs = sim.read_buffer("neighbour_ref", np.uint32, 2 * n).reshape(n, 2)
-    slots = sim.read_buffer("neighbours", np.uint32).reshape(-1, 4).astype(np.int64)
+    pairs = sim.read_buffer("neighbours", np.uint32).reshape(-1, 2).astype(np.int64)
     lists = []
     for base, word in refs:
         if word == LIST_OVERFLOW:
             lists.append(None)
             continue
-        count, lane, held = word & 0xFF, (word >> 8) & 3, word >> 16
+        count, lane, alone, held = word & 0xFF, (word >> 8) & 3, word >> 10 & 1, word >> 16
         listed = []
         assert held >> (NEIGHBOUR_ENTRIES - 1) == 0  # never the spare slot
         for k in range(NEIGHBOUR_ENTRIES - 1):
             if held >> k & 1:
-                first, lanes01, first_again, lanes23 = slots[base + k]
-                assert first == first_again
-                bits = ((lanes01, lanes23)[lane // 2] >> (16 * (lane % 2))) & 0xFFFF
+                if alone:  # entries (first, bits), two to a vec4
+                    first, bits = pairs[2 * base + k]
+                else:  # slots (first, lanes 0 | 1 << 16, first, lanes 2 | 3 << 16)
+                    first, lanes = pairs[2 * (base + k) + lane // 2]
+                    assert first == pairs[2 * (base + k) + 1 - lane // 2][0]
+                    bits = lanes >> (16 * (lane % 2)) & 0xFFFF
                 assert bits != 0
                 listed += [int(first) + b for b in range(LIST_WINDOW) if bits >> b & 1]
         assert len(listed) == count
@@ -422,38 +425,40 @@ def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
         assert sorted(listed) == list(np.flatnonzero(near[i]))
 
 
-def test_groups_past_the_list_fall_back_to_the_grid(device):
-    from pywgsmoke.layout import LIST_OVERFLOW, list_groups
+@pytest.mark.parametrize("cells_per_h, spacing, most", [(1, 0.058, 6), (2, 0.04, 18)])
+def test_particles_alone_in_their_cells_keep_their_lists(device, cells_per_h, spacing, most):
+    from pywgsmoke.layout import LIST_SLOTS, PARTICLE_DTYPE
 
-    # 100 pairs of particles 0.04 apart and 100 single particles, each alone in its cell
-    # (cells two apart): 200 groups, more than the 150 the list holds for 300 particles.
-    sim = make(device, clamp_pressure=False, max_particles=300)
-    p = sim.params
-    rng = np.random.default_rng(3)
-    cells = np.stack(np.meshgrid(np.arange(2, 18, 2), np.arange(2, 24, 2), np.arange(2, 18, 2)),
-                     axis=-1).reshape(-1, 3)[:200]
-    centre = np.asarray(p.domain_min) + (cells + 0.5) * p.cell_size
-    pos = np.concatenate([centre[:100] - [0.02, 0, 0], centre[:100] + [0.02, 0, 0],
-                          centre[100:]]).astype(np.float32)
-    pos += rng.uniform(-0.004, 0.004, pos.shape).astype(np.float32)
+    # A lattice a little coarser than the cells: most cells hold one particle (a group of its
+    # own, with half the list room of a bigger group), a few two. With cells of h/2 a particle
+    # has neighbours in 9 rows of cells: more windows than a bigger group's slots would fit in
+    # its room.
+    side = 9
+    grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    pos = (np.array([-0.25, 0.4, -0.25]) + spacing * grid).astype(np.float32)
     n = len(pos)
+    sim = make(device, max_particles=n, clamp_pressure=False, cells_per_h=cells_per_h)
+    rng = np.random.default_rng(4)
     vel = (rng.standard_normal((n, 3)) * 0.1).astype(np.float32)
     sim.set_particles(pos, vel, np.ones(n))
     sim.step(dt=1e-4)
     groups = int(sim.read_counters()["groups"])
-    assert groups == 200 and list_groups(sim.capacity) == 150
+    assert groups > 0.8 * n  # mostly particles alone
+    sorted_pos = sim.read_buffer("sorted", PARTICLE_DTYPE, n)["position"].astype(np.float64)
+    lists = decode_neighbour_list(sim, n)
+    d2 = ((sorted_pos[:, None, :] - sorted_pos[None, :, :]) ** 2).sum(axis=2)
+    near = (d2 < sim.params.smoothing_radius ** 2) & ~np.eye(n, dtype=bool)
+    assert near.sum(axis=1).min() >= 3 and near.sum(axis=1).max() == most
+    for i, listed in enumerate(lists):
+        assert listed is not None and sorted(listed) == list(np.flatnonzero(near[i]))
     refs = sim.read_buffer("neighbour_ref", np.uint32, 2 * n).reshape(n, 2)
-    fell_back = refs[:, 1] == LIST_OVERFLOW
-    assert 0 < fell_back.sum() < n
+    windows = [bin(w >> 16).count("1") for w in refs[:, 1]]
+    assert max(windows) > LIST_SLOTS or cells_per_h == 1
     s = sim.read_particles()
     order = np.argsort(s.index)
+    p = sim.params
     rho = ref.density(pos, p)
     force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
-    paired = np.abs(force).max(axis=1) > 0
-    assert paired.sum() == 200
-    # Some of the pairs are in the groups past the list.
-    slot_of_sorted = sim.read_buffer("grid_values", np.uint32, n)
-    assert paired[slot_of_sorted[fell_back]].any()
     np.testing.assert_allclose(s.force[order], force, rtol=0, atol=2e-4 * np.abs(force).max())
 
 

@@ -93,16 +93,20 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
         // same sums as below, over about a fifth of the pairs.
         let count = list.y & 0xffu;
         let lane = (list.y >> 8u) & 3u;
-        let half = lane >> 1u;
+        let single = (list.y & (1u << 10u)) != 0u;
         let shift = 16u * (lane & 1u);
+        // In vec2 units: a group's slot k holds lane pairs at 2 k and 2 k + 1, a single
+        // particle's entry k is at k.
+        let at = 2u * list.x + (lane >> 1u);
+        let stride = select(2u, 1u, single);
         var slots = list.y >> 16u;
         var window = 0u;
         var bits = 0u;
         for (var n = 0u; n < count; n++) {
             // The next slot is loaded every time and used when the last one is spent (a load
             // under a data-dependent condition is slower on llvmpipe, see the density pass).
-            let slot = list.x + min(firstTrailingBit(slots), NEIGHBOUR_ENTRIES - 1u);
-            let e = neighbours[2u * slot + half];
+            let k = min(firstTrailingBit(slots), NEIGHBOUR_ENTRIES - 1u);
+            let e = neighbours[at + stride * k];
             let refill = bits == 0u;
             window = select(window, e.x, refill);
             bits = select(bits, (e.y >> shift) & 0xffffu, refill);

@@ -60,11 +60,12 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let listed = NEIGHBOUR_LIST;
     // Without a list a row needs no windows: one window longer than any row.
     let width = select(0x40000000u, LIST_WINDOW, listed);
-    // Groups past what the buffer holds write into its spare group and fall back to the grid.
-    let spare_group = arrayLength(&neighbours) / NEIGHBOUR_ENTRIES - 1u;
-    let base = min(g, spare_group) * NEIGHBOUR_ENTRIES;
+    // The list's room: LIST_SLOTS a particle, from the group's first (sph_search.wgsl).
+    let base = LIST_SLOTS * first;
+    let single = size == 1u;
     var sum = vec4<f32>(0.0);
     var slot = 0u;
+    var prev = vec2<u32>(0u);   // a single particle's last entry: the first half of its pair
     var slots = vec4<u32>(0u);   // per lane: the slots that hold its neighbours
     var count = vec4<u32>(0u);
     for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
@@ -94,9 +95,17 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                     // is full): on llvmpipe a store under a data-dependent condition costs a
                     // mispredicted branch per SIMD lane, a plain one does not.
                     let lb = lane_bits(ids, valid, window, bits);
-                    neighbours[base + min(slot, NEIGHBOUR_ENTRIES - 1u)] = vec4<u32>(
-                        window, lb.x | (lb.y << 16u), window, lb.z | (lb.w << 16u));
+                    // A group's slot, or a single particle's entry paired with the one before
+                    // (an odd entry completes the pair, an even one starts it).
+                    let entry = vec2<u32>(window, lb.x);
+                    let pair = select(vec4<u32>(entry, entry), vec4<u32>(prev, entry),
+                                      (slot & 1u) == 1u);
+                    let at = select(base + min(slot, NEIGHBOUR_ENTRIES - 1u),
+                                    base + min(slot, NEIGHBOUR_ENTRIES - 1u) / 2u, single);
+                    neighbours[at] = select(vec4<u32>(window, lb.x | (lb.y << 16u), window,
+                                                      lb.z | (lb.w << 16u)), pair, single);
                     let held = lb != vec4<u32>(0u);
+                    prev = select(prev, entry, held.x);
                     slots |= select(vec4<u32>(0u), vec4<u32>(1u << (slot & 31u)), held);
                     count += countOneBits(lb);
                     slot += select(0u, 1u, any(held));
@@ -105,8 +114,9 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
         }
     }
     let rho = u.particle_mass * u.poly6 * sum;
-    let overflow = slot > NEIGHBOUR_ENTRIES - 1u || g >= spare_group;
-    let word = select(count | (vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u)) | (slots << vec4<u32>(16u)),
+    let overflow = slot > NEIGHBOUR_ENTRIES - 1u;
+    let word = select(count | (vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u))
+                      | vec4<u32>(select(0u, 1u << 10u, single)) | (slots << vec4<u32>(16u)),
                       vec4<u32>(LIST_OVERFLOW), vec4<bool>(overflow));
     densities[ids.x] = rho.x;
     if (listed) {

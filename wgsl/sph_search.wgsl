@@ -9,26 +9,31 @@
 @group(0) @binding(6) var<storage, read> starts: array<u32>;
 
 // The neighbour list the density pass writes and the force pass reads (when NEIGHBOUR_LIST is
-// set), kept per density group: group g owns the NEIGHBOUR_ENTRIES slots at
-// neighbours[g * NEIGHBOUR_ENTRIES ..], one a window of LIST_WINDOW candidates that holds a
-// neighbour of one of its lanes: (first sorted index of the window, lane 0 bits | lane 1 bits
-// << 16, first, lane 2 bits | lane 3 bits << 16), where bit b of a lane stands for sorted particle
-// first + b. Slots follow the grid search's order (rows, then j ascending), so the force pass
-// meets each particle's pairs in the order its own search would. Per sorted particle i,
-// neighbour_ref[i] = (g * NEIGHBOUR_ENTRIES, count | lane << 8 | slots << 16): its neighbour
-// count, its lane and a bit per slot that holds any of its neighbours; LIST_OVERFLOW in .y
-// means the list did not fit (too many windows, or g past the groups the buffer holds): the
-// force pass searches the grid again for i.
-// The first index is in the slot twice, so that the force pass reads what one lane needs, one
+// set), kept per density group in the LIST_SLOTS vec4 a particle from the group's first
+// sorted index f on: neighbours[LIST_SLOTS * f ..]. A group of two or more (room for
+// NEIGHBOUR_ENTRIES slots) has a slot for each window of LIST_WINDOW candidates that holds a
+// neighbour of one of its lanes: (first, lane 0 bits | lane 1 bits << 16, first, lane 2 bits |
+// lane 3 bits << 16), `first` the window's first sorted index and bit b of a lane standing for
+// sorted particle first + b. A particle alone in its cell (room for half as much) has an entry
+// (first, bits) a window, two to a vec4. Slots and entries follow the grid search's order
+// (rows, then j ascending), so the force pass meets each particle's pairs in the order its own
+// search would. Per sorted particle i, neighbour_ref[i] = (LIST_SLOTS * f, count | lane << 8 |
+// single << 10 | slots << 16): its neighbour count, its lane, whether it is alone, and a bit per
+// slot (entry) that holds any of its neighbours; LIST_OVERFLOW in .y means the list did not fit
+// (more than NEIGHBOUR_ENTRIES - 1 windows): the force pass searches the grid again for i.
+// The first index is in a slot twice so that the force pass reads what one lane needs as one
 // vec2 (sph.wgsl): on llvmpipe a load of another invocation's data costs a loop over the SIMD
 // lanes and a bounds check per component, and the density pass stores one vec4 a window for
-// all four lanes.
+// all four lanes (a store costs per SIMD lane, whatever its width; tools/access_cost.py).
 
 // Slots per group in the neighbour list (pywgsmoke.layout.NEIGHBOUR_ENTRIES): a row of cells
 // within reach gives one slot per LIST_WINDOW candidates that hold a neighbour, and with one
 // cell per h a group sees about 9 rows. The last slot is a spare that the branch-free writes
 // dump into, so NEIGHBOUR_ENTRIES - 1 windows fit.
 const NEIGHBOUR_ENTRIES: u32 = 12u;
+// vec4 of the list a particle: a group of two or more needs NEIGHBOUR_ENTRIES (12 <= 6 * 2), a
+// particle alone NEIGHBOUR_ENTRIES vec2, so every group fits in its members' room.
+const LIST_SLOTS: u32 = 6u;
 const LIST_WINDOW: u32 = 16u;
 const LIST_OVERFLOW: u32 = 0xffffffffu;
 
