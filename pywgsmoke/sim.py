@@ -54,8 +54,8 @@ _B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_KEYS, _B_VALUES = 0, 1, 2, 3, 4, 5
 _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 8, 9, 10, 11
 _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 14, 15
 _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
-_B_NEIGHBOURS, _B_NEIGHBOUR_REF, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 20, 21, 22, 23
-_B_DENSITIES = 24
+_B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
+_B_DENSITY_OUT = 24
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
@@ -75,11 +75,11 @@ _KERNELS = {
         _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELLS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
     "simulate_particle_density": ("sph_density.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_NEIGHBOUR_REF, _B_GROUPS,
-        _B_GROUP_ARGS, _B_DENSITIES)),
-    "simulate_particle_pressure": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_ARGS, _B_DENSITIES)),
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_GROUPS,
+        _B_GROUP_ARGS, _B_DENSITY_OUT)),
+    "simulate_particle_pressure": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_ARGS, _B_DENSITY_OUT)),
     "simulate_particle_force": ("sph.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS, _B_NEIGHBOURS, _B_NEIGHBOUR_REF)),
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS, _B_NEIGHBOURS, _B_DENSITY_OUT)),
     "simulate_particle": (
         "integrate.wgsl",
         (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_RELEASED, _B_VALUES, _B_ARGS, _B_SPHERES),
@@ -197,9 +197,10 @@ class Simulation:
                                        extra_usage=wgpu.BufferUsage.INDIRECT),
             # Density groups (up to GROUP_SIZE particles of a cell) and the dispatch over them.
             "groups": gpu.storage_buffer(dev, 4 * n, label="DensityGroups"),
-            # The density pass's results by sorted index, which the pressure pass moves into
-            # ParticlePoolSorted (the density pass reads that as positions only).
-            "densities": gpu.storage_buffer(dev, 4 * n, label="Densities"),
+            # The density pass's results by sorted index: the density, which the pressure pass
+            # moves into ParticlePoolSorted (the density pass reads that as positions only),
+            # and the particle's reference into the neighbour list.
+            "density_out": gpu.storage_buffer(dev, 16 * n, label="DensityOut"),
             "group_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
                                              label="DensityGroups.args",
                                              extra_usage=wgpu.BufferUsage.INDIRECT),
@@ -228,8 +229,6 @@ class Simulation:
         self.neighbour_list = p.neighbour_list and fits
         self.buffers["neighbours"] = gpu.storage_buffer(
             dev, list_bytes if self.neighbour_list else 16, label="Neighbours")
-        self.buffers["neighbour_ref"] = gpu.storage_buffer(
-            dev, 8 * n if self.neighbour_list else 16, label="Neighbours.ref")
         self._emit_points = disc_lattice(p.emitter_radius, p.lattice_spacing)
         points4 = np.zeros((len(self._emit_points), 4), np.float32)
         points4[:, :2] = self._emit_points
@@ -262,8 +261,8 @@ class Simulation:
             _B_SLOT_CELL: b["slot_cell"], _B_SLOT_RANK: b["slot_rank"],
             _B_RELEASED: b["released"], _B_RELEASED_RANK: b["released_rank"],
             _B_RELEASED_TOTAL: self._release_scan.total[0],
-            _B_NEIGHBOURS: b["neighbours"], _B_NEIGHBOUR_REF: b["neighbour_ref"],
-            _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"], _B_DENSITIES: b["densities"],
+            _B_NEIGHBOURS: b["neighbours"], _B_DENSITY_OUT: b["density_out"],
+            _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
             _B_GROUP_ARGS_OUT: b["group_args"],
         }
         # The switches of common.wgsl, as pipeline constants (made again with the parameters).

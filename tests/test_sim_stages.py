@@ -379,7 +379,7 @@ def decode_neighbour_list(sim, n):
     """Per sorted particle: its listed neighbours in list order, or None for LIST_OVERFLOW."""
     from pywgsmoke.layout import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
 
-    refs = sim.read_buffer("neighbour_ref", np.uint32, 2 * n).reshape(n, 2)
+    refs = sim.read_buffer("density_out", np.uint32, 4 * n).reshape(n, 4)[:, 1:3]
     pairs = sim.read_buffer("neighbours", np.uint32).reshape(-1, 2).astype(np.int64)
     lists = []
     for base, word in refs:
@@ -451,7 +451,7 @@ def test_particles_alone_in_their_cells_keep_their_lists(device, cells_per_h, sp
     assert near.sum(axis=1).min() >= 3 and near.sum(axis=1).max() == most
     for i, listed in enumerate(lists):
         assert listed is not None and sorted(listed) == list(np.flatnonzero(near[i]))
-    refs = sim.read_buffer("neighbour_ref", np.uint32, 2 * n).reshape(n, 2)
+    refs = sim.read_buffer("density_out", np.uint32, 4 * n).reshape(n, 4)[:, 1:3]
     windows = [bin(w >> 16).count("1") for w in refs[:, 1]]
     assert max(windows) > LIST_SLOTS or cells_per_h == 1
     s = sim.read_particles()
@@ -476,7 +476,7 @@ def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
     vel = (rng.standard_normal((n, 3)) * 0.1).astype(np.float32)
     sim.set_particles(pos, vel, np.ones(n))
     sim.step(dt=1e-4)
-    refs = sim.read_buffer("neighbour_ref", np.uint32, 2 * n).reshape(n, 2)
+    refs = sim.read_buffer("density_out", np.uint32, 4 * n).reshape(n, 4)[:, 1:3]
     assert (refs[:, 1] == LIST_OVERFLOW).all()
     s = sim.read_particles()
     order = np.argsort(s.index)

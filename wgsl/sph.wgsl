@@ -9,11 +9,10 @@
 // data is a loop over the SIMD lanes, and the field-by-field loads of a Particle were four.
 @group(0) @binding(2) var<storage, read_write> sorted: array<vec4<f32>>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
-@group(0) @binding(24) var<storage, read> densities: array<f32>;
+@group(0) @binding(24) var<storage, read> density_out: array<vec4<u32>>;  // sph_density.wgsl
 // The neighbour list's slots seen as two vec2 each: (first, lanes 0 and 1), (first, lanes 2
 // and 3).
 @group(0) @binding(19) var<storage, read> neighbours: array<vec2<u32>>;
-@group(0) @binding(20) var<storage, read> neighbour_ref: array<vec2<u32>>;
 
 // Below this distance (as a fraction of h) two particles count as coincident: r_ij/|r_ij| is
 // undefined there, so the pair is pushed apart along x, in opposite directions for the two
@@ -27,7 +26,7 @@ fn simulate_particle_pressure(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= args.count) {
         return;
     }
-    let rho = densities[i];
+    let rho = bitcast<f32>(density_out[i].x);
     var p = u.stiffness * (rho - u.rest_density);
     if (CLAMP_PRESSURE) {
         p = max(p, 0.0);
@@ -86,7 +85,7 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
     var viscosity_sum = vec3<f32>(0.0);
     var list = vec2<u32>(0u, LIST_OVERFLOW);
     if (NEIGHBOUR_LIST) {
-        list = neighbour_ref[i];
+        list = density_out[i].yz;
     }
     if (list.y != LIST_OVERFLOW) {
         // The density pass listed exactly the pairs within h, in the grid search's order: the

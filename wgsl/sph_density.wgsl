@@ -7,11 +7,11 @@
 // seen as a vec3 (a vec3 array has a 16-byte stride), so the candidate loop loads three
 // components, not four (on llvmpipe each costs a bounds check per SIMD lane).
 @group(0) @binding(2) var<storage, read> sorted: array<vec3<f32>>;
-// The densities this pass computes, by sorted index; the pressure pass moves them into
-// ParticlePoolSorted (which this pass only reads).
-@group(0) @binding(24) var<storage, read_write> densities: array<f32>;
+// What this pass leaves per sorted particle, one vec4 (one store): (density bits, and the
+// particle's reference into the neighbour list (sph_search.wgsl), 0). The pressure pass moves
+// the density into ParticlePoolSorted, which this pass only reads.
+@group(0) @binding(24) var<storage, read_write> density_out: array<vec4<u32>>;
 @group(0) @binding(19) var<storage, read_write> neighbours: array<vec4<u32>>;
-@group(0) @binding(20) var<storage, read_write> neighbour_ref: array<vec2<u32>>;
 // The density groups (grid.wgsl: grid_order_copy): the sorted index of each group's first
 // particle, group_args.count of them.
 @group(0) @binding(21) var<storage, read> groups: array<u32>;
@@ -118,21 +118,16 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let word = select(count | (vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u))
                       | vec4<u32>(select(0u, 1u << 10u, single)) | (slots << vec4<u32>(16u)),
                       vec4<u32>(LIST_OVERFLOW), vec4<bool>(overflow));
-    densities[ids.x] = rho.x;
-    if (listed) {
-        neighbour_ref[ids.x] = vec2<u32>(base, word.x);
-    }
+    let bits = bitcast<vec4<u32>>(rho);
+    density_out[ids.x] = vec4<u32>(bits.x, base, word.x, 0u);
     if (valid.y) {
-        densities[ids.y] = rho.y;
-        if (listed) { neighbour_ref[ids.y] = vec2<u32>(base, word.y); }
+        density_out[ids.y] = vec4<u32>(bits.y, base, word.y, 0u);
     }
     if (valid.z) {
-        densities[ids.z] = rho.z;
-        if (listed) { neighbour_ref[ids.z] = vec2<u32>(base, word.z); }
+        density_out[ids.z] = vec4<u32>(bits.z, base, word.z, 0u);
     }
     if (valid.w) {
-        densities[ids.w] = rho.w;
-        if (listed) { neighbour_ref[ids.w] = vec2<u32>(base, word.w); }
+        density_out[ids.w] = vec4<u32>(bits.w, base, word.w, 0u);
     }
 }
 
