@@ -119,6 +119,25 @@ def test_full_steps_are_repeatable(device):
         np.testing.assert_array_equal(x, y)
 
 
+def test_neighbour_list_and_grid_search_agree_over_the_default_scene(device):
+    # 400 steps of the default scene (emission, deaths, lone particles and crowded cells
+    # under the lid): the force pass over the density pass's list and the force pass's own
+    # grid search give the same particles, to the bit.
+    def run(listed):
+        sim = Simulation(SimParams(neighbour_list=listed), device=device)
+        assert sim.neighbour_list is listed
+        for _ in range(400):
+            sim.step()
+        s = sim.read_particles()
+        order = np.argsort(s.index)
+        return s.position[order], s.velocity[order], s.force[order], s.density[order]
+
+    listed, searched = run(True), run(False)
+    assert len(listed[0]) > 300
+    for x, y in zip(listed, searched):
+        np.testing.assert_array_equal(x, y)
+
+
 def test_exhausted_deadlist_stops_and_resumes_emission(device):
     p = emitter_params(max_particles=60, emit_rate=4000.0, lifetime=0.05, lifetime_jitter=0.0)
     sim = Simulation(p, device=device)
