@@ -97,8 +97,8 @@ class SimParams:
     particles that are out of reach, at the cost of more cells; see docs/benchmarks.md."""
     neighbour_list: bool = True
     """The density pass lists each particle's neighbours for the force pass (96 bytes a
-    particle), which then visits only pairs within h; a particle
-    whose list does not fit, or a pool too big for one list buffer, searches the grid again.
+    particle), which then visits only pairs within h; a particle whose list does not fit, or
+    a pool too big for one list buffer, searches the grid again.
     False always searches the grid twice. Same sums either way; see docs/benchmarks.md."""
     grid_sort: str = "counting"
     """How the grid is built each step: "counting" (atomic counts per cell, a prefix sum and

@@ -452,8 +452,8 @@ def test_particles_alone_in_their_cells_keep_their_lists(device, cells_per_h, sp
     for i, listed in enumerate(lists):
         assert listed is not None and sorted(listed) == list(np.flatnonzero(near[i]))
     refs = sim.read_buffer("density_out", np.uint32, 4 * n).reshape(n, 4)[:, 1:3]
-    windows = [bin(w >> 16).count("1") for w in refs[:, 1]]
-    assert max(windows) > LIST_SLOTS or cells_per_h == 1
+    if cells_per_h == 2:  # some particle alone needs more windows than a group layout's room
+        assert max(bin(w >> 16).count("1") for w in refs[:, 1]) > LIST_SLOTS
     s = sim.read_particles()
     order = np.argsort(s.index)
     p = sim.params

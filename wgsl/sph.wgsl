@@ -10,8 +10,8 @@
 @group(0) @binding(2) var<storage, read_write> sorted: array<vec4<f32>>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(24) var<storage, read> density_out: array<vec4<u32>>;  // sph_density.wgsl
-// The neighbour list's slots seen as two vec2 each: (first, lanes 0 and 1), (first, lanes 2
-// and 3).
+// The neighbour list (sph_search.wgsl) in vec2: a group's slot as (first, lanes 0 and 1),
+// (first, lanes 2 and 3); a particle alone's entries as (first, bits).
 @group(0) @binding(19) var<storage, read> neighbours: array<vec2<u32>>;
 
 // Below this distance (as a fraction of h) two particles count as coincident: r_ij/|r_ij| is

@@ -71,9 +71,9 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
         for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
             let range = row_range(lo3, hi3, y, z);
-            // Windows of LIST_WINDOW candidates, one neighbour bit each. (On llvmpipe an `if` runs its
-            // body under a lane mask whatever the condition: the list stores sit outside the
-            // candidate loop so that they run once a window, not once a candidate.)
+            // Windows of LIST_WINDOW candidates, one neighbour bit each. (On llvmpipe an `if`
+            // runs its body under a lane mask whatever the condition: the list stores sit
+            // outside the candidate loop so that they run once a window, not once a candidate.)
             for (var window = range.x; window < range.y; window += width) {
                 var bits = vec4<u32>(0u);
                 for (var j = window; j < min(window + width, range.y); j++) {
@@ -100,10 +100,10 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                     let entry = vec2<u32>(window, lb.x);
                     let pair = select(vec4<u32>(entry, entry), vec4<u32>(prev, entry),
                                       (slot & 1u) == 1u);
-                    let at = select(base + min(slot, NEIGHBOUR_ENTRIES - 1u),
-                                    base + min(slot, NEIGHBOUR_ENTRIES - 1u) / 2u, single);
-                    neighbours[at] = select(vec4<u32>(window, lb.x | (lb.y << 16u), window,
-                                                      lb.z | (lb.w << 16u)), pair, single);
+                    let k = min(slot, NEIGHBOUR_ENTRIES - 1u);
+                    let lanes = vec4<u32>(window, lb.x | (lb.y << 16u), window,
+                                          lb.z | (lb.w << 16u));
+                    neighbours[base + select(k, k / 2u, single)] = select(lanes, pair, single);
                     let held = lb != vec4<u32>(0u);
                     prev = select(prev, entry, held.x);
                     slots |= select(vec4<u32>(0u), vec4<u32>(1u << (slot & 31u)), held);
