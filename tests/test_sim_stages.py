@@ -77,6 +77,7 @@ def test_find_start_ranges_and_sorted_copy(device):
     n = 20
     pool = np.zeros(sim.capacity, PARTICLE_DTYPE)
     pool["position"][:n] = rng.random((n, 3))
+    pool["velocity"][:n] = rng.random((n, 3)) - 0.5
     pool["lifetime"][:n] = np.arange(1, n + 1)
     keys = np.sort(rng.choice([0, 5, 6, 7, 100, p.num_cells - 1], size=n)).astype(np.uint32)
     values = rng.permutation(n).astype(np.uint32)
@@ -101,6 +102,7 @@ def test_find_start_ranges_and_sorted_copy(device):
     copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
     np.testing.assert_array_equal(copy["lifetime"], pool["lifetime"][ordered])
     np.testing.assert_array_equal(copy["position"], pool["position"][ordered])
+    np.testing.assert_array_equal(copy["velocity"], pool["velocity"][ordered])
 
 
 @pytest.mark.parametrize("grid_sort", ["bitonic", "counting"])
@@ -379,7 +381,7 @@ def decode_neighbour_list(sim, n):
     """Per sorted particle: its listed neighbours in list order, or None for LIST_OVERFLOW."""
     from pywgsmoke.layout import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
 
-    refs = sim.read_buffer("density_out", np.uint32, 4 * n).reshape(n, 4)[:, 1:3]
+    refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
     pairs = sim.read_buffer("neighbours", np.uint32).reshape(-1, 2).astype(np.int64)
     lists = []
     for base, word in refs:
@@ -451,7 +453,7 @@ def test_particles_alone_in_their_cells_keep_their_lists(device, cells_per_h, sp
     assert near.sum(axis=1).min() >= 3 and near.sum(axis=1).max() == most
     for i, listed in enumerate(lists):
         assert listed is not None and sorted(listed) == list(np.flatnonzero(near[i]))
-    refs = sim.read_buffer("density_out", np.uint32, 4 * n).reshape(n, 4)[:, 1:3]
+    refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
     if cells_per_h == 2:  # some particle alone needs more windows than a group layout's room
         assert max(bin(w >> 16).count("1") for w in refs[:, 1]) > LIST_SLOTS
     s = sim.read_particles()
@@ -476,7 +478,7 @@ def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
     vel = (rng.standard_normal((n, 3)) * 0.1).astype(np.float32)
     sim.set_particles(pos, vel, np.ones(n))
     sim.step(dt=1e-4)
-    refs = sim.read_buffer("density_out", np.uint32, 4 * n).reshape(n, 4)[:, 1:3]
+    refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
     assert (refs[:, 1] == LIST_OVERFLOW).all()
     s = sim.read_particles()
     order = np.argsort(s.index)

@@ -10,10 +10,9 @@
 // grid_order_copy), Counters.groups of them, and the indirect dispatch over them.
 @group(0) @binding(21) var<storage, read_write> groups: array<u32>;
 @group(0) @binding(23) var<storage, read_write> group_args_out: DispatchArgs;
-// ParticlePool and ParticlePoolSorted as three vec4 a particle, for the copy in
-// grid_order_copy only (no entry point uses both views of a buffer): three loads and
-// three stores instead of one per field (on llvmpipe each is a loop over the SIMD lanes).
-@group(0) @binding(1) var<storage, read_write> pool4: array<vec4<f32>>;
+// ParticlePoolSorted as three vec4 a particle, for the copy in grid_order_copy only (no entry
+// point uses both views of a buffer): three stores instead of one per field (on llvmpipe each
+// is a loop over the SIMD lanes).
 @group(0) @binding(2) var<storage, read_write> sorted4: array<vec4<f32>>;
 // The GridList values before grid_order_copy orders each cell (a copy; the buffer is the
 // counting build's slot ranks, free by then).
@@ -23,11 +22,15 @@
 fn grid_particle_divide(@builtin(global_invocation_id) gid: vec3<u32>,
                         @builtin(num_workgroups) nwg: vec3<u32>) {
     let slot = linear_index(gid, nwg);
-    if (slot >= u.capacity || !in_grid(slot)) {
+    if (slot >= u.capacity) {
+        return;
+    }
+    let c = grid_cell(slot);
+    if (c == INVALID) {
         return;
     }
     let at = atomicAdd(&counters.grid, 1u);
-    grid_keys[at] = cell_index(cell_coords(pool[slot].position));
+    grid_keys[at] = c;
     grid_values[at] = slot;
 }
 
@@ -115,10 +118,11 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
         place += select(0u, 1u, unordered[k] < slot);
     }
     grid_values[place] = slot;
-    let src = 3u * slot;
-    sorted4[3u * place] = pool4[src];
-    sorted4[3u * place + 1u] = pool4[src + 1u];
-    sorted4[3u * place + 2u] = pool4[src + 2u];
+    // Only the fields the step reads before it writes them: the SPH passes fill in density,
+    // pressure and force (on llvmpipe a load costs per component, used or not).
+    sorted4[3u * place] = vec4<f32>(pool[slot].position, 0.0);
+    sorted4[3u * place + 1u] = vec4<f32>(pool[slot].velocity, 0.0);
+    sorted4[3u * place + 2u] = vec4<f32>(vec3<f32>(0.0), pool[slot].lifetime);
 }
 
 // One invocation: the indirect dispatch size over the density groups.

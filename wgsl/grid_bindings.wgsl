@@ -16,17 +16,19 @@
 // Per slot: 1 when released this step (release.wgsl).
 @group(0) @binding(16) var<storage, read_write> released: array<u32>;
 
-// Is the particle in `slot` in the grid this step? A free slot is not; a particle outside the
-// grid (or not a number) is not either and goes back to the DeadList, as the seed does.
-fn in_grid(slot: u32) -> bool {
-    let p = pool[slot];
-    if (!(p.lifetime > 0.0)) {
-        return false;
+// The cell of the particle in `slot` this step, or INVALID when it is not in the grid: a free
+// slot is not; a particle outside the grid (or not a number) is not either and goes back to
+// the DeadList, as the seed does. The two fields are loaded once each (on llvmpipe every load
+// is a loop over the SIMD lanes, and `pool[slot]` whole would be six).
+fn grid_cell(slot: u32) -> u32 {
+    if (!(pool[slot].lifetime > 0.0)) {
+        return INVALID;
     }
-    if (!inside_domain(p.position)) {
+    let position = pool[slot].position;
+    if (!inside_domain(position)) {
         pool[slot].lifetime = 0.0;
         release_slot(slot);
-        return false;
+        return INVALID;
     }
-    return true;
+    return cell_index(cell_coords(position));
 }

@@ -18,13 +18,11 @@ fn grid_count_divide(@builtin(global_invocation_id) gid: vec3<u32>,
     if (slot >= u.capacity) {
         return;
     }
-    if (!in_grid(slot)) {
-        slot_cell[slot] = INVALID;
-        return;
-    }
-    let c = cell_index(cell_coords(pool[slot].position));
+    let c = grid_cell(slot);
     slot_cell[slot] = c;
-    slot_rank[slot] = atomicAdd(&cell_counts[c], 1u);
+    if (c != INVALID) {
+        slot_rank[slot] = atomicAdd(&cell_counts[c], 1u);
+    }
 }
 
 @compute @workgroup_size(SIM_WORKGROUP)
