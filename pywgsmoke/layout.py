@@ -108,10 +108,10 @@ SIM_UNIFORMS_DTYPE = np.dtype(
 #: NEIGHBOUR_ENTRIES slots (the last a spare, so one fewer windows fit), each a window of
 #: LIST_WINDOW candidates: (first sorted index, lane 0 | lane 1 << 16, first, lane 2 | lane 3 <<
 #: 16), one neighbour bit per candidate and lane; a particle alone in its cell has up to
-#: NEIGHBOUR_ENTRIES entries (first, bits), two to a vec4. Per sorted particle the density
-#: pass's output, a vec4 of u32: (density bits, LIST_SLOTS * f, count | lane << 8 | alone << 10
-#: | slots << 16, 0), LIST_OVERFLOW in the third when the list did not fit and the force pass
-#: searches the grid.
+#: NEIGHBOUR_ENTRIES entries (first, bits), two to a vec4. Per sorted particle its reference
+#: into the list, a vec2 of u32 (buffer "list_refs"): (LIST_SLOTS * f, count | lane << 8 |
+#: alone << 10 | slots << 16), LIST_OVERFLOW in the second when the list did not fit and the
+#: force pass searches the grid.
 NEIGHBOUR_ENTRIES = 12
 LIST_WINDOW = 16
 LIST_SLOTS = 6

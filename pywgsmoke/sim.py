@@ -3,7 +3,7 @@
 One :meth:`Simulation.step` is, in order (SPEC section 5)::
 
     emit_particle -> grid_particle_divide -> sort GridList -> grid_particle_find_start
-    -> simulate_particle_density -> simulate_particle_pressure -> simulate_particle_force
+    -> simulate_particle_density (with simulate_particle_pressure) -> simulate_particle_force
     -> simulate_particle
 
 all recorded into one command encoder, with no CPU readback inside the step. The particle
@@ -37,14 +37,15 @@ from .layout import (
 from .params import MAX_DT, MAX_SPHERES, SimParams
 from .scan import PrefixScan
 
-#: The stages of one step, in the seed's order.
+#: The stages of one step, in the seed's order. The seed's simulate_particle_pressure (eq. 6,
+#: each particle's pressure from its own density) is done by the density pass, which writes
+#: the pressure with the density (sph_density.wgsl).
 STAGES = (
     "emit_particle",
     "grid_particle_divide",
     "sort_grid",
     "grid_particle_find_start",
     "simulate_particle_density",
-    "simulate_particle_pressure",
     "simulate_particle_force",
     "simulate_particle",
 )
@@ -55,7 +56,7 @@ _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 
 _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 14, 15
 _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
 _B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
-_B_DENSITY_OUT = 24
+_B_LIST_REFS = 24
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
@@ -76,10 +77,9 @@ _KERNELS = {
     "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
     "simulate_particle_density": ("sph_density.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_GROUPS,
-        _B_GROUP_ARGS, _B_DENSITY_OUT)),
-    "simulate_particle_pressure": ("sph.wgsl", (_B_UNIFORMS, _B_SORTED, _B_ARGS, _B_DENSITY_OUT)),
+        _B_GROUP_ARGS, _B_LIST_REFS)),
     "simulate_particle_force": ("sph.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS, _B_NEIGHBOURS, _B_DENSITY_OUT)),
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS, _B_NEIGHBOURS, _B_LIST_REFS)),
     "simulate_particle": (
         "integrate.wgsl",
         (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_RELEASED, _B_VALUES, _B_ARGS, _B_SPHERES),
@@ -197,10 +197,9 @@ class Simulation:
                                        extra_usage=wgpu.BufferUsage.INDIRECT),
             # Density groups (up to GROUP_SIZE particles of a cell) and the dispatch over them.
             "groups": gpu.storage_buffer(dev, 4 * n, label="DensityGroups"),
-            # The density pass's results by sorted index: the density, which the pressure pass
-            # moves into ParticlePoolSorted (the density pass reads that as positions only),
-            # and the particle's reference into the neighbour list.
-            "density_out": gpu.storage_buffer(dev, 16 * n, label="DensityOut"),
+            # Per sorted particle, its reference into the neighbour list (the density pass
+            # writes it, the force pass reads it; layout.LIST_SLOTS).
+            "list_refs": gpu.storage_buffer(dev, 8 * n, label="NeighbourListRefs"),
             "group_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
                                              label="DensityGroups.args",
                                              extra_usage=wgpu.BufferUsage.INDIRECT),
@@ -261,7 +260,7 @@ class Simulation:
             _B_SLOT_CELL: b["slot_cell"], _B_SLOT_RANK: b["slot_rank"],
             _B_RELEASED: b["released"], _B_RELEASED_RANK: b["released_rank"],
             _B_RELEASED_TOTAL: self._release_scan.total[0],
-            _B_NEIGHBOURS: b["neighbours"], _B_DENSITY_OUT: b["density_out"],
+            _B_NEIGHBOURS: b["neighbours"], _B_LIST_REFS: b["list_refs"],
             _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
             _B_GROUP_ARGS_OUT: b["group_args"],
         }
@@ -528,9 +527,6 @@ class Simulation:
 
     def _simulate_particle_density(self, encoder, timer):
         self._dispatch(encoder, timer, "simulate_particle_density", indirect="group_args")
-
-    def _simulate_particle_pressure(self, encoder, timer):
-        self._dispatch(encoder, timer, "simulate_particle_pressure", indirect=True)
 
     def _simulate_particle_force(self, encoder, timer):
         self._dispatch(encoder, timer, "simulate_particle_force", indirect=True)

@@ -58,8 +58,14 @@ def test_particle_is_three_vec4s_for_the_vec4_views():
     offsets = {name: d.fields[name][1] for name in d.names}
     assert offsets == {"position": 0, "density": 12, "velocity": 16, "pressure": 28,
                        "force": 32, "lifetime": 44}
-    size, fields = layout.wgsl_struct_layout(load_source("particle.wgsl").code, "Particle")
+    code = load_source("particle.wgsl").code
+    size, fields = layout.wgsl_struct_layout(code, "Particle")
     assert size == 48 and {k: v[0] for k, v in fields.items()} == offsets
+    # ParticleVec4s, the view sph.wgsl uses: each member where its fields are in Particle.
+    size, fields = layout.wgsl_struct_layout(code, "ParticleVec4s")
+    assert size == 48
+    assert fields == {"position_density": (0, 16), "velocity_pressure": (16, 16),
+                      "force": (32, 12), "lifetime": (44, 4)}
 
 
 def test_every_wgsl_struct_is_defined_once():

@@ -8,3 +8,12 @@ struct Particle {
     force: vec3<f32>,      // internal force density f^p + f^v, N/m^3 (eqs. 5, 8)
     lifetime: f32,         // remaining life, s; <= 0 marks a free slot
 }
+
+// The same record with two fields to a vec4 where they share one (tests/test_layout.py checks
+// the offsets against Particle's), for passes that read both fields of a vec4 with one load.
+struct ParticleVec4s {
+    position_density: vec4<f32>,
+    velocity_pressure: vec4<f32>,
+    force: vec3<f32>,
+    lifetime: f32,
+}

@@ -1,15 +1,15 @@
-// Stages 6 and 7 of the seed over ParticlePoolSorted (grid order): simulate_particle_pressure
-// (eq. 6) and simulate_particle_force (eqs. 5 and 8), the latter over the neighbour list of the
-// density pass (sph_density.wgsl) or, where it did not fit, the grid search.
+// Stage 7 of the seed over ParticlePoolSorted (grid order): simulate_particle_force (eqs. 5
+// and 8), over the neighbour list of the density pass (sph_density.wgsl, which also does
+// stage 6, the pressure) or, where it did not fit, the grid search.
 #include "sph_search.wgsl"
 
-// ParticlePoolSorted seen as three vec4 a particle, particle.wgsl's fields in order:
-// (position, density), (velocity, pressure), (force, lifetime); tests/test_layout.py checks
-// the offsets. One load brings two fields: on llvmpipe every load of another invocation's
-// data is a loop over the SIMD lanes, and the field-by-field loads of a Particle were four.
-@group(0) @binding(2) var<storage, read_write> sorted: array<vec4<f32>>;
+// ParticlePoolSorted in particle.wgsl's vec4 view: one load brings two fields (on llvmpipe
+// every load of another invocation's data is a loop over the SIMD lanes, and the
+// field-by-field loads of a Particle were four), and the force is stored without reading the
+// lifetime beside it.
+@group(0) @binding(2) var<storage, read_write> sorted: array<ParticleVec4s>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
-@group(0) @binding(24) var<storage, read> density_out: array<vec4<u32>>;  // sph_density.wgsl
+@group(0) @binding(24) var<storage, read> list_refs: array<vec2<u32>>;  // sph_density.wgsl
 // The neighbour list (sph_search.wgsl) in vec2: a group's slot as (first, lanes 0 and 1),
 // (first, lanes 2 and 3); a particle alone's entries as (first, bits).
 @group(0) @binding(19) var<storage, read> neighbours: array<vec2<u32>>;
@@ -18,22 +18,6 @@
 // undefined there, so the pair is pushed apart along x, in opposite directions for the two
 // partners (momentum stays conserved).
 const COINCIDENT: f32 = 1e-5;
-
-@compute @workgroup_size(SIM_WORKGROUP)
-fn simulate_particle_pressure(@builtin(global_invocation_id) gid: vec3<u32>,
-                              @builtin(num_workgroups) nwg: vec3<u32>) {
-    let i = linear_index(gid, nwg);
-    if (i >= args.count) {
-        return;
-    }
-    let rho = bitcast<f32>(density_out[i].x);
-    var p = u.stiffness * (rho - u.rest_density);
-    if (CLAMP_PRESSURE) {
-        p = max(p, 0.0);
-    }
-    sorted[3u * i].w = rho;
-    sorted[3u * i + 1u].w = p;
-}
 
 // What the force pass reads of a particle: (position, density) and (velocity, pressure).
 struct ForceInput {
@@ -44,8 +28,8 @@ struct ForceInput {
 }
 
 fn force_input(j: u32) -> ForceInput {
-    let a = sorted[3u * j];
-    let b = sorted[3u * j + 1u];
+    let a = sorted[j].position_density;
+    let b = sorted[j].velocity_pressure;
     return ForceInput(a.xyz, a.w, b.xyz, b.w);
 }
 
@@ -85,7 +69,7 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
     var viscosity_sum = vec3<f32>(0.0);
     var list = vec2<u32>(0u, LIST_OVERFLOW);
     if (NEIGHBOUR_LIST) {
-        list = density_out[i].yz;
+        list = list_refs[i];
     }
     if (list.y != LIST_OVERFLOW) {
         // The density pass listed exactly the pairs within h, in the grid search's order: the
@@ -141,5 +125,5 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     let force = u.particle_mass
         * (u.spiky_grad * pressure_sum + (u.viscosity * u.visc_lap) * viscosity_sum);
-    sorted[3u * i + 2u] = vec4<f32>(force, sorted[3u * i + 2u].w);
+    sorted[i].force = force;
 }

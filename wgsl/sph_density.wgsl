@@ -1,16 +1,17 @@
-// Stage 5 of the seed: simulate_particle_density (eq. 2) over ParticlePoolSorted (grid
-// order, for memory locality), in the density groups of grid.wgsl; it also writes the
-// neighbour list that the force pass reads (sph_search.wgsl).
+// Stages 5 and 6 of the seed, simulate_particle_density (eq. 2) and
+// simulate_particle_pressure (eq. 6), in one pass over ParticlePoolSorted (grid order, for
+// memory locality) in the density groups of grid.wgsl: a particle's pressure depends on its
+// own density only, so it is written with it (a pass of its own cost 0.5 ms at 50k on
+// llvmpipe for two stores a particle). The pass also writes the neighbour list that the force
+// pass reads (sph_search.wgsl).
 #include "sph_search.wgsl"
 
-// ParticlePoolSorted's positions: the particle's first vec4 (position, density; particle.wgsl)
-// seen as a vec3 (a vec3 array has a 16-byte stride), so the candidate loop loads three
-// components, not four (on llvmpipe each costs a bounds check per SIMD lane).
-@group(0) @binding(2) var<storage, read> sorted: array<vec3<f32>>;
-// What this pass leaves per sorted particle, one vec4 (one store): (density bits, and the
-// particle's reference into the neighbour list (sph_search.wgsl), 0). The pressure pass moves
-// the density into ParticlePoolSorted, which this pass only reads.
-@group(0) @binding(24) var<storage, read_write> density_out: array<vec4<u32>>;
+// ParticlePoolSorted. The candidate loop reads only `position`, a vec3 (on llvmpipe a load
+// costs a bounds check per component and SIMD lane, used or not); the pass writes `density`
+// and `pressure` of its own particles, which no invocation reads here.
+@group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
+// Per sorted particle, its reference into the neighbour list (sph_search.wgsl).
+@group(0) @binding(24) var<storage, read_write> list_refs: array<vec2<u32>>;
 @group(0) @binding(19) var<storage, read_write> neighbours: array<vec4<u32>>;
 // The density groups (grid.wgsl: grid_order_copy): the sorted index of each group's first
 // particle, group_args.count of them.
@@ -40,15 +41,15 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
         return;
     }
     let first = groups[g];
-    let p0 = sorted[3u * first];
+    let p0 = sorted[first].position;
     let c = cell_coords(p0);
     let size = min(starts[cell_index(c) + 1u] - first, GROUP_SIZE);
     // Lanes past the group's end repeat its last particle; their results are dropped.
     let ids = min(vec4<u32>(first) + vec4<u32>(0u, 1u, 2u, 3u), vec4<u32>(first + size - 1u));
     let valid = vec4<u32>(0u, 1u, 2u, 3u) < vec4<u32>(size);
-    let p1 = sorted[3u * ids.y];
-    let p2 = sorted[3u * ids.z];
-    let p3 = sorted[3u * ids.w];
+    let p1 = sorted[ids.y].position;
+    let p2 = sorted[ids.z].position;
+    let p3 = sorted[ids.w].position;
     let px = vec4<f32>(p0.x, p1.x, p2.x, p3.x);
     let py = vec4<f32>(p0.y, p1.y, p2.y, p3.y);
     let pz = vec4<f32>(p0.z, p1.z, p2.z, p3.z);
@@ -77,7 +78,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
             for (var window = range.x; window < range.y; window += width) {
                 var bits = vec4<u32>(0u);
                 for (var j = window; j < min(window + width, range.y); j++) {
-                    let q = sorted[3u * j];
+                    let q = sorted[j].position;
                     let dx = px - q.x;
                     let dy = py - q.y;
                     let dz = pz - q.z;
@@ -118,16 +119,28 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let word = select(count | (vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u))
                       | vec4<u32>(select(0u, 1u << 10u, single)) | (slots << vec4<u32>(16u)),
                       vec4<u32>(LIST_OVERFLOW), vec4<bool>(overflow));
-    let bits = bitcast<vec4<u32>>(rho);
-    density_out[ids.x] = vec4<u32>(bits.x, base, word.x, 0u);
+    // eq. 6, clamped at 0 by default (docs/physics.md)
+    var pressure = u.stiffness * (rho - vec4<f32>(u.rest_density));
+    if (CLAMP_PRESSURE) {
+        pressure = max(pressure, vec4<f32>(0.0));
+    }
+    sorted[ids.x].density = rho.x;
+    sorted[ids.x].pressure = pressure.x;
+    list_refs[ids.x] = vec2<u32>(base, word.x);
     if (valid.y) {
-        density_out[ids.y] = vec4<u32>(bits.y, base, word.y, 0u);
+        sorted[ids.y].density = rho.y;
+        sorted[ids.y].pressure = pressure.y;
+        list_refs[ids.y] = vec2<u32>(base, word.y);
     }
     if (valid.z) {
-        density_out[ids.z] = vec4<u32>(bits.z, base, word.z, 0u);
+        sorted[ids.z].density = rho.z;
+        sorted[ids.z].pressure = pressure.z;
+        list_refs[ids.z] = vec2<u32>(base, word.z);
     }
     if (valid.w) {
-        density_out[ids.w] = vec4<u32>(bits.w, base, word.w, 0u);
+        sorted[ids.w].density = rho.w;
+        sorted[ids.w].pressure = pressure.w;
+        list_refs[ids.w] = vec2<u32>(base, word.w);
     }
 }
 

@@ -17,7 +17,7 @@
 // sorted particle first + b. A particle alone in its cell (room for half as much) has an entry
 // (first, bits) a window, two to a vec4. Slots and entries follow the grid search's order
 // (rows, then j ascending), so the force pass meets each particle's pairs in the order its own
-// search would. Per sorted particle i, density_out[i].yz = (LIST_SLOTS * f, count | lane << 8 |
+// search would. Per sorted particle i, list_refs[i] = (LIST_SLOTS * f, count | lane << 8 |
 // single << 10 | slots << 16): its neighbour count, its lane, whether it is alone, and a bit per
 // slot (entry) that holds any of its neighbours; LIST_OVERFLOW in .y means the list did not fit
 // (more than NEIGHBOUR_ENTRIES - 1 windows): the force pass searches the grid again for i.
