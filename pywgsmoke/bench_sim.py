@@ -23,6 +23,8 @@ _STAGE_OF = {
     "grid_scatter": "grid_particle_find_start",
     "grid_order_copy": "grid_particle_find_start",
     "group_dispatch_args": "grid_particle_find_start",
+    "dense_dispatch_args": "simulate_particle_force",
+    "simulate_particle_force_groups": "simulate_particle_force",
     "release_scan": "simulate_particle",
     "dead_push": "simulate_particle",
     "dead_commit": "simulate_particle",

@@ -45,7 +45,7 @@ COUNTERS_DTYPE = np.dtype(
         ("emitted", "<u4"),
         ("killed", "<u4"),
         ("groups", "<u4"),
-        ("_pad1", "<u4"),
+        ("dense_groups", "<u4"),
     ]
 )
 

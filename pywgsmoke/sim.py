@@ -56,7 +56,7 @@ _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 
 _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 14, 15
 _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
 _B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
-_B_LIST_REFS = 24
+_B_LIST_REFS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_DENSE_ARGS_OUT = 24, 25, 26, 27
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
@@ -77,9 +77,12 @@ _KERNELS = {
     "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
     "simulate_particle_density": ("sph_density.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_GROUPS,
-        _B_GROUP_ARGS, _B_LIST_REFS)),
+        _B_GROUP_ARGS, _B_LIST_REFS, _B_COUNTERS, _B_DENSE_GROUPS)),
     "simulate_particle_force": ("sph.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_ARGS, _B_NEIGHBOURS, _B_LIST_REFS)),
+        _B_UNIFORMS, _B_SORTED, _B_ARGS, _B_NEIGHBOURS, _B_LIST_REFS)),
+    "dense_dispatch_args": ("sph.wgsl", (_B_COUNTERS, _B_DENSE_ARGS_OUT)),
+    "simulate_particle_force_groups": ("sph.wgsl", (
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ARGS)),
     "simulate_particle": (
         "integrate.wgsl",
         (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_RELEASED, _B_VALUES, _B_ARGS, _B_SPHERES),
@@ -200,6 +203,11 @@ class Simulation:
             # Per sorted particle, its reference into the neighbour list (the density pass
             # writes it, the force pass reads it; layout.LIST_SLOTS).
             "list_refs": gpu.storage_buffer(dev, 8 * n, label="NeighbourListRefs"),
+            # The density groups whose list did not fit, and the dispatch over them.
+            "dense_groups": gpu.storage_buffer(dev, 4 * n, label="DenseGroups"),
+            "dense_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
+                                             label="DenseGroups.args",
+                                             extra_usage=wgpu.BufferUsage.INDIRECT),
             "group_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
                                              label="DensityGroups.args",
                                              extra_usage=wgpu.BufferUsage.INDIRECT),
@@ -261,6 +269,8 @@ class Simulation:
             _B_RELEASED: b["released"], _B_RELEASED_RANK: b["released_rank"],
             _B_RELEASED_TOTAL: self._release_scan.total[0],
             _B_NEIGHBOURS: b["neighbours"], _B_LIST_REFS: b["list_refs"],
+            _B_DENSE_GROUPS: b["dense_groups"], _B_DENSE_ARGS: b["dense_args"],
+            _B_DENSE_ARGS_OUT: b["dense_args"],
             _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
             _B_GROUP_ARGS_OUT: b["group_args"],
         }
@@ -526,10 +536,14 @@ class Simulation:
         self._dispatch(encoder, timer, "group_dispatch_args", (1, 1, 1))
 
     def _simulate_particle_density(self, encoder, timer):
+        encoder.clear_buffer(self.buffers["counters"], counters_offset("dense_groups"), 4)
         self._dispatch(encoder, timer, "simulate_particle_density", indirect="group_args")
 
     def _simulate_particle_force(self, encoder, timer):
+        # Over the neighbour lists, then by grid search for the groups whose list did not fit.
         self._dispatch(encoder, timer, "simulate_particle_force", indirect=True)
+        self._dispatch(encoder, timer, "dense_dispatch_args", (1, 1, 1))
+        self._dispatch(encoder, timer, "simulate_particle_force_groups", indirect="dense_args")
 
     def _simulate_particle(self, encoder, timer):
         self._dispatch(encoder, timer, "simulate_particle", indirect=True)

@@ -480,11 +480,47 @@ def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
     sim.step(dt=1e-4)
     refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
     assert (refs[:, 1] == LIST_OVERFLOW).all()
+    # Every group went to the grid-search force pass (groups of up to four of a cell).
+    groups = int(sim.read_counters()["groups"])
+    assert n / 4 <= groups == int(sim.read_counters()["dense_groups"])
     s = sim.read_particles()
     order = np.argsort(s.index)
     rho = ref.density(pos, p)
     force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
     np.testing.assert_allclose(s.force[order], force, rtol=0, atol=2e-4 * np.abs(force).max())
+
+
+def test_dense_groups_beside_listed_particles(device):
+    # A clump whose lists overflow beside a block whose lists fit: each particle's force comes
+    # from exactly one of the two force passes, and both give the sums of the grid search (the
+    # same step without a list) to the bit.
+    from pywgsmoke.layout import LIST_OVERFLOW
+
+    rng = np.random.default_rng(8)
+    clump = (np.array([0.2, 0.9, 0.1]) + (rng.random((300, 3)) - 0.5) * 0.05)
+    clump_vel = rng.standard_normal((300, 3)) * 0.1
+    results = []
+    for listed in (True, False):
+        sim = make(device, neighbour_list=listed, clamp_pressure=False, max_particles=1024)
+        pos, vel, life = block(sim, 500, seed=12, speed=0.2)
+        pos = np.concatenate([pos, clump]).astype(np.float32)
+        vel = np.concatenate([vel, clump_vel]).astype(np.float32)
+        n = len(pos)
+        sim.set_particles(pos, vel, np.ones(n, np.float32))
+        sim.step(dt=1e-4)
+        refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
+        over = refs[:, 1] == LIST_OVERFLOW
+        firsts = sim.read_buffer("groups", np.uint32, int(sim.read_counters()["groups"]))
+        dense = int(sim.read_counters()["dense_groups"])
+        assert dense == over[firsts].sum()
+        if listed:
+            assert 300 <= over.sum() < n  # the clump overflows, the block does not
+        else:
+            assert over.all()
+        s = sim.read_particles()
+        results.append(s.force[np.argsort(s.index)])
+    np.testing.assert_array_equal(results[0], results[1])
+    assert np.abs(results[0]).max() > 0
 
 
 def test_neighbour_list_can_be_switched_live(device):

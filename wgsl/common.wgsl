@@ -15,7 +15,7 @@ struct Counters {
     emitted: atomic<u32>,     // particles emitted since the last reset
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
     groups: atomic<u32>,      // density groups listed this frame (grid.wgsl: grid_order_copy)
-    _pad1: u32,
+    dense_groups: atomic<u32>,  // groups whose neighbour list did not fit (sph_density.wgsl)
 }
 
 // Indirect dispatch arguments over the particles inside the grid, written on the GPU after
@@ -95,6 +95,14 @@ const GROUP_SIZE: u32 = 4u;
 const SIM_WORKGROUP: u32 = 64u;
 // Dispatches wider than 65535 workgroups fold into y (WebGPU's per-dimension limit).
 const MAX_GROUPS_X: u32 = 65535u;
+
+// The indirect dispatch over n invocations (folded into y past MAX_GROUPS_X workgroups).
+fn dispatch_over(n: u32) -> DispatchArgs {
+    let wgs = (n + SIM_WORKGROUP - 1u) / SIM_WORKGROUP;
+    let x = min(wgs, MAX_GROUPS_X);
+    let y = select(1u, (wgs + MAX_GROUPS_X - 1u) / MAX_GROUPS_X, wgs > 0u);
+    return DispatchArgs(x, select(0u, y, wgs > 0u), 1u, n);
+}
 
 fn linear_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {
     return gid.x + gid.y * nwg.x * SIM_WORKGROUP;

@@ -34,14 +34,6 @@ fn grid_particle_divide(@builtin(global_invocation_id) gid: vec3<u32>,
     grid_values[at] = slot;
 }
 
-// The indirect dispatch over n invocations (folded into y past MAX_GROUPS_X workgroups).
-fn dispatch_over(n: u32) -> DispatchArgs {
-    let wgs = (n + SIM_WORKGROUP - 1u) / SIM_WORKGROUP;
-    let x = min(wgs, MAX_GROUPS_X);
-    let y = select(1u, (wgs + MAX_GROUPS_X - 1u) / MAX_GROUPS_X, wgs > 0u);
-    return DispatchArgs(x, select(0u, y, wgs > 0u), 1u, n);
-}
-
 // One invocation: the indirect dispatch size over the particles now in the grid.
 @compute @workgroup_size(1)
 fn grid_dispatch_args() {

@@ -13,6 +13,12 @@
 // The neighbour list (sph_search.wgsl) in vec2: a group's slot as (first, lanes 0 and 1),
 // (first, lanes 2 and 3); a particle alone's entries as (first, bits).
 @group(0) @binding(19) var<storage, read> neighbours: array<vec2<u32>>;
+// The density groups whose list did not fit (sph_density.wgsl), by their first sorted index,
+// and the indirect dispatch over them (dense_args.count groups).
+@group(0) @binding(7) var<storage, read_write> counters: Counters;
+@group(0) @binding(25) var<storage, read> dense_groups: array<u32>;
+@group(0) @binding(26) var<storage, read> dense_args: DispatchArgs;
+@group(0) @binding(27) var<storage, read_write> dense_args_out: DispatchArgs;
 
 // Below this distance (as a fraction of h) two particles count as coincident: r_ij/|r_ij| is
 // undefined there, so the pair is pushed apart along x, in opposite directions for the two
@@ -57,6 +63,14 @@ fn pair_terms(i: u32, me: ForceInput, j: u32, other: ForceInput, d: vec3<f32>,
     return PairTerms(pressure, viscosity);
 }
 
+// The internal force density f^p + f^v (N/m^3) from the sums of pair_terms.
+fn internal_force(terms: PairTerms) -> vec3<f32> {
+    return u.particle_mass
+        * (u.spiky_grad * terms.pressure + (u.viscosity * u.visc_lap) * terms.viscosity);
+}
+
+// The force of each particle whose group's list fit, over that list. The others (and all
+// particles when there is no list) are simulate_particle_force_groups's.
 @compute @workgroup_size(SIM_WORKGROUP)
 fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
                            @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -64,66 +78,116 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
     if (i >= args.count) {
         return;
     }
-    let me = force_input(i);
-    var pressure_sum = vec3<f32>(0.0);
-    var viscosity_sum = vec3<f32>(0.0);
-    var list = vec2<u32>(0u, LIST_OVERFLOW);
-    if (NEIGHBOUR_LIST) {
-        list = list_refs[i];
+    let list = list_refs[i];
+    if (list.y == LIST_OVERFLOW) {
+        return;
     }
-    if (list.y != LIST_OVERFLOW) {
-        // The density pass listed exactly the pairs within h, in the grid search's order: the
-        // same sums as below, over about a fifth of the pairs.
-        let count = list.y & 0xffu;
-        let lane = (list.y >> 8u) & 3u;
-        let single = (list.y & (1u << 10u)) != 0u;
-        let shift = 16u * (lane & 1u);
-        // In vec2 units: a group's slot k holds lane pairs at 2 k and 2 k + 1, a single
-        // particle's entry k is at k.
-        let at = 2u * list.x + (lane >> 1u);
-        let stride = select(2u, 1u, single);
-        var slots = list.y >> 16u;
-        var window = 0u;
-        var bits = 0u;
-        for (var n = 0u; n < count; n++) {
-            // The next slot is loaded every time and used when the last one is spent (a load
-            // under a data-dependent condition is slower on llvmpipe, see the density pass).
-            let k = min(firstTrailingBit(slots), NEIGHBOUR_ENTRIES - 1u);
-            let e = neighbours[at + stride * k];
-            let refill = bits == 0u;
-            window = select(window, e.x, refill);
-            bits = select(bits, (e.y >> shift) & 0xffffu, refill);
-            slots = select(slots, slots & (slots - 1u), refill);
-            let j = window + firstTrailingBit(bits);
-            bits &= bits - 1u;
-            let other = force_input(j);
-            let d = me.position - other.position;
-            let t = pair_terms(i, me, j, other, d, dot(d, d));
-            pressure_sum += t.pressure;
-            viscosity_sum += t.viscosity;
-        }
-    } else {
-        let c = cell_coords(me.position);
-        let dims = vec3<i32>(u.grid_dims);
-        let reach = i32(u.cell_reach);
-        for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
-            for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
-                let range = row_range(me.position, me.position, y, z);
-                for (var j = range.x; j < range.y; j++) {
-                    let other = force_input(j);
-                    let d = me.position - other.position;
-                    let r2 = dot(d, d);
-                    if (j == i || r2 >= u.h2) {
-                        continue;
-                    }
-                    let t = pair_terms(i, me, j, other, d, r2);
-                    pressure_sum += t.pressure;
-                    viscosity_sum += t.viscosity;
-                }
+    let me = force_input(i);
+    var sums = PairTerms(vec3<f32>(0.0), vec3<f32>(0.0));
+    // The density pass listed exactly the pairs within h, in the grid search's order: the
+    // same sums as simulate_particle_force_groups gives, over about a fifth of the pairs.
+    let count = list.y & 0xffu;
+    let lane = (list.y >> 8u) & 3u;
+    let single = (list.y & (1u << 10u)) != 0u;
+    let shift = 16u * (lane & 1u);
+    // In vec2 units: a group's slot k holds lane pairs at 2 k and 2 k + 1, a single
+    // particle's entry k is at k.
+    let at = 2u * list.x + (lane >> 1u);
+    let stride = select(2u, 1u, single);
+    var slots = list.y >> 16u;
+    var window = 0u;
+    var bits = 0u;
+    for (var n = 0u; n < count; n++) {
+        // The next slot is loaded every time and used when the last one is spent (a load
+        // under a data-dependent condition is slower on llvmpipe, see the density pass).
+        let k = min(firstTrailingBit(slots), NEIGHBOUR_ENTRIES - 1u);
+        let e = neighbours[at + stride * k];
+        let refill = bits == 0u;
+        window = select(window, e.x, refill);
+        bits = select(bits, (e.y >> shift) & 0xffffu, refill);
+        slots = select(slots, slots & (slots - 1u), refill);
+        let j = window + firstTrailingBit(bits);
+        bits &= bits - 1u;
+        let other = force_input(j);
+        let d = me.position - other.position;
+        let t = pair_terms(i, me, j, other, d, dot(d, d));
+        sums.pressure += t.pressure;
+        sums.viscosity += t.viscosity;
+    }
+    sorted[i].force = internal_force(sums);
+}
+
+// `sums` plus the terms of pair (i, j) when j is a neighbour of i (not i, closer than h), plus
+// exactly +0 otherwise (a sum that starts at +0 is never -0, so adding +0 changes no bit).
+fn add_if_neighbour(sums: PairTerms, i: u32, me: ForceInput, j: u32,
+                    other: ForceInput) -> PairTerms {
+    let d = me.position - other.position;
+    let r2 = dot(d, d);
+    let t = pair_terms(i, me, j, other, d, r2);
+    let keep = j != i && r2 < u.h2;
+    return PairTerms(sums.pressure + select(vec3<f32>(0.0), t.pressure, keep),
+                     sums.viscosity + select(vec3<f32>(0.0), t.viscosity, keep));
+}
+
+// One invocation: the indirect dispatch over the groups whose list did not fit.
+@compute @workgroup_size(1)
+fn dense_dispatch_args() {
+    dense_args_out = dispatch_over(atomicLoad(&counters.dense_groups));
+}
+
+// The force by grid search for the density groups whose list did not fit (dense smoke: more
+// than NEIGHBOUR_ENTRIES - 1 windows of candidates; all groups without a list), a group an
+// invocation as in the density pass: each candidate's record is loaded once for the group's
+// particles (on llvmpipe a load is a loop over the SIMD lanes; a search per particle, as
+// before, made the force pass 3x slower in a dense box), and the list of these groups keeps
+// every SIMD lane busy with one. Each particle's sum meets the
+// candidates in its own search's order (the rows of the group's box are a superset, in the
+// same order) and adds +0 for those that are not its neighbours: the list's sums, to the bit.
+@compute @workgroup_size(SIM_WORKGROUP)
+fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
+                                  @builtin(num_workgroups) nwg: vec3<u32>) {
+    let k = linear_index(gid, nwg);
+    if (k >= dense_args.count) {
+        return;
+    }
+    let first = dense_groups[k];
+    let me0 = force_input(first);
+    let members = group_members(first, me0.position);
+    let ids = members.ids;
+    let me1 = force_input(ids.y);
+    let me2 = force_input(ids.z);
+    let me3 = force_input(ids.w);
+    let lo3 = min(min(me0.position, me1.position), min(me2.position, me3.position));
+    let hi3 = max(max(me0.position, me1.position), max(me2.position, me3.position));
+    let zero = PairTerms(vec3<f32>(0.0), vec3<f32>(0.0));
+    var s0 = zero;
+    var s1 = zero;
+    var s2 = zero;
+    var s3 = zero;
+    let c = cell_coords(me0.position);
+    let dims = vec3<i32>(u.grid_dims);
+    let reach = i32(u.cell_reach);
+    for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
+        for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
+            let range = row_range(lo3, hi3, y, z);
+            for (var j = range.x; j < range.y; j++) {
+                let other = force_input(j);
+                s0 = add_if_neighbour(s0, ids.x, me0, j, other);
+                s1 = add_if_neighbour(s1, ids.y, me1, j, other);
+                s2 = add_if_neighbour(s2, ids.z, me2, j, other);
+                s3 = add_if_neighbour(s3, ids.w, me3, j, other);
             }
         }
     }
-    let force = u.particle_mass
-        * (u.spiky_grad * pressure_sum + (u.viscosity * u.visc_lap) * viscosity_sum);
-    sorted[i].force = force;
+    let valid = members.valid;
+    sorted[ids.x].force = internal_force(s0);
+    if (valid.y) {
+        sorted[ids.y].force = internal_force(s1);
+    }
+    if (valid.z) {
+        sorted[ids.z].force = internal_force(s2);
+    }
+    if (valid.w) {
+        sorted[ids.w].force = internal_force(s3);
+    }
 }

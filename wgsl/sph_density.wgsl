@@ -17,6 +17,10 @@
 // particle, group_args.count of them.
 @group(0) @binding(21) var<storage, read> groups: array<u32>;
 @group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
+// The groups whose list does not fit, by their first sorted index, Counters.dense_groups of
+// them: the force pass searches the grid for those (sph.wgsl: simulate_particle_force_groups).
+@group(0) @binding(7) var<storage, read_write> counters: Counters;
+@group(0) @binding(25) var<storage, read_write> dense_groups: array<u32>;
 
 // The neighbour bits of one window of candidates [first, first + LIST_WINDOW) for the
 // group's four lanes: self bits cleared, zero for lanes that are not particles.
@@ -43,10 +47,9 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let first = groups[g];
     let p0 = sorted[first].position;
     let c = cell_coords(p0);
-    let size = min(starts[cell_index(c) + 1u] - first, GROUP_SIZE);
-    // Lanes past the group's end repeat its last particle; their results are dropped.
-    let ids = min(vec4<u32>(first) + vec4<u32>(0u, 1u, 2u, 3u), vec4<u32>(first + size - 1u));
-    let valid = vec4<u32>(0u, 1u, 2u, 3u) < vec4<u32>(size);
+    let members = group_members(first, p0);
+    let ids = members.ids;
+    let valid = members.valid;
     let p1 = sorted[ids.y].position;
     let p2 = sorted[ids.z].position;
     let p3 = sorted[ids.w].position;
@@ -63,7 +66,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let width = select(0x40000000u, LIST_WINDOW, listed);
     // The list's room: LIST_SLOTS a particle, from the group's first (sph_search.wgsl).
     let base = LIST_SLOTS * first;
-    let single = size == 1u;
+    let single = !valid.y;
     var sum = vec4<f32>(0.0);
     var slot = 0u;
     var prev = vec2<u32>(0u);   // a single particle's last entry: the first half of its pair
@@ -115,7 +118,8 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
         }
     }
     let rho = u.particle_mass * u.poly6 * sum;
-    let overflow = slot > NEIGHBOUR_ENTRIES - 1u;
+    // Without a list every group is simulate_particle_force_groups's.
+    let overflow = !listed || slot > NEIGHBOUR_ENTRIES - 1u;
     let word = select(count | (vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u))
                       | vec4<u32>(select(0u, 1u << 10u, single)) | (slots << vec4<u32>(16u)),
                       vec4<u32>(LIST_OVERFLOW), vec4<bool>(overflow));
@@ -141,6 +145,9 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
         sorted[ids.w].density = rho.w;
         sorted[ids.w].pressure = pressure.w;
         list_refs[ids.w] = vec2<u32>(base, word.w);
+    }
+    if (overflow) {
+        dense_groups[atomicAdd(&counters.dense_groups, 1u)] = first;
     }
 }
 

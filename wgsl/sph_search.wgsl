@@ -58,3 +58,18 @@ fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
     return vec2<u32>(starts[base + u32(x0)], starts[base + u32(x1) + 1u]);
 }
 
+
+// The members of the density group that starts at sorted index `first` (grid.wgsl:
+// grid_order_copy), whose position is p0: up to GROUP_SIZE particles of one cell, one per vec4
+// lane. Lanes past the group's end repeat its last particle (their results are dropped).
+struct GroupMembers {
+    ids: vec4<u32>,
+    valid: vec4<bool>,
+}
+
+fn group_members(first: u32, p0: vec3<f32>) -> GroupMembers {
+    let size = min(starts[cell_index(cell_coords(p0)) + 1u] - first, GROUP_SIZE);
+    let lanes = vec4<u32>(0u, 1u, 2u, 3u);
+    return GroupMembers(min(vec4<u32>(first) + lanes, vec4<u32>(first + size - 1u)),
+                        lanes < vec4<u32>(size));
+}
