@@ -20,7 +20,8 @@
 // search would. Per sorted particle i, list_refs[i] = (LIST_SLOTS * f, count | lane << 8 |
 // single << 10 | slots << 16): its neighbour count, its lane, whether it is alone, and a bit per
 // slot (entry) that holds any of its neighbours; LIST_OVERFLOW in .y means the list did not fit
-// (more than NEIGHBOUR_ENTRIES - 1 windows): the force pass searches the grid again for i.
+// (more than NEIGHBOUR_ENTRIES - 1 windows): the force pass searches the grid again for i's
+// group (sph.wgsl: simulate_particle_force_groups).
 // The first index is in a slot twice so that the force pass reads what one lane needs as one
 // vec2 (sph.wgsl): on llvmpipe a load of another invocation's data costs a loop over the SIMD
 // lanes and a bounds check per component, and the density pass stores one vec4 a window for
@@ -57,7 +58,6 @@ fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
     let base = u.grid_dims.x * (u32(y) + u.grid_dims.y * u32(z));
     return vec2<u32>(starts[base + u32(x0)], starts[base + u32(x1) + 1u]);
 }
-
 
 // The members of the density group that starts at sorted index `first` (grid.wgsl:
 // grid_order_copy), whose position is p0: up to GROUP_SIZE particles of one cell, one per vec4
