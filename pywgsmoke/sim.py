@@ -35,6 +35,7 @@ from .layout import (
     counters_offset,
 )
 from .params import MAX_DT, MAX_SPHERES, SimParams
+from .scan import BLOCK as SCAN_BLOCK
 from .scan import PrefixScan
 
 #: The stages of one step, in the seed's order. The seed's simulate_particle_pressure (eq. 6,
@@ -57,11 +58,12 @@ _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 14, 15
 _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
 _B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
 _B_LIST_REFS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_DENSE_ARGS_OUT = 24, 25, 26, 27
+_B_POOL_ARGS = 28
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
 _KERNELS = {
-    "emit_reserve": ("emit.wgsl", (_B_UNIFORMS, _B_COUNTERS)),
+    "emit_reserve": ("emit.wgsl", (_B_UNIFORMS, _B_COUNTERS, _B_POOL_ARGS)),
     "emit_particle": ("emit.wgsl", (_B_UNIFORMS, _B_POOL, _B_DEAD, _B_COUNTERS, _B_EMIT_POINTS)),
     "grid_particle_divide": (
         "grid.wgsl", (_B_UNIFORMS, _B_POOL, _B_RELEASED, _B_KEYS, _B_VALUES, _B_COUNTERS)),
@@ -218,6 +220,11 @@ class Simulation:
         }
         self._release_scan = PrefixScan(dev, n, self.buffers["released"],
                                         self.buffers["released_rank"], label="release_scan")
+        # The dispatches over the slots in use (Counters.high_water), one invocation a slot and
+        # the release scan's blocks: emit_reserve and _write_state keep them (emit.wgsl).
+        self.buffers["pool_args"] = gpu.storage_buffer(
+            dev, 2 * DISPATCH_ARGS_DTYPE.itemsize, label="PoolArgs",
+            extra_usage=wgpu.BufferUsage.INDIRECT)
         self._make_scene_buffers()
         self.particle_buffer = self.buffers["pool"]
         self.counters_buffer = self.buffers["counters"]
@@ -270,7 +277,7 @@ class Simulation:
             _B_RELEASED_TOTAL: self._release_scan.total[0],
             _B_NEIGHBOURS: b["neighbours"], _B_LIST_REFS: b["list_refs"],
             _B_DENSE_GROUPS: b["dense_groups"], _B_DENSE_ARGS: b["dense_args"],
-            _B_DENSE_ARGS_OUT: b["dense_args"],
+            _B_DENSE_ARGS_OUT: b["dense_args"], _B_POOL_ARGS: b["pool_args"],
             _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
             _B_GROUP_ARGS_OUT: b["group_args"],
         }
@@ -374,7 +381,13 @@ class Simulation:
         dead_list[: len(dead)] = dead
         counters = np.zeros((), COUNTERS_DTYPE)
         counters["dead"] = len(dead)
+        counters["high_water"] = n
+        pool_args = np.zeros(2, DISPATCH_ARGS_DTYPE)
+        pool_args[0] = (*dispatch_size(n), n)
+        pool_args[1] = (-(-n // SCAN_BLOCK), 1, 1, n)
+        self._release_scan.clear_totals()
         q = self.device.queue
+        q.write_buffer(self.buffers["pool_args"], 0, pool_args.tobytes())
         q.write_buffer(self.buffers["pool"], 0, pool.tobytes())
         q.write_buffer(self.buffers["dead_list"], 0, dead_list.tobytes())
         q.write_buffer(self.buffers["counters"], 0, counters.tobytes())
@@ -499,10 +512,10 @@ class Simulation:
     def _grid_particle_divide(self, encoder, timer):
         if self.params.grid_sort == "counting":
             encoder.clear_buffer(self.buffers["cell_counts"])
-            self._dispatch(encoder, timer, "grid_count_divide", dispatch_size(self.capacity))
+            self._dispatch(encoder, timer, "grid_count_divide", indirect="pool_args")
             return
         encoder.clear_buffer(self.buffers["counters"], counters_offset("grid"), 4)
-        self._dispatch(encoder, timer, "grid_particle_divide", dispatch_size(self.capacity))
+        self._dispatch(encoder, timer, "grid_particle_divide", indirect="pool_args")
         self._dispatch(encoder, timer, "grid_dispatch_args", (1, 1, 1))
 
     def _sort_grid(self, encoder, timer):
@@ -524,7 +537,7 @@ class Simulation:
         counting = self.params.grid_sort == "counting"
         encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
         if counting:  # its prefix sum is the StartIndexList already
-            self._dispatch(encoder, timer, "grid_scatter", dispatch_size(self.capacity))
+            self._dispatch(encoder, timer, "grid_scatter", indirect="pool_args")
         else:
             encoder.clear_buffer(self.buffers["cell_starts"])
             self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
@@ -550,8 +563,10 @@ class Simulation:
 
     def _return_released(self, encoder, timer):
         """The slots released by this step's stages back to DeadList, in slot order."""
-        self._release_scan.encode(encoder, timer)
-        self._dispatch(encoder, timer, "dead_push", dispatch_size(self.capacity))
+        # Over the slots in use only (the marks past them are 0).
+        self._release_scan.encode(encoder, timer, level0_args=(
+            self.buffers["pool_args"], DISPATCH_ARGS_DTYPE.itemsize))
+        self._dispatch(encoder, timer, "dead_push", indirect="pool_args")
         self._dispatch(encoder, timer, "dead_commit", (1, 1, 1))
 
 

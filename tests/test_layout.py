@@ -48,6 +48,9 @@ def test_wgsl_constants_match_python():
     from pywgsmoke.params import MAX_SPHERES
     assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in code
     assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code
+    from pywgsmoke.scan import BLOCK
+    assert f"SCAN_BLOCK: u32 = {BLOCK}u" in load_source("scan.wgsl").code
+    assert f"SCAN_BLOCK_SLOTS: u32 = {BLOCK}u" in load_source("emit.wgsl").code
 
 
 def test_particle_is_three_vec4s_for_the_vec4_views():

@@ -185,6 +185,38 @@ def test_invariants_over_1000_steps(device, open_top):
     assert int(sim.read_counters()["killed"]) > 1000  # the pool really cycled
 
 
+def test_passes_over_the_pool_cover_the_slots_in_use(device):
+    # A pool much bigger than the smoke: the grid build and the return to DeadList run over
+    # [0, Counters.high_water) only. Every living particle must still be in the grid, every
+    # release still returned, through emission, deaths, reuse and a reset.
+    p = emitter_params(max_particles=20000, emit_rate=900.0, lifetime=0.6, lifetime_jitter=0.2)
+    sim = Simulation(p, device=device)
+    highs = []
+    for step in range(1, 401):
+        sim.step()
+        if step % 50:
+            continue
+        # The grid counted again (a divide alone changes nothing here): every living
+        # particle is in it.
+        sim.run_stages(["grid_particle_divide", "sort_grid"])
+        s = sim.read_particles()
+        c = sim.read_counters()
+        high = int(c["high_water"])
+        highs.append(high)
+        assert len(s) + int(c["dead"]) == sim.capacity, step
+        assert len(s) == 0 or s.index.max() < high <= sim.capacity, step
+        assert int(c["grid"]) == len(s), step
+    c = sim.read_counters()
+    assert int(c["killed"]) > 500 and highs[-1] < sim.capacity // 4  # reuse, not fresh slots
+    assert highs == sorted(highs)
+    # After set_particles the mark restarts at the new count.
+    pos = np.zeros((10, 3), np.float32) + np.linspace(0.1, 0.3, 10)[:, None].astype(np.float32)
+    sim.set_particles(pos, np.zeros_like(pos), np.ones(10, np.float32))
+    assert int(sim.read_counters()["high_water"]) == 10
+    sim.run_stages(["grid_particle_divide", "sort_grid"])
+    assert int(sim.read_counters()["grid"]) == 10
+
+
 def test_default_scene_stable_at_dt_0_01(device):
     sim = Simulation(SimParams(max_particles=4000), device=device)
     start_y = sim.params.emitter_position[1]

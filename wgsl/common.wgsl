@@ -16,6 +16,7 @@ struct Counters {
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
     groups: atomic<u32>,      // density groups listed this frame (grid.wgsl: grid_order_copy)
     dense_groups: atomic<u32>,  // groups whose neighbour list did not fit (sph_density.wgsl)
+    high_water: atomic<u32>,  // slots [0, high_water) are all ever handed out since the reset
 }
 
 // Indirect dispatch arguments over the particles inside the grid, written on the GPU after

@@ -10,6 +10,12 @@
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 // Lattice points of one layer in the emitter disc's plane: (u, v, 0, 0), m.
 @group(0) @binding(10) var<storage, read> emit_points: array<vec4<f32>>;
+// The dispatches over the slots in use, [0, Counters.high_water): over one invocation a slot
+// (the grid build's divide and scatter, dead_push) and over the release scan's blocks.
+@group(0) @binding(28) var<storage, read_write> pool_args: array<DispatchArgs, 2>;
+
+// Slots in the scan blocks of scan.wgsl (SCAN_BLOCK).
+const SCAN_BLOCK_SLOTS: u32 = 1024u;
 
 @compute @workgroup_size(1)
 fn emit_reserve() {
@@ -19,6 +25,13 @@ fn emit_reserve() {
     atomicStore(&counters.emit_base, free - take);
     atomicStore(&counters.emit_take, take);
     atomicAdd(&counters.emitted, take);
+    // DeadList hands out released slots before fresh ones, and fresh ones from the lowest up
+    // (Simulation._write_state): every slot handed out is below capacity - the lowest count of
+    // free slots so far. The passes over the pool need cover only those.
+    let high = max(atomicLoad(&counters.high_water), u.capacity - (free - take));
+    atomicStore(&counters.high_water, high);
+    pool_args[0] = dispatch_over(high);
+    pool_args[1] = DispatchArgs((high + SCAN_BLOCK_SLOTS - 1u) / SCAN_BLOCK_SLOTS, 1u, 1u, high);
 }
 
 // PCG hash (Jarzynski & Olano 2020): a good 32-bit mix, cheap on every GPU.
