@@ -25,6 +25,7 @@ _STAGE_OF = {
     "group_dispatch_args": "grid_particle_find_start",
     "dense_dispatch_args": "simulate_particle_force",
     "simulate_particle_force_groups": "simulate_particle_force",
+    "simulate_particle_force_groups_odd": "simulate_particle_force",
     "release_scan": "simulate_particle",
     "dead_push": "simulate_particle",
     "dead_commit": "simulate_particle",

@@ -46,6 +46,7 @@ COUNTERS_DTYPE = np.dtype(
         ("killed", "<u4"),
         ("groups", "<u4"),
         ("dense_groups", "<u4"),
+        ("dense_odd", "<u4"),
         ("high_water", "<u4"),
     ]
 )

@@ -58,7 +58,7 @@ _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 14, 15
 _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
 _B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
 _B_LIST_REFS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_DENSE_ARGS_OUT = 24, 25, 26, 27
-_B_POOL_ARGS = 28
+_B_POOL_ARGS, _B_DENSE_ODD_ARGS, _B_DENSE_ODD_ARGS_OUT = 28, 29, 30
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
@@ -82,9 +82,12 @@ _KERNELS = {
         _B_GROUP_ARGS, _B_LIST_REFS, _B_COUNTERS, _B_DENSE_GROUPS)),
     "simulate_particle_force": ("sph.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_ARGS, _B_NEIGHBOURS, _B_LIST_REFS)),
-    "dense_dispatch_args": ("sph.wgsl", (_B_COUNTERS, _B_DENSE_ARGS_OUT)),
+    "dense_dispatch_args": ("sph.wgsl", (
+        _B_COUNTERS, _B_DENSE_ARGS_OUT, _B_DENSE_ODD_ARGS_OUT)),
     "simulate_particle_force_groups": ("sph.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ARGS)),
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_LIST_REFS)),
+    "simulate_particle_force_groups_odd": ("sph.wgsl", (
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ODD_ARGS, _B_LIST_REFS)),
     "simulate_particle": (
         "integrate.wgsl",
         (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_RELEASED, _B_VALUES, _B_ARGS, _B_SPHERES),
@@ -210,6 +213,9 @@ class Simulation:
             "dense_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
                                              label="DenseGroups.args",
                                              extra_usage=wgpu.BufferUsage.INDIRECT),
+            "dense_odd_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
+                                                 label="DenseGroups.odd_args",
+                                                 extra_usage=wgpu.BufferUsage.INDIRECT),
             "group_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
                                              label="DensityGroups.args",
                                              extra_usage=wgpu.BufferUsage.INDIRECT),
@@ -278,6 +284,7 @@ class Simulation:
             _B_NEIGHBOURS: b["neighbours"], _B_LIST_REFS: b["list_refs"],
             _B_DENSE_GROUPS: b["dense_groups"], _B_DENSE_ARGS: b["dense_args"],
             _B_DENSE_ARGS_OUT: b["dense_args"], _B_POOL_ARGS: b["pool_args"],
+            _B_DENSE_ODD_ARGS: b["dense_odd_args"], _B_DENSE_ODD_ARGS_OUT: b["dense_odd_args"],
             _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
             _B_GROUP_ARGS_OUT: b["group_args"],
         }
@@ -549,7 +556,8 @@ class Simulation:
         self._dispatch(encoder, timer, "group_dispatch_args", (1, 1, 1))
 
     def _simulate_particle_density(self, encoder, timer):
-        encoder.clear_buffer(self.buffers["counters"], counters_offset("dense_groups"), 4)
+        # Counters.dense_groups and .dense_odd
+        encoder.clear_buffer(self.buffers["counters"], counters_offset("dense_groups"), 8)
         self._dispatch(encoder, timer, "simulate_particle_density", indirect="group_args")
 
     def _simulate_particle_force(self, encoder, timer):
@@ -557,6 +565,8 @@ class Simulation:
         self._dispatch(encoder, timer, "simulate_particle_force", indirect=True)
         self._dispatch(encoder, timer, "dense_dispatch_args", (1, 1, 1))
         self._dispatch(encoder, timer, "simulate_particle_force_groups", indirect="dense_args")
+        self._dispatch(encoder, timer, "simulate_particle_force_groups_odd",
+                       indirect="dense_odd_args")
 
     def _simulate_particle(self, encoder, timer):
         self._dispatch(encoder, timer, "simulate_particle", indirect=True)

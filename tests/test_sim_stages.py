@@ -481,8 +481,9 @@ def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
     refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
     assert (refs[:, 1] == LIST_OVERFLOW).all()
     # Every group went to the grid-search force pass (groups of up to four of a cell).
-    groups = int(sim.read_counters()["groups"])
-    assert n / 4 <= groups == int(sim.read_counters()["dense_groups"])
+    c = sim.read_counters()
+    assert n / 4 <= int(c["groups"]) == int(c["dense_groups"]) + int(c["dense_odd"])
+    assert int(c["dense_odd"]) > 0  # cells of more than four: groups paired up
     s = sim.read_particles()
     order = np.argsort(s.index)
     rho = ref.density(pos, p)
@@ -511,7 +512,8 @@ def test_dense_groups_beside_listed_particles(device):
         refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
         over = refs[:, 1] == LIST_OVERFLOW
         firsts = sim.read_buffer("groups", np.uint32, int(sim.read_counters()["groups"]))
-        dense = int(sim.read_counters()["dense_groups"])
+        c = sim.read_counters()
+        dense = int(c["dense_groups"]) + int(c["dense_odd"])
         assert dense == over[firsts].sum()
         if listed:
             assert 300 <= over.sum() < n  # the clump overflows, the block does not
@@ -521,6 +523,46 @@ def test_dense_groups_beside_listed_particles(device):
         results.append(s.force[np.argsort(s.index)])
     np.testing.assert_array_equal(results[0], results[1])
     assert np.abs(results[0]).max() > 0
+
+
+def test_a_dense_group_after_one_whose_list_fits(device):
+    # The force pass over dense groups takes a cell's groups two at a time; a group at an odd
+    # place whose predecessor's list fits is searched alone. One cell of 8: its first four
+    # particles (the lowest slots) in its low corner, far from a dense cloud in the diagonal
+    # neighbour cells, its last four in the corner next to that cloud.
+    from pywgsmoke.layout import LIST_OVERFLOW
+
+    rng = np.random.default_rng(21)
+    sim0 = make(device, max_particles=1024)
+    h = sim0.params.cell_size
+    origin = np.array(sim0.params.domain_min) + h * np.array([10, 12, 10])
+    low = origin + 0.004 * h + rng.random((4, 3)) * 0.05 * h
+    high = origin + 0.93 * h + rng.random((4, 3)) * 0.05 * h
+    cloud = []
+    for cell in ((1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1)):
+        cloud.append(origin + h * (np.array(cell) + rng.random((75, 3))))
+    pos = np.concatenate([low, high, *cloud]).astype(np.float32)
+    vel = (rng.standard_normal(pos.shape) * 0.1).astype(np.float32)
+    n = len(pos)
+    results = []
+    for listed in (True, False):
+        sim = make(device, neighbour_list=listed, clamp_pressure=False, max_particles=1024)
+        sim.set_particles(pos, vel, np.ones(n, np.float32))
+        sim.step(dt=1e-4)
+        if listed:
+            grid_slots = sim.read_buffer("grid_values", np.uint32, n)
+            over = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)[:, 1]
+            over = over == LIST_OVERFLOW
+            at = {int(slot): i for i, slot in enumerate(grid_slots)}
+            assert not over[at[0]] and over[at[4]]  # the case this test is about
+            assert int(sim.read_counters()["dense_odd"]) >= 1
+        s = sim.read_particles()
+        results.append(s.force[np.argsort(s.index)])
+    np.testing.assert_array_equal(results[0], results[1])
+    p = sim0.params.replace(clamp_pressure=False)
+    rho = ref.density(pos, p)
+    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
+    np.testing.assert_allclose(results[0], force, rtol=0, atol=2e-4 * np.abs(force).max())
 
 
 def test_neighbour_list_can_be_switched_live(device):

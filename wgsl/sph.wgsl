@@ -13,12 +13,15 @@
 // The neighbour list (sph_search.wgsl) in vec2: a group's slot as (first, lanes 0 and 1),
 // (first, lanes 2 and 3); a particle alone's entries as (first, bits).
 @group(0) @binding(19) var<storage, read> neighbours: array<vec2<u32>>;
-// The density groups whose list did not fit (sph_density.wgsl), by their first sorted index,
-// and the indirect dispatch over them (dense_args.count groups).
+// The density groups whose list did not fit (sph_density.wgsl), by their first sorted index:
+// those at an even place in their cell from the front (dense_args.count of them), the others
+// from the back (dense_odd_args.count), and the indirect dispatches over them.
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read> dense_groups: array<u32>;
 @group(0) @binding(26) var<storage, read> dense_args: DispatchArgs;
 @group(0) @binding(27) var<storage, read_write> dense_args_out: DispatchArgs;
+@group(0) @binding(29) var<storage, read> dense_odd_args: DispatchArgs;
+@group(0) @binding(30) var<storage, read_write> dense_odd_args_out: DispatchArgs;
 
 // Below this distance (as a fraction of h) two particles count as coincident: r_ij/|r_ij| is
 // undefined there, so the pair is pushed apart along x, in opposite directions for the two
@@ -129,41 +132,50 @@ fn add_if_neighbour(sums: PairTerms, i: u32, me: ForceInput, j: u32,
                      sums.viscosity + select(vec3<f32>(0.0), t.viscosity, keep));
 }
 
-// One invocation: the indirect dispatch over the groups whose list did not fit.
+// One invocation: the indirect dispatches over the groups whose list did not fit.
 @compute @workgroup_size(1)
 fn dense_dispatch_args() {
     dense_args_out = dispatch_over(atomicLoad(&counters.dense_groups));
+    dense_odd_args_out = dispatch_over(atomicLoad(&counters.dense_odd));
 }
 
 // The force by grid search for the density groups whose list did not fit (dense smoke: more
-// than NEIGHBOUR_ENTRIES - 1 windows of candidates; all groups without a list), a group an
-// invocation as in the density pass: each candidate's record is loaded once for the group's
-// particles (on llvmpipe a load is a loop over the SIMD lanes; a search per particle, as
-// before, made the force pass 3x slower in a dense box), and the list of these groups keeps
-// every SIMD lane busy with one. Each particle's sum meets the
-// candidates in its own search's order (the rows of the group's box are a superset, in the
-// same order) and adds +0 for those that are not its neighbours: the list's sums, to the bit.
-@compute @workgroup_size(SIM_WORKGROUP)
-fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
-                                  @builtin(num_workgroups) nwg: vec3<u32>) {
-    let k = linear_index(gid, nwg);
-    if (k >= dense_args.count) {
-        return;
-    }
-    let first = dense_groups[k];
+// than NEIGHBOUR_ENTRIES - 1 windows of candidates; all groups without a list): the group
+// that starts at sorted index `first` and, when `with_next`, the cell's next group too, as
+// eight lanes. Each candidate's record is loaded once for all of them (on llvmpipe a load is
+// a loop over the SIMD lanes: a search per particle, as before, made the force pass 3x
+// slower in a dense box; eight lanes instead of four took it another 20 % lower there). Each
+// particle's sum meets the candidates in its own search's order (the rows of the lanes' box
+// are a superset, in the same order) and adds +0 for those that are not its neighbours: the
+// list's sums, to the bit.
+fn search_group_forces(first: u32, with_next: bool) {
     let me0 = force_input(first);
     let members = group_members(first, me0.position);
     let ids = members.ids;
     let me1 = force_input(ids.y);
     let me2 = force_input(ids.z);
     let me3 = force_input(ids.w);
-    let lo3 = min(min(me0.position, me1.position), min(me2.position, me3.position));
-    let hi3 = max(max(me0.position, me1.position), max(me2.position, me3.position));
+    // The next group's lanes, or this group's again (their sums are dropped).
+    let next = group_members(first + GROUP_SIZE, me0.position);
+    let ids2 = select(ids, next.ids, vec4<bool>(with_next));
+    let valid2 = next.valid & vec4<bool>(with_next);
+    let me4 = force_input(ids2.x);
+    let me5 = force_input(ids2.y);
+    let me6 = force_input(ids2.z);
+    let me7 = force_input(ids2.w);
+    let lo3 = min(min(min(me0.position, me1.position), min(me2.position, me3.position)),
+                  min(min(me4.position, me5.position), min(me6.position, me7.position)));
+    let hi3 = max(max(max(me0.position, me1.position), max(me2.position, me3.position)),
+                  max(max(me4.position, me5.position), max(me6.position, me7.position)));
     let zero = PairTerms(vec3<f32>(0.0), vec3<f32>(0.0));
     var s0 = zero;
     var s1 = zero;
     var s2 = zero;
     var s3 = zero;
+    var s4 = zero;
+    var s5 = zero;
+    var s6 = zero;
+    var s7 = zero;
     let c = cell_coords(me0.position);
     let dims = vec3<i32>(u.grid_dims);
     let reach = i32(u.cell_reach);
@@ -176,6 +188,10 @@ fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
                 s1 = add_if_neighbour(s1, ids.y, me1, j, other);
                 s2 = add_if_neighbour(s2, ids.z, me2, j, other);
                 s3 = add_if_neighbour(s3, ids.w, me3, j, other);
+                s4 = add_if_neighbour(s4, ids2.x, me4, j, other);
+                s5 = add_if_neighbour(s5, ids2.y, me5, j, other);
+                s6 = add_if_neighbour(s6, ids2.z, me6, j, other);
+                s7 = add_if_neighbour(s7, ids2.w, me7, j, other);
             }
         }
     }
@@ -189,5 +205,53 @@ fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     if (valid.w) {
         sorted[ids.w].force = internal_force(s3);
+    }
+    if (valid2.x) {
+        sorted[ids2.x].force = internal_force(s4);
+    }
+    if (valid2.y) {
+        sorted[ids2.y].force = internal_force(s5);
+    }
+    if (valid2.z) {
+        sorted[ids2.z].force = internal_force(s6);
+    }
+    if (valid2.w) {
+        sorted[ids2.w].force = internal_force(s7);
+    }
+}
+
+// Is `first` a group whose list did not fit? (Any sorted index of a group tells.)
+fn overflowed(first: u32) -> bool {
+    return list_refs[first].y == LIST_OVERFLOW;
+}
+
+// The groups at an even place in their cell, each with the cell's next group when that one
+// did not fit either.
+@compute @workgroup_size(SIM_WORKGROUP)
+fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
+                                  @builtin(num_workgroups) nwg: vec3<u32>) {
+    let k = linear_index(gid, nwg);
+    if (k >= dense_args.count) {
+        return;
+    }
+    let first = dense_groups[k];
+    let next = first + GROUP_SIZE;
+    let end = starts[cell_index(cell_coords(force_input(first).position)) + 1u];
+    search_group_forces(first, next < end && overflowed(next));
+}
+
+// The groups at an odd place whose cell's group before them fit its list (otherwise that
+// group's invocation above did them). A pass of its own: one dispatch over both kinds, the
+// search under a branch on the kind, was 1.5x slower on llvmpipe.
+@compute @workgroup_size(SIM_WORKGROUP)
+fn simulate_particle_force_groups_odd(@builtin(global_invocation_id) gid: vec3<u32>,
+                                      @builtin(num_workgroups) nwg: vec3<u32>) {
+    let k = linear_index(gid, nwg);
+    if (k >= dense_odd_args.count) {
+        return;
+    }
+    let first = dense_groups[arrayLength(&dense_groups) - 1u - k];
+    if (!overflowed(first - GROUP_SIZE)) {
+        search_group_forces(first, false);
     }
 }

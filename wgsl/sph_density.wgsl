@@ -17,8 +17,12 @@
 // particle, group_args.count of them.
 @group(0) @binding(21) var<storage, read> groups: array<u32>;
 @group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
-// The groups whose list does not fit, by their first sorted index, Counters.dense_groups of
-// them: the force pass searches the grid for those (sph.wgsl: simulate_particle_force_groups).
+// The groups whose list does not fit, by their first sorted index: the force pass searches
+// the grid for those (sph.wgsl: simulate_particle_force_groups), two groups of a cell at a
+// time where it can. The groups at an even place in their cell (starting a multiple of
+// 2 GROUP_SIZE into it) come first, Counters.dense_groups of them, the others from the
+// buffer's end backwards, Counters.dense_odd of them: one buffer for both keeps the pass
+// within 8 storage buffers.
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read_write> dense_groups: array<u32>;
 
@@ -147,7 +151,12 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
         list_refs[ids.w] = vec2<u32>(base, word.w);
     }
     if (overflow) {
-        dense_groups[atomicAdd(&counters.dense_groups, 1u)] = first;
+        if ((first - starts[cell_index(c)]) % (2u * GROUP_SIZE) == 0u) {
+            dense_groups[atomicAdd(&counters.dense_groups, 1u)] = first;
+        } else {
+            dense_groups[arrayLength(&dense_groups) - 1u - atomicAdd(&counters.dense_odd, 1u)] =
+                first;
+        }
     }
 }
 
