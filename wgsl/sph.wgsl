@@ -144,7 +144,7 @@ fn dense_dispatch_args() {
 // that starts at sorted index `first` and, when `with_next`, the cell's next group too, as
 // eight lanes. Each candidate's record is loaded once for all of them (on llvmpipe a load is
 // a loop over the SIMD lanes: a search per particle, as before, made the force pass 3x
-// slower in a dense box; eight lanes instead of four took it another 20 % lower there). Each
+// slower in a dense box; eight lanes instead of four took it another 16-18 % lower). Each
 // particle's sum meets the candidates in its own search's order (the rows of the lanes' box
 // are a superset, in the same order) and adds +0 for those that are not its neighbours: the
 // list's sums, to the bit.
@@ -155,7 +155,8 @@ fn search_group_forces(first: u32, with_next: bool) {
     let me1 = force_input(ids.y);
     let me2 = force_input(ids.z);
     let me3 = force_input(ids.w);
-    // The next group's lanes, or this group's again (their sums are dropped).
+    // The next group's lanes, or this group's again (their sums are dropped; without a next
+    // group in the cell, `next` is not used).
     let next = group_members(first + GROUP_SIZE, me0.position);
     let ids2 = select(ids, next.ids, vec4<bool>(with_next));
     let valid2 = next.valid & vec4<bool>(with_next);
