@@ -48,6 +48,7 @@ COUNTERS_DTYPE = np.dtype(
         ("dense_groups", "<u4"),
         ("dense_odd", "<u4"),
         ("high_water", "<u4"),
+        ("wide_groups", "<u4"),
     ]
 )
 

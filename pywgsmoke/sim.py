@@ -59,6 +59,7 @@ _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
 _B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
 _B_LIST_REFS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_DENSE_ARGS_OUT = 24, 25, 26, 27
 _B_POOL_ARGS, _B_DENSE_ODD_ARGS, _B_DENSE_ODD_ARGS_OUT = 28, 29, 30
+_B_WIDE_ARGS_OUT, _B_WIDE_ARGS = 31, 32
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
 # uses, so each bind group is made from its own list.
@@ -76,10 +77,13 @@ _KERNELS = {
         _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_scatter": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELLS, _B_SLOT_CELL, _B_SLOT_RANK)),
-    "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT)),
+    "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT, _B_WIDE_ARGS_OUT)),
     "simulate_particle_density": ("sph_density.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_GROUPS,
         _B_GROUP_ARGS, _B_LIST_REFS, _B_COUNTERS, _B_DENSE_GROUPS)),
+    "simulate_particle_density_wide": ("sph_density.wgsl", (
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_GROUPS, _B_WIDE_ARGS, _B_LIST_REFS, _B_COUNTERS,
+        _B_DENSE_GROUPS)),
     "simulate_particle_force": ("sph.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_ARGS, _B_NEIGHBOURS, _B_LIST_REFS)),
     "dense_dispatch_args": ("sph.wgsl", (
@@ -145,6 +149,11 @@ class Simulation:
     Buffers stay on the GPU: ``particle_buffer`` (ParticlePool, ``layout.PARTICLE_DTYPE`` per
     slot, a slot is alive iff its lifetime > 0) is what the renderer reads.
     """
+
+    #: Cells of at least this many particles are searched in wide groups of eight
+    #: (sph_density.wgsl; the same sums either way). Tests set it high to compare the paths;
+    #: set_params applies a change.
+    wide_cell: int = 8
 
     def __init__(self, params: SimParams | None = None, device=None):
         self.params = params if params is not None else SimParams()
@@ -216,6 +225,9 @@ class Simulation:
             "dense_odd_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
                                                  label="DenseGroups.odd_args",
                                                  extra_usage=wgpu.BufferUsage.INDIRECT),
+            "wide_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
+                                            label="DensityGroups.wide_args",
+                                            extra_usage=wgpu.BufferUsage.INDIRECT),
             "group_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
                                              label="DensityGroups.args",
                                              extra_usage=wgpu.BufferUsage.INDIRECT),
@@ -285,13 +297,15 @@ class Simulation:
             _B_DENSE_GROUPS: b["dense_groups"], _B_DENSE_ARGS: b["dense_args"],
             _B_DENSE_ARGS_OUT: b["dense_args"], _B_POOL_ARGS: b["pool_args"],
             _B_DENSE_ODD_ARGS: b["dense_odd_args"], _B_DENSE_ODD_ARGS_OUT: b["dense_odd_args"],
+            _B_WIDE_ARGS: b["wide_args"], _B_WIDE_ARGS_OUT: b["wide_args"],
             _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
             _B_GROUP_ARGS_OUT: b["group_args"],
         }
         # The switches of common.wgsl, as pipeline constants (made again with the parameters).
         p = self.params
         constants = {"OPEN_TOP": p.open_top, "CLAMP_PRESSURE": p.clamp_pressure,
-                     "NEIGHBOUR_LIST": self.neighbour_list, "SPHERE_COUNT": len(p.spheres)}
+                     "NEIGHBOUR_LIST": self.neighbour_list, "SPHERE_COUNT": len(p.spheres),
+                     "WIDE_CELL": self.wide_cell}
         self._kernels = {}
         for entry, (file, bindings) in _KERNELS.items():
             pipeline = gpu.compute_pipeline(self.device, file, entry, constants)
@@ -543,6 +557,7 @@ class Simulation:
     def _grid_particle_find_start(self, encoder, timer):
         counting = self.params.grid_sort == "counting"
         encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
+        encoder.clear_buffer(self.buffers["counters"], counters_offset("wide_groups"), 4)
         if counting:  # its prefix sum is the StartIndexList already
             self._dispatch(encoder, timer, "grid_scatter", indirect="pool_args")
         else:
@@ -559,6 +574,7 @@ class Simulation:
         # Counters.dense_groups and .dense_odd
         encoder.clear_buffer(self.buffers["counters"], counters_offset("dense_groups"), 8)
         self._dispatch(encoder, timer, "simulate_particle_density", indirect="group_args")
+        self._dispatch(encoder, timer, "simulate_particle_density_wide", indirect="wide_args")
 
     def _simulate_particle_force(self, encoder, timer):
         # Over the neighbour lists, then by grid search for the groups whose list did not fit.

@@ -10,9 +10,28 @@ from pywgsmoke.layout import DISPATCH_ARGS_DTYPE, PARTICLE_DTYPE, counters_offse
 QUIET = dict(emit_rate=0.0, spheres=())  # no emission, no obstacles
 
 
-def make(device, **kw):
+def make(device, wide_cell=None, **kw):
+    """A Simulation; ``wide_cell`` overrides Simulation.wide_cell (cells of that many particles
+    or more get the wide density groups; a huge value turns them off)."""
     params = SimParams(**{"max_particles": 1024, **QUIET, **kw})
-    return Simulation(params, device=device)
+    sim = Simulation(params, device=device)
+    if wide_cell is not None:
+        sim.wide_cell = wide_cell
+        sim.set_params(params)
+    return sim
+
+
+NO_WIDE = 1 << 30
+
+
+def dense_groups_of(sim) -> tuple[np.ndarray, int]:
+    """(the first sorted index of every density group, narrow then wide; how many of them
+    went to the force pass's grid search)."""
+    c = sim.read_counters()
+    listed = sim.read_buffer("groups", np.uint32)
+    firsts = np.concatenate([listed[:int(c["groups"])],
+                             listed[len(listed) - int(c["wide_groups"]):]])
+    return firsts, int(c["dense_groups"]) + int(c["dense_odd"])
 
 
 def block(sim, n=400, seed=1, speed=0.05):
@@ -144,10 +163,14 @@ def test_counting_and_bitonic_builds_agree(device):
         cells = sim.read_buffer("cell_starts", np.uint32, sim.params.num_cells + 1)
         args = sim.read_buffer("args", DISPATCH_ARGS_DTYPE, 1)[0]
         copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
-        groups = np.sort(sim.read_buffer("groups", np.uint32, int(c["groups"])))
+        listed = sim.read_buffer("groups", np.uint32)
+        groups = np.sort(listed[:int(c["groups"])])
+        wide = np.sort(listed[len(listed) - int(c["wide_groups"]):])
         group_args = sim.read_buffer("group_args", DISPATCH_ARGS_DTYPE, 1)[0]
-        assert group_args["count"] == len(groups)
-        results[grid_sort] = (int(c["dead"]), n, keys, cells, values, tuple(args), copy, groups)
+        wide_args = sim.read_buffer("wide_args", DISPATCH_ARGS_DTYPE, 1)[0]
+        assert group_args["count"] == len(groups) and wide_args["count"] == len(wide)
+        results[grid_sort] = (int(c["dead"]), n, keys, cells, values, tuple(args), copy, groups,
+                              wide)
     a, b = results["bitonic"], results["counting"]
     assert a[0] == b[0] and a[1] == b[1] == 600
     np.testing.assert_array_equal(a[2], b[2])
@@ -158,12 +181,20 @@ def test_counting_and_bitonic_builds_agree(device):
         assert (np.diff(a[4][a[2] == cell].astype(np.int64)) > 0).all()
     assert a[5] == b[5]
     np.testing.assert_array_equal(a[6], b[6])
-    # Density groups: every GROUP_SIZE-th place of each cell, from both builds.
+    # Density groups: every GROUP_SIZE-th place of each cell, every 2 GROUP_SIZE-th of a cell
+    # of wide_cell or more (the wide groups), from both builds.
     from pywgsmoke.layout import GROUP_SIZE
 
-    starts = [s for lo, hi in zip(a[3][:-1], a[3][1:]) for s in range(lo, hi, GROUP_SIZE)]
-    np.testing.assert_array_equal(a[7], np.array(starts))
+    wide_cell = Simulation.wide_cell
+    ranges = list(zip(a[3][:-1], a[3][1:]))
+    narrow = [s for lo, hi in ranges if hi - lo < wide_cell for s in range(lo, hi, GROUP_SIZE)]
+    wide = [s for lo, hi in ranges if hi - lo >= wide_cell
+            for s in range(lo, hi, 2 * GROUP_SIZE)]
+    assert len(wide) > 0  # the block has cells that full
+    np.testing.assert_array_equal(a[7], np.array(narrow))
+    np.testing.assert_array_equal(a[8], np.array(wide))
     np.testing.assert_array_equal(b[7], a[7])
+    np.testing.assert_array_equal(b[8], a[8])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -409,7 +440,7 @@ def decode_neighbour_list(sim, n):
 def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
     from pywgsmoke.layout import PARTICLE_DTYPE
 
-    sim = make(device)
+    sim = make(device, wide_cell=NO_WIDE)  # the few cells of eight would have no list
     n = 500
     pos, vel, life = block(sim, n, seed=7)
     sim.set_particles(pos, vel, life)
@@ -480,10 +511,11 @@ def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
     sim.step(dt=1e-4)
     refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
     assert (refs[:, 1] == LIST_OVERFLOW).all()
-    # Every group went to the grid-search force pass (groups of up to four of a cell).
-    c = sim.read_counters()
-    assert n / 4 <= int(c["groups"]) == int(c["dense_groups"]) + int(c["dense_odd"])
-    assert int(c["dense_odd"]) > 0  # cells of more than four: groups paired up
+    # Every group went to the grid-search force pass, most of them as wide groups (the cells
+    # hold far more than eight).
+    firsts, dense = dense_groups_of(sim)
+    assert n / 8 <= len(firsts) == dense
+    assert int(sim.read_counters()["wide_groups"]) > len(firsts) / 2
     s = sim.read_particles()
     order = np.argsort(s.index)
     rho = ref.density(pos, p)
@@ -511,9 +543,7 @@ def test_dense_groups_beside_listed_particles(device):
         sim.step(dt=1e-4)
         refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
         over = refs[:, 1] == LIST_OVERFLOW
-        firsts = sim.read_buffer("groups", np.uint32, int(sim.read_counters()["groups"]))
-        c = sim.read_counters()
-        dense = int(c["dense_groups"]) + int(c["dense_odd"])
+        firsts, dense = dense_groups_of(sim)
         assert dense == over[firsts].sum()
         if listed:
             assert 300 <= over.sum() < n  # the clump overflows, the block does not
@@ -533,7 +563,7 @@ def test_a_dense_group_after_one_whose_list_fits(device):
     from pywgsmoke.layout import LIST_OVERFLOW
 
     rng = np.random.default_rng(21)
-    sim0 = make(device, max_particles=1024)
+    sim0 = make(device, max_particles=1024)  # the cell of 8 is not wide here (wide_cell=9)
     h = sim0.params.cell_size
     origin = np.array(sim0.params.domain_min) + h * np.array([10, 12, 10])
     low = origin + 0.004 * h + rng.random((4, 3)) * 0.05 * h
@@ -546,7 +576,8 @@ def test_a_dense_group_after_one_whose_list_fits(device):
     n = len(pos)
     results = []
     for listed in (True, False):
-        sim = make(device, neighbour_list=listed, clamp_pressure=False, max_particles=1024)
+        sim = make(device, wide_cell=9, neighbour_list=listed, clamp_pressure=False,
+                   max_particles=1024)
         sim.set_particles(pos, vel, np.ones(n, np.float32))
         sim.step(dt=1e-4)
         if listed:
@@ -563,6 +594,29 @@ def test_a_dense_group_after_one_whose_list_fits(device):
     rho = ref.density(pos, p)
     force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
     np.testing.assert_allclose(results[0], force, rtol=0, atol=2e-4 * np.abs(force).max())
+
+
+def test_wide_groups_give_the_narrow_sums(device):
+    # Cells of eight or more particles get wide density groups (eight lanes, no list): the same
+    # densities, pressures and forces to the bit as groups of four, in a clump and around it.
+    rng = np.random.default_rng(17)
+    clump = (np.array([0.1, 0.8, -0.1]) + rng.standard_normal((700, 3)) * 0.04).astype(np.float32)
+    vel = (rng.standard_normal(clump.shape) * 0.1).astype(np.float32)
+    results = []
+    for wide_cell in (8, NO_WIDE):
+        sim = make(device, wide_cell=wide_cell, clamp_pressure=False)
+        sim.set_particles(clump, vel, np.ones(len(clump), np.float32))
+        sim.step(dt=1e-4)
+        wide = int(sim.read_counters()["wide_groups"])
+        assert (wide > 10) == (wide_cell == 8), wide
+        s = sim.read_particles()
+        order = np.argsort(s.index)
+        results.append((s.density[order], s.pressure[order], s.force[order]))
+    for a, b in zip(*results):
+        np.testing.assert_array_equal(a, b)
+    p = sim.params
+    rho = ref.density(clump, p)
+    np.testing.assert_allclose(results[0][0], rho, rtol=1e-4)
 
 
 def test_neighbour_list_can_be_switched_live(device):

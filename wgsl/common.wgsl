@@ -18,6 +18,7 @@ struct Counters {
     dense_groups: atomic<u32>,  // groups whose list did not fit, at an even place in the cell
     dense_odd: atomic<u32>,     // ... and at an odd place (sph_density.wgsl)
     high_water: atomic<u32>,  // slots [0, high_water) are all ever handed out since the reset
+    wide_groups: atomic<u32>, // wide density groups listed this frame (grid.wgsl)
 }
 
 // Indirect dispatch arguments over the particles inside the grid, written on the GPU after
@@ -83,6 +84,10 @@ override OPEN_TOP: bool = false;        // the box has no lid: particles above d
 override CLAMP_PRESSURE: bool = true;   // p = max(k (rho - rho0), 0)
 override NEIGHBOUR_LIST: bool = true;   // the density pass lists neighbours for the force pass
 override SPHERE_COUNT: u32 = 0u;        // sphere obstacles in use (at most MAX_SPHERES)
+// Cells of at least this many particles are searched in wide groups of 2 GROUP_SIZE
+// (sph_density.wgsl): that dense, their lists would not fit. (Simulation.wide_cell; a test
+// turns it off to compare.)
+override WIDE_CELL: u32 = 8u;
 
 const INVALID: u32 = 0xffffffffu;
 

@@ -10,6 +10,9 @@
 // grid_order_copy), Counters.groups of them, and the indirect dispatch over them.
 @group(0) @binding(21) var<storage, read_write> groups: array<u32>;
 @group(0) @binding(23) var<storage, read_write> group_args_out: DispatchArgs;
+// The wide groups (cells of WIDE_CELL or more particles cut into runs of 2 GROUP_SIZE), from
+// the end of `groups` backwards, Counters.wide_groups of them, and the dispatch over them.
+@group(0) @binding(31) var<storage, read_write> wide_args_out: DispatchArgs;
 // ParticlePoolSorted as three vec4 a particle, for the copy in grid_order_copy only (no entry
 // point uses both views of a buffer): three stores instead of one per field (on llvmpipe each
 // is a loop over the SIMD lanes).
@@ -84,7 +87,8 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
 // data, which llvmpipe would pay per SIMD lane).
 //
 // The same pass lists the density groups: each cell's sorted range cut into runs of
-// GROUP_SIZE from its start (the last run may be shorter), so every particle is in exactly one.
+// GROUP_SIZE from its start (the last run may be shorter), so every particle is in exactly one;
+// a cell of WIDE_CELL or more particles into runs of 2 GROUP_SIZE, listed from the end.
 // The list's order follows the atomics, which changes no result (each group's depend on its
 // particles only) but matters for speed: invocations next to each other in the sorted order
 // append next to each other, so the density pass's neighbouring invocations search
@@ -101,8 +105,13 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     let key = grid_keys[i];
     let range = vec2<u32>(starts[key], starts[key + 1u]);
-    if ((i - range.x) % GROUP_SIZE == 0u) {
-        groups[atomicAdd(&counters.groups, 1u)] = i;
+    let wide = range.y - range.x >= WIDE_CELL;
+    if ((i - range.x) % select(GROUP_SIZE, 2u * GROUP_SIZE, wide) == 0u) {
+        if (wide) {
+            groups[arrayLength(&groups) - 1u - atomicAdd(&counters.wide_groups, 1u)] = i;
+        } else {
+            groups[atomicAdd(&counters.groups, 1u)] = i;
+        }
     }
     let slot = unordered[i];
     var place = range.x;
@@ -117,8 +126,9 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
     sorted4[3u * place + 2u] = vec4<f32>(vec3<f32>(0.0), pool[slot].lifetime);
 }
 
-// One invocation: the indirect dispatch size over the density groups.
+// One invocation: the indirect dispatch sizes over the density groups, narrow and wide.
 @compute @workgroup_size(1)
 fn group_dispatch_args() {
     group_args_out = dispatch_over(atomicLoad(&counters.groups));
+    wide_args_out = dispatch_over(atomicLoad(&counters.wide_groups));
 }

@@ -25,6 +25,37 @@
 // within 8 storage buffers.
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read_write> dense_groups: array<u32>;
+// The wide groups (grid.wgsl), from the end of `groups`, wide_args.count of them.
+@group(0) @binding(32) var<storage, read> wide_args: DispatchArgs;
+
+// The density (kg/m^3) and the list reference of the particles of one vec4 of lanes, and their
+// pressure (eq. 6, clamped at 0 by default: docs/physics.md), for the lanes that are valid.
+fn store_densities(ids: vec4<u32>, valid: vec4<bool>, sum: vec4<f32>, base: u32,
+                   word: vec4<u32>) {
+    let rho = u.particle_mass * u.poly6 * sum;
+    var pressure = u.stiffness * (rho - vec4<f32>(u.rest_density));
+    if (CLAMP_PRESSURE) {
+        pressure = max(pressure, vec4<f32>(0.0));
+    }
+    sorted[ids.x].density = rho.x;
+    sorted[ids.x].pressure = pressure.x;
+    list_refs[ids.x] = vec2<u32>(base, word.x);
+    if (valid.y) {
+        sorted[ids.y].density = rho.y;
+        sorted[ids.y].pressure = pressure.y;
+        list_refs[ids.y] = vec2<u32>(base, word.y);
+    }
+    if (valid.z) {
+        sorted[ids.z].density = rho.z;
+        sorted[ids.z].pressure = pressure.z;
+        list_refs[ids.z] = vec2<u32>(base, word.z);
+    }
+    if (valid.w) {
+        sorted[ids.w].density = rho.w;
+        sorted[ids.w].pressure = pressure.w;
+        list_refs[ids.w] = vec2<u32>(base, word.w);
+    }
+}
 
 // The neighbour bits of one window of candidates [first, first + LIST_WINDOW) for the
 // group's four lanes: self bits cleared, zero for lanes that are not particles.
@@ -121,35 +152,12 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
             }
         }
     }
-    let rho = u.particle_mass * u.poly6 * sum;
     // Without a list every group is simulate_particle_force_groups's.
     let overflow = !listed || slot > NEIGHBOUR_ENTRIES - 1u;
     let word = select(count | (vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u))
                       | vec4<u32>(select(0u, 1u << 10u, single)) | (slots << vec4<u32>(16u)),
                       vec4<u32>(LIST_OVERFLOW), vec4<bool>(overflow));
-    // eq. 6, clamped at 0 by default (docs/physics.md)
-    var pressure = u.stiffness * (rho - vec4<f32>(u.rest_density));
-    if (CLAMP_PRESSURE) {
-        pressure = max(pressure, vec4<f32>(0.0));
-    }
-    sorted[ids.x].density = rho.x;
-    sorted[ids.x].pressure = pressure.x;
-    list_refs[ids.x] = vec2<u32>(base, word.x);
-    if (valid.y) {
-        sorted[ids.y].density = rho.y;
-        sorted[ids.y].pressure = pressure.y;
-        list_refs[ids.y] = vec2<u32>(base, word.y);
-    }
-    if (valid.z) {
-        sorted[ids.z].density = rho.z;
-        sorted[ids.z].pressure = pressure.z;
-        list_refs[ids.z] = vec2<u32>(base, word.z);
-    }
-    if (valid.w) {
-        sorted[ids.w].density = rho.w;
-        sorted[ids.w].pressure = pressure.w;
-        list_refs[ids.w] = vec2<u32>(base, word.w);
-    }
+    store_densities(ids, valid, sum, base, word);
     if (overflow) {
         if ((first - starts[cell_index(c)]) % (2u * GROUP_SIZE) == 0u) {
             dense_groups[atomicAdd(&counters.dense_groups, 1u)] = first;
@@ -160,3 +168,77 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     }
 }
 
+
+// Density (eq. 2) for a wide group: up to 2 GROUP_SIZE particles of a cell of WIDE_CELL or more,
+// as two vec4 of lanes, each candidate position loaded once for the eight (in such a cell a
+// group's box is most of the cell either way, so eight lanes search hardly more than four:
+// on llvmpipe the pass took a third less time for the same densities in a dense box). Such a
+// cell is too dense for the neighbour list, so none is written: the group goes straight to
+// the force pass's grid search as a pair of groups (sph.wgsl). The same sums, to the bit, as
+// the narrow pass gives (the rows of the box of eight are a superset, in the same order).
+@compute @workgroup_size(SIM_WORKGROUP)
+fn simulate_particle_density_wide(@builtin(global_invocation_id) gid: vec3<u32>,
+                                  @builtin(num_workgroups) nwg: vec3<u32>) {
+    let g = linear_index(gid, nwg);
+    if (g >= wide_args.count) {
+        return;
+    }
+    let first = groups[arrayLength(&groups) - 1u - g];
+    let p0 = sorted[first].position;
+    let c = cell_coords(p0);
+    let members = group_members(first, p0);
+    let ids = members.ids;
+    // The second half, or the first again (its sums dropped) when the cell ends before it.
+    let has_next = first + GROUP_SIZE < starts[cell_index(c) + 1u];
+    let next = group_members(first + GROUP_SIZE, p0);
+    let ids2 = select(ids, next.ids, vec4<bool>(has_next));
+    let valid2 = next.valid & vec4<bool>(has_next);
+    let p1 = sorted[ids.y].position;
+    let p2 = sorted[ids.z].position;
+    let p3 = sorted[ids.w].position;
+    let p4 = sorted[ids2.x].position;
+    let p5 = sorted[ids2.y].position;
+    let p6 = sorted[ids2.z].position;
+    let p7 = sorted[ids2.w].position;
+    let px = vec4<f32>(p0.x, p1.x, p2.x, p3.x);
+    let py = vec4<f32>(p0.y, p1.y, p2.y, p3.y);
+    let pz = vec4<f32>(p0.z, p1.z, p2.z, p3.z);
+    let qx = vec4<f32>(p4.x, p5.x, p6.x, p7.x);
+    let qy = vec4<f32>(p4.y, p5.y, p6.y, p7.y);
+    let qz = vec4<f32>(p4.z, p5.z, p6.z, p7.z);
+    let lo3 = min(min(min(p0, p1), min(p2, p3)), min(min(p4, p5), min(p6, p7)));
+    let hi3 = max(max(max(p0, p1), max(p2, p3)), max(max(p4, p5), max(p6, p7)));
+    let h2 = vec4<f32>(u.h2);
+    let dims = vec3<i32>(u.grid_dims);
+    let reach = i32(u.cell_reach);
+    var sum = vec4<f32>(0.0);
+    var sum2 = vec4<f32>(0.0);
+    for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
+        for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
+            let range = row_range(lo3, hi3, y, z);
+            for (var j = range.x; j < range.y; j++) {
+                let q = sorted[j].position;
+                // The same operations as the narrow pass's, so the same rounding.
+                let dx = px - q.x;
+                let dy = py - q.y;
+                let dz = pz - q.z;
+                let r2 = dx * dx + dy * dy + dz * dz;
+                let d = max(h2 - r2, vec4<f32>(0.0));
+                sum += d * d * d;
+                let ex = qx - q.x;
+                let ey = qy - q.y;
+                let ez = qz - q.z;
+                let s2 = ex * ex + ey * ey + ez * ez;
+                let e = max(h2 - s2, vec4<f32>(0.0));
+                sum2 += e * e * e;
+            }
+        }
+    }
+    let word = vec4<u32>(LIST_OVERFLOW);
+    store_densities(ids, members.valid, sum, 0u, word);
+    if (has_next) {
+        store_densities(ids2, valid2, sum2, 0u, word);
+    }
+    // A wide group starts at a multiple of 2 GROUP_SIZE into its cell: an even place.
+    dense_groups[atomicAdd(&counters.dense_groups, 1u)] = first;
+}
