@@ -198,6 +198,11 @@ class Simulation:
 
     def _make_buffers(self) -> None:
         dev, n = self.device, self.capacity
+
+        def args(label):  # indirect dispatch arguments written on the GPU
+            return gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize, label=label,
+                                      extra_usage=wgpu.BufferUsage.INDIRECT)
+
         self.buffers = {
             "uniforms": dev.create_buffer(
                 label="SimUniforms", size=SIM_UNIFORMS_DTYPE.itemsize,
@@ -210,27 +215,18 @@ class Simulation:
             "grid_keys": gpu.storage_buffer(dev, 4 * n, label="GridList.keys"),
             "grid_values": gpu.storage_buffer(dev, 4 * n, label="GridList.values"),
             "counters": gpu.storage_buffer(dev, COUNTERS_DTYPE.itemsize, label="Counters"),
-            "args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize, label="DispatchArgs",
-                                       extra_usage=wgpu.BufferUsage.INDIRECT),
+            "args": args("DispatchArgs"),
             # Density groups (up to GROUP_SIZE particles of a cell) and the dispatch over them.
             "groups": gpu.storage_buffer(dev, 4 * n, label="DensityGroups"),
             # Per sorted particle, its reference into the neighbour list (the density pass
             # writes it, the force pass reads it; layout.LIST_SLOTS).
             "list_refs": gpu.storage_buffer(dev, 8 * n, label="NeighbourListRefs"),
-            # The density groups whose list did not fit, and the dispatch over them.
+            # The density groups whose list did not fit, and the dispatches over them.
             "dense_groups": gpu.storage_buffer(dev, 4 * n, label="DenseGroups"),
-            "dense_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
-                                             label="DenseGroups.args",
-                                             extra_usage=wgpu.BufferUsage.INDIRECT),
-            "dense_odd_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
-                                                 label="DenseGroups.odd_args",
-                                                 extra_usage=wgpu.BufferUsage.INDIRECT),
-            "wide_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
-                                            label="DensityGroups.wide_args",
-                                            extra_usage=wgpu.BufferUsage.INDIRECT),
-            "group_args": gpu.storage_buffer(dev, DISPATCH_ARGS_DTYPE.itemsize,
-                                             label="DensityGroups.args",
-                                             extra_usage=wgpu.BufferUsage.INDIRECT),
+            "dense_args": args("DenseGroups.args"),
+            "dense_odd_args": args("DenseGroups.odd_args"),
+            "wide_args": args("DensityGroups.wide_args"),
+            "group_args": args("DensityGroups.args"),
             "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
             "slot_rank": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_rank"),
             "released": gpu.storage_buffer(dev, 4 * n, label="Released"),

@@ -28,6 +28,24 @@
 // The wide groups (grid.wgsl), from the end of `groups`, wide_args.count of them.
 @group(0) @binding(32) var<storage, read> wide_args: DispatchArgs;
 
+// What candidate q (world m) adds to the density sums of four lanes at (px, py, pz): (h^2 -
+// r^2)^3 where r < h, else 0; and r^2. Written out as w_poly6(dot(d, d), h2, 1) is for one
+// particle: the same operations, so the same rounding.
+struct Poly6Lanes {
+    cube: vec4<f32>,
+    r2: vec4<f32>,
+}
+
+fn poly6_lanes(px: vec4<f32>, py: vec4<f32>, pz: vec4<f32>, q: vec3<f32>,
+               h2: vec4<f32>) -> Poly6Lanes {
+    let dx = px - q.x;
+    let dy = py - q.y;
+    let dz = pz - q.z;
+    let r2 = dx * dx + dy * dy + dz * dz;
+    let d = max(h2 - r2, vec4<f32>(0.0));
+    return Poly6Lanes(d * d * d, r2);
+}
+
 // The density (kg/m^3) and the list reference of the particles of one vec4 of lanes, and their
 // pressure (eq. 6, clamped at 0 by default: docs/physics.md), for the lanes that are valid.
 fn store_densities(ids: vec4<u32>, valid: vec4<bool>, sum: vec4<f32>, base: u32,
@@ -116,17 +134,10 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
             for (var window = range.x; window < range.y; window += width) {
                 var bits = vec4<u32>(0u);
                 for (var j = window; j < min(window + width, range.y); j++) {
-                    let q = sorted[j].position;
-                    let dx = px - q.x;
-                    let dy = py - q.y;
-                    let dz = pz - q.z;
-                    // Written out as w_poly6(dot(d, d), h2, 1) is for one particle (the same
-                    // operations, so the same rounding); the self term j = i is included
-                    // (eq. 2).
-                    let r2 = dx * dx + dy * dy + dz * dz;
-                    let d = max(h2 - r2, vec4<f32>(0.0));
-                    sum += d * d * d;
-                    bits |= select(vec4<u32>(0u), vec4<u32>(1u << (j - window)), r2 < h2);
+                    // The self term j = i is included (eq. 2).
+                    let w = poly6_lanes(px, py, pz, sorted[j].position, h2);
+                    sum += w.cube;
+                    bits |= select(vec4<u32>(0u), vec4<u32>(1u << (j - window)), w.r2 < h2);
                 }
                 if (listed) {
                     // Written whether the window holds a neighbour or not (at the next free
@@ -218,19 +229,8 @@ fn simulate_particle_density_wide(@builtin(global_invocation_id) gid: vec3<u32>,
             let range = row_range(lo3, hi3, y, z);
             for (var j = range.x; j < range.y; j++) {
                 let q = sorted[j].position;
-                // The same operations as the narrow pass's, so the same rounding.
-                let dx = px - q.x;
-                let dy = py - q.y;
-                let dz = pz - q.z;
-                let r2 = dx * dx + dy * dy + dz * dz;
-                let d = max(h2 - r2, vec4<f32>(0.0));
-                sum += d * d * d;
-                let ex = qx - q.x;
-                let ey = qy - q.y;
-                let ez = qz - q.z;
-                let s2 = ex * ex + ey * ey + ez * ez;
-                let e = max(h2 - s2, vec4<f32>(0.0));
-                sum2 += e * e * e;
+                sum += poly6_lanes(px, py, pz, q, h2).cube;
+                sum2 += poly6_lanes(qx, qy, qz, q, h2).cube;
             }
         }
     }
