@@ -141,23 +141,26 @@ fn dense_dispatch_args() {
 
 // The force by grid search for the density groups whose list did not fit (dense smoke: more
 // than NEIGHBOUR_ENTRIES - 1 windows of candidates; all groups without a list): the group
-// that starts at sorted index `first` and, when `with_next`, the cell's next group too, as
-// eight lanes. Each candidate's record is loaded once for all of them (on llvmpipe a load is
+// that starts at sorted index `first` and, when `may_pair` and the cell's next group did not
+// fit its list either, that group too, as eight lanes. Each candidate's record is loaded once for all of them (on llvmpipe a load is
 // a loop over the SIMD lanes: a search per particle, as before, made the force pass 3x
 // slower in a dense box; eight lanes instead of four took it another 16-18 % lower). Each
 // particle's sum meets the candidates in its own search's order (the rows of the lanes' box
 // are a superset, in the same order) and adds +0 for those that are not its neighbours: the
 // list's sums, to the bit.
-fn search_group_forces(first: u32, with_next: bool) {
+fn search_group_forces(first: u32, may_pair: bool) {
     let me0 = force_input(first);
     let members = group_members(first, me0.position);
+    let second = first + GROUP_SIZE;
+    let with_next = may_pair && second < starts[cell_index(cell_coords(me0.position)) + 1u]
+        && overflowed(second);
     let ids = members.ids;
     let me1 = force_input(ids.y);
     let me2 = force_input(ids.z);
     let me3 = force_input(ids.w);
     // The next group's lanes, or this group's again (their sums are dropped; without a next
     // group in the cell, `next` is not used).
-    let next = group_members(first + GROUP_SIZE, me0.position);
+    let next = group_members(second, me0.position);
     let ids2 = select(ids, next.ids, vec4<bool>(with_next));
     let valid2 = next.valid & vec4<bool>(with_next);
     let me4 = force_input(ids2.x);
@@ -235,10 +238,7 @@ fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
     if (k >= dense_args.count) {
         return;
     }
-    let first = dense_groups[k];
-    let next = first + GROUP_SIZE;
-    let end = starts[cell_index(cell_coords(force_input(first).position)) + 1u];
-    search_group_forces(first, next < end && overflowed(next));
+    search_group_forces(dense_groups[k], true);
 }
 
 // The groups at an odd place whose cell's group before them fit its list (otherwise that
