@@ -142,12 +142,13 @@ fn dense_dispatch_args() {
 // The force by grid search for the density groups whose list did not fit (dense smoke: more
 // than NEIGHBOUR_ENTRIES - 1 windows of candidates; all groups without a list): the group
 // that starts at sorted index `first` and, when `may_pair` and the cell's next group did not
-// fit its list either, that group too, as eight lanes. Each candidate's record is loaded once for all of them (on llvmpipe a load is
-// a loop over the SIMD lanes: a search per particle, as before, made the force pass 3x
-// slower in a dense box; eight lanes instead of four took it another 16-18 % lower). Each
-// particle's sum meets the candidates in its own search's order (the rows of the lanes' box
-// are a superset, in the same order) and adds +0 for those that are not its neighbours: the
-// list's sums, to the bit.
+// fit its list either, that group too, as eight lanes. Each candidate's record is loaded once
+// for all of them (on llvmpipe a load is a loop over the SIMD lanes: a search per particle,
+// as before, made the force pass 3x slower in a dense box; eight lanes instead of four took
+// it another 16-18 % lower). Each particle's sum meets the candidates in its own search's
+// order (the rows of the lanes' box are a superset, in the same order) and adds +0 for those
+// that are not its neighbours: the list's sums, to the bit. (A wide group, sph_density.wgsl,
+// is two such groups whose lists are marked as overflowed.)
 fn search_group_forces(first: u32, may_pair: bool) {
     let me0 = force_input(first);
     let members = group_members(first, me0.position);
