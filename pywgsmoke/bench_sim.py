@@ -26,7 +26,6 @@ _STAGE_OF = {
     "simulate_particle_density_wide": "simulate_particle_density",
     "dense_dispatch_args": "simulate_particle_force",
     "simulate_particle_force_groups": "simulate_particle_force",
-    "simulate_particle_force_groups_odd": "simulate_particle_force",
     "release_scan": "simulate_particle",
     "dead_push": "simulate_particle",
     "dead_commit": "simulate_particle",

@@ -46,7 +46,6 @@ COUNTERS_DTYPE = np.dtype(
         ("killed", "<u4"),
         ("groups", "<u4"),
         ("dense_groups", "<u4"),
-        ("dense_odd", "<u4"),
         ("high_water", "<u4"),
         ("wide_groups", "<u4"),
     ]
@@ -117,6 +116,8 @@ SIM_UNIFORMS_DTYPE = np.dtype(
 #: force pass searches the grid.
 NEIGHBOUR_ENTRIES = 12
 LIST_WINDOW = 16
+#: Slots of a group of more than four particles: two vec4 each, lanes 0-3 then 4-7.
+EIGHT_LANE_ENTRIES = 15
 LIST_SLOTS = 6
 LIST_OVERFLOW = 0xFFFFFFFF
 #: Particles of one cell the density pass handles together (GROUP_SIZE in common.wgsl).

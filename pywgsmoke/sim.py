@@ -58,7 +58,7 @@ _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 14, 15
 _B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
 _B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
 _B_LIST_REFS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_DENSE_ARGS_OUT = 24, 25, 26, 27
-_B_POOL_ARGS, _B_DENSE_ODD_ARGS, _B_DENSE_ODD_ARGS_OUT = 28, 29, 30
+_B_POOL_ARGS = 28
 _B_WIDE_ARGS_OUT, _B_WIDE_ARGS = 31, 32
 
 # entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
@@ -71,7 +71,8 @@ _KERNELS = {
     "grid_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_ARGS_OUT)),
     "grid_particle_find_start": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_ARGS)),
     "grid_order_copy": ("grid.wgsl", (
-        _B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_COUNTERS, _B_SLOT_RANK, _B_GROUPS)),
+        _B_UNIFORMS, _B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_COUNTERS,
+        _B_SLOT_RANK, _B_GROUPS)),
     # The counting-sort grid build (grid_sort="counting").
     "grid_count_divide": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
@@ -86,12 +87,9 @@ _KERNELS = {
         _B_DENSE_GROUPS)),
     "simulate_particle_force": ("sph.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_ARGS, _B_NEIGHBOURS, _B_LIST_REFS)),
-    "dense_dispatch_args": ("sph.wgsl", (
-        _B_COUNTERS, _B_DENSE_ARGS_OUT, _B_DENSE_ODD_ARGS_OUT)),
+    "dense_dispatch_args": ("sph.wgsl", (_B_COUNTERS, _B_DENSE_ARGS_OUT)),
     "simulate_particle_force_groups": ("sph.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_LIST_REFS)),
-    "simulate_particle_force_groups_odd": ("sph.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ODD_ARGS, _B_LIST_REFS)),
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ARGS)),
     "simulate_particle": (
         "integrate.wgsl",
         (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_RELEASED, _B_VALUES, _B_ARGS, _B_SPHERES),
@@ -224,7 +222,6 @@ class Simulation:
             # The density groups whose list did not fit, and the dispatches over them.
             "dense_groups": gpu.storage_buffer(dev, 4 * n, label="DenseGroups"),
             "dense_args": args("DenseGroups.args"),
-            "dense_odd_args": args("DenseGroups.odd_args"),
             "wide_args": args("DensityGroups.wide_args"),
             "group_args": args("DensityGroups.args"),
             "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
@@ -292,7 +289,6 @@ class Simulation:
             _B_NEIGHBOURS: b["neighbours"], _B_LIST_REFS: b["list_refs"],
             _B_DENSE_GROUPS: b["dense_groups"], _B_DENSE_ARGS: b["dense_args"],
             _B_DENSE_ARGS_OUT: b["dense_args"], _B_POOL_ARGS: b["pool_args"],
-            _B_DENSE_ODD_ARGS: b["dense_odd_args"], _B_DENSE_ODD_ARGS_OUT: b["dense_odd_args"],
             _B_WIDE_ARGS: b["wide_args"], _B_WIDE_ARGS_OUT: b["wide_args"],
             _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
             _B_GROUP_ARGS_OUT: b["group_args"],
@@ -567,8 +563,7 @@ class Simulation:
         self._dispatch(encoder, timer, "group_dispatch_args", (1, 1, 1))
 
     def _simulate_particle_density(self, encoder, timer):
-        # Counters.dense_groups and .dense_odd
-        encoder.clear_buffer(self.buffers["counters"], counters_offset("dense_groups"), 8)
+        encoder.clear_buffer(self.buffers["counters"], counters_offset("dense_groups"), 4)
         self._dispatch(encoder, timer, "simulate_particle_density", indirect="group_args")
         self._dispatch(encoder, timer, "simulate_particle_density_wide", indirect="wide_args")
 
@@ -577,8 +572,6 @@ class Simulation:
         self._dispatch(encoder, timer, "simulate_particle_force", indirect=True)
         self._dispatch(encoder, timer, "dense_dispatch_args", (1, 1, 1))
         self._dispatch(encoder, timer, "simulate_particle_force_groups", indirect="dense_args")
-        self._dispatch(encoder, timer, "simulate_particle_force_groups_odd",
-                       indirect="dense_odd_args")
 
     def _simulate_particle(self, encoder, timer):
         self._dispatch(encoder, timer, "simulate_particle", indirect=True)

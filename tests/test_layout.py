@@ -44,6 +44,7 @@ def test_wgsl_constants_match_python():
     assert f"NEIGHBOUR_ENTRIES: u32 = {layout.NEIGHBOUR_ENTRIES}u" in sph
     assert f"LIST_OVERFLOW: u32 = {layout.LIST_OVERFLOW:#x}u" in sph
     assert f"LIST_WINDOW: u32 = {layout.LIST_WINDOW}u" in sph
+    assert f"EIGHT_LANE_ENTRIES: u32 = {layout.EIGHT_LANE_ENTRIES}u" in sph
     assert f"GROUP_SIZE: u32 = {layout.GROUP_SIZE}u" in code
     from pywgsmoke.params import MAX_SPHERES
     assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in code

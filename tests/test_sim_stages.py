@@ -31,7 +31,25 @@ def dense_groups_of(sim) -> tuple[np.ndarray, int]:
     listed = sim.read_buffer("groups", np.uint32)
     firsts = np.concatenate([listed[:int(c["groups"])],
                              listed[len(listed) - int(c["wide_groups"]):]])
-    return firsts, int(c["dense_groups"]) + int(c["dense_odd"])
+    return firsts, int(c["dense_groups"])
+
+
+def group_ranges(starts: np.ndarray, dims_x: int, wide_cell: int) -> list[tuple[int, int]]:
+    """wgsl/group_range.wgsl in numpy: the distinct ranges the density groups are cut from."""
+    ranges = []
+    for key in range(len(starts) - 1):
+        lo, hi = int(starts[key]), int(starts[key + 1])
+        x = key % dims_x
+        if hi - lo >= wide_cell or (x | 1) >= dims_x:
+            ranges.append((lo, hi))
+            continue
+        c0 = key - (x & 1)
+        other = c0 + 1 if x % 2 == 0 else c0
+        if int(starts[other + 1]) - int(starts[other]) >= wide_cell:
+            ranges.append((lo, hi))
+        else:
+            ranges.append((int(starts[c0]), int(starts[c0 + 2])))
+    return sorted(set(ranges))
 
 
 def block(sim, n=400, seed=1, speed=0.05):
@@ -186,10 +204,12 @@ def test_counting_and_bitonic_builds_agree(device):
     from pywgsmoke.layout import GROUP_SIZE
 
     wide_cell = Simulation.wide_cell
-    ranges = list(zip(a[3][:-1], a[3][1:]))
-    narrow = [s for lo, hi in ranges if hi - lo < wide_cell for s in range(lo, hi, GROUP_SIZE)]
-    wide = [s for lo, hi in ranges if hi - lo >= wide_cell
+    cells = list(zip(a[3][:-1], a[3][1:]))
+    wide = [s for lo, hi in cells if hi - lo >= wide_cell
             for s in range(lo, hi, 2 * GROUP_SIZE)]
+    ranges = group_ranges(a[3], sim.params.grid_dims[0], wide_cell)
+    narrow = sorted(s for lo, hi in ranges for s in range(lo, hi, 2 * GROUP_SIZE)
+                    if s not in set(wide))
     assert len(wide) > 0  # the block has cells that full
     np.testing.assert_array_equal(a[7], np.array(narrow))
     np.testing.assert_array_equal(a[8], np.array(wide))
@@ -410,7 +430,12 @@ def test_neighbour_list_gives_the_grid_search_sums_exactly(device):
 
 def decode_neighbour_list(sim, n):
     """Per sorted particle: its listed neighbours in list order, or None for LIST_OVERFLOW."""
-    from pywgsmoke.layout import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
+    from pywgsmoke.layout import (
+        EIGHT_LANE_ENTRIES,
+        LIST_OVERFLOW,
+        LIST_WINDOW,
+        NEIGHBOUR_ENTRIES,
+    )
 
     refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
     pairs = sim.read_buffer("neighbours", np.uint32).reshape(-1, 2).astype(np.int64)
@@ -419,16 +444,20 @@ def decode_neighbour_list(sim, n):
         if word == LIST_OVERFLOW:
             lists.append(None)
             continue
-        count, lane, alone, held = word & 0xFF, (word >> 8) & 3, word >> 10 & 1, word >> 16
+        count, lane, held = word & 0xFF, (word >> 8) & 7, word >> 16
+        alone, eight = word >> 11 & 1, word >> 12 & 1
+        entries = EIGHT_LANE_ENTRIES if eight else NEIGHBOUR_ENTRIES
+        assert lane < 4 or eight
         listed = []
-        assert held >> (NEIGHBOUR_ENTRIES - 1) == 0  # never the spare slot
-        for k in range(NEIGHBOUR_ENTRIES - 1):
+        assert held >> (entries - 1) == 0  # never the spare slot
+        for k in range(entries - 1):
             if held >> k & 1:
                 if alone:  # entries (first, bits), two to a vec4
                     first, bits = pairs[2 * base + k]
-                else:  # slots (first, lanes 0 | 1 << 16, first, lanes 2 | 3 << 16)
-                    first, lanes = pairs[2 * (base + k) + lane // 2]
-                    assert first == pairs[2 * (base + k) + 1 - lane // 2][0]
+                else:  # slots (first, lanes 0 | 1 << 16, first, lanes 2 | 3 << 16) [4-7]
+                    vec4 = base + (2 * k + lane // 4 if eight else k)
+                    first, lanes = pairs[2 * vec4 + (lane // 2) % 2]
+                    assert first == pairs[2 * vec4 + 1 - (lane // 2) % 2][0]
                     bits = lanes >> (16 * (lane % 2)) & 0xFFFF
                 assert bits != 0
                 listed += [int(first) + b for b in range(LIST_WINDOW) if bits >> b & 1]
@@ -458,33 +487,33 @@ def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
         assert sorted(listed) == list(np.flatnonzero(near[i]))
 
 
-@pytest.mark.parametrize("cells_per_h, spacing, most", [(1, 0.058, 6), (2, 0.04, 18)])
-def test_particles_alone_in_their_cells_keep_their_lists(device, cells_per_h, spacing, most):
+@pytest.mark.parametrize("cells_per_h, spacing", [(1, (0.121, 0.058)), (2, (0.061, 0.04))])
+def test_particles_alone_in_their_groups_keep_their_lists(device, cells_per_h, spacing):
     from pywgsmoke.layout import LIST_SLOTS, PARTICLE_DTYPE
 
-    # A lattice a little coarser than the cells: most cells hold one particle (a group of its
-    # own, with half the list room of a bigger group), a few two. With cells of h/2 a particle
-    # has neighbours in 9 rows of cells: more windows than a bigger group's slots would fit in
-    # its room.
+    # A lattice coarser than two cells in x (a group range is a pair of x-neighbour cells) and
+    # a little coarser than a cell in y and z: nearly every particle is alone in its group
+    # (with half the list room of a bigger group). With cells of h/2 a particle has neighbours
+    # in more rows than a bigger group's slots would fit in its room.
     side = 9
     grid = np.stack(np.meshgrid(*[np.arange(side)] * 3, indexing="ij"), -1).reshape(-1, 3)
-    pos = (np.array([-0.25, 0.4, -0.25]) + spacing * grid).astype(np.float32)
+    step = np.array([spacing[0], spacing[1], spacing[1]])
+    pos = (np.array([-0.5, 0.4, -0.25]) + step * grid).astype(np.float32)
     n = len(pos)
     sim = make(device, max_particles=n, clamp_pressure=False, cells_per_h=cells_per_h)
     rng = np.random.default_rng(4)
     vel = (rng.standard_normal((n, 3)) * 0.1).astype(np.float32)
     sim.set_particles(pos, vel, np.ones(n))
     sim.step(dt=1e-4)
-    groups = int(sim.read_counters()["groups"])
-    assert groups > 0.8 * n  # mostly particles alone
+    refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
+    assert (refs[:, 1] >> 11 & 1).mean() > 0.8  # mostly particles alone
     sorted_pos = sim.read_buffer("sorted", PARTICLE_DTYPE, n)["position"].astype(np.float64)
     lists = decode_neighbour_list(sim, n)
     d2 = ((sorted_pos[:, None, :] - sorted_pos[None, :, :]) ** 2).sum(axis=2)
     near = (d2 < sim.params.smoothing_radius ** 2) & ~np.eye(n, dtype=bool)
-    assert near.sum(axis=1).min() >= 3 and near.sum(axis=1).max() == most
+    assert near.sum(axis=1).min() >= 2 and near.sum(axis=1).mean() > 3
     for i, listed in enumerate(lists):
         assert listed is not None and sorted(listed) == list(np.flatnonzero(near[i]))
-    refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
     if cells_per_h == 2:  # some particle alone needs more windows than a group layout's room
         assert max(bin(w >> 16).count("1") for w in refs[:, 1]) > LIST_SLOTS
     s = sim.read_particles()
@@ -553,47 +582,6 @@ def test_dense_groups_beside_listed_particles(device):
         results.append(s.force[np.argsort(s.index)])
     np.testing.assert_array_equal(results[0], results[1])
     assert np.abs(results[0]).max() > 0
-
-
-def test_a_dense_group_after_one_whose_list_fits(device):
-    # The force pass over dense groups takes a cell's groups two at a time; a group at an odd
-    # place whose predecessor's list fits is searched alone. One cell of 8: its first four
-    # particles (the lowest slots) in its low corner, far from a dense cloud in the diagonal
-    # neighbour cells, its last four in the corner next to that cloud.
-    from pywgsmoke.layout import LIST_OVERFLOW
-
-    rng = np.random.default_rng(21)
-    sim0 = make(device, max_particles=1024)  # the cell of 8 is not wide here (wide_cell=9)
-    h = sim0.params.cell_size
-    origin = np.array(sim0.params.domain_min) + h * np.array([10, 12, 10])
-    low = origin + 0.004 * h + rng.random((4, 3)) * 0.05 * h
-    high = origin + 0.93 * h + rng.random((4, 3)) * 0.05 * h
-    cloud = []
-    for cell in ((1, 1, 0), (1, 0, 1), (0, 1, 1), (1, 1, 1)):
-        cloud.append(origin + h * (np.array(cell) + rng.random((75, 3))))
-    pos = np.concatenate([low, high, *cloud]).astype(np.float32)
-    vel = (rng.standard_normal(pos.shape) * 0.1).astype(np.float32)
-    n = len(pos)
-    results = []
-    for listed in (True, False):
-        sim = make(device, wide_cell=9, neighbour_list=listed, clamp_pressure=False,
-                   max_particles=1024)
-        sim.set_particles(pos, vel, np.ones(n, np.float32))
-        sim.step(dt=1e-4)
-        if listed:
-            grid_slots = sim.read_buffer("grid_values", np.uint32, n)
-            over = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)[:, 1]
-            over = over == LIST_OVERFLOW
-            at = {int(slot): i for i, slot in enumerate(grid_slots)}
-            assert not over[at[0]] and over[at[4]]  # the case this test is about
-            assert int(sim.read_counters()["dense_odd"]) >= 1
-        s = sim.read_particles()
-        results.append(s.force[np.argsort(s.index)])
-    np.testing.assert_array_equal(results[0], results[1])
-    p = sim0.params.replace(clamp_pressure=False)
-    rho = ref.density(pos, p)
-    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
-    np.testing.assert_allclose(results[0], force, rtol=0, atol=2e-4 * np.abs(force).max())
 
 
 def test_wide_groups_give_the_narrow_sums(device):

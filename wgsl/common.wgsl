@@ -15,8 +15,7 @@ struct Counters {
     emitted: atomic<u32>,     // particles emitted since the last reset
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
     groups: atomic<u32>,      // density groups listed this frame (grid.wgsl: grid_order_copy)
-    dense_groups: atomic<u32>,  // groups whose list did not fit, at an even place in the cell
-    dense_odd: atomic<u32>,     // ... and at an odd place (sph_density.wgsl)
+    dense_groups: atomic<u32>,  // groups whose list did not fit (sph_density.wgsl)
     high_water: atomic<u32>,  // slots [0, high_water) are all ever handed out since the reset
     wide_groups: atomic<u32>, // wide density groups listed this frame (grid.wgsl)
 }

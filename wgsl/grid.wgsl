@@ -3,6 +3,7 @@
 // slot with the copy of the particles into ParticlePoolSorted, and the list of density
 // groups). The sort of stage 3 is sort.wgsl.
 #include "grid_bindings.wgsl"
+#include "group_range.wgsl"
 
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(11) var<storage, read_write> args_out: DispatchArgs;
@@ -86,9 +87,10 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
 // is the number of smaller slots there (cells hold a few particles; no branch depends on the
 // data, which llvmpipe would pay per SIMD lane).
 //
-// The same pass lists the density groups: each cell's sorted range cut into runs of
-// GROUP_SIZE from its start (the last run may be shorter), so every particle is in exactly one;
-// a cell of WIDE_CELL or more particles into runs of 2 GROUP_SIZE, listed from the end.
+// The same pass lists the density groups: each group range (group_range.wgsl: a cell, or a
+// pair of x-neighbour cells) cut into runs of 2 GROUP_SIZE from its start (the last run may be
+// shorter), so every particle is in exactly one; the runs of a cell of WIDE_CELL or more
+// particles (the wide groups) listed from the end.
 // The list's order follows the atomics, which changes no result (each group's depend on its
 // particles only) but matters for speed: invocations next to each other in the sorted order
 // append next to each other, so the density pass's neighbouring invocations search
@@ -106,7 +108,7 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
     let key = grid_keys[i];
     let range = vec2<u32>(starts[key], starts[key + 1u]);
     let wide = range.y - range.x >= WIDE_CELL;
-    if ((i - range.x) % select(GROUP_SIZE, 2u * GROUP_SIZE, wide) == 0u) {
+    if ((i - group_range(key, range).x) % (2u * GROUP_SIZE) == 0u) {
         if (wide) {
             groups[arrayLength(&groups) - 1u - atomicAdd(&counters.wide_groups, 1u)] = i;
         } else {

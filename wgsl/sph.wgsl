@@ -13,15 +13,12 @@
 // The neighbour list (sph_search.wgsl) in vec2: a group's slot as (first, lanes 0 and 1),
 // (first, lanes 2 and 3); a particle alone's entries as (first, bits).
 @group(0) @binding(19) var<storage, read> neighbours: array<vec2<u32>>;
-// The density groups whose list did not fit (sph_density.wgsl), by their first sorted index:
-// those at an even place in their cell from the front (dense_args.count of them), the others
-// from the back (dense_odd_args.count), and the indirect dispatches over them.
+// The density groups whose list did not fit (sph_density.wgsl), by their first sorted index,
+// and the indirect dispatch over them (dense_args.count groups).
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read> dense_groups: array<u32>;
 @group(0) @binding(26) var<storage, read> dense_args: DispatchArgs;
 @group(0) @binding(27) var<storage, read_write> dense_args_out: DispatchArgs;
-@group(0) @binding(29) var<storage, read> dense_odd_args: DispatchArgs;
-@group(0) @binding(30) var<storage, read_write> dense_odd_args_out: DispatchArgs;
 
 // Below this distance (as a fraction of h) two particles count as coincident: r_ij/|r_ij| is
 // undefined there, so the pair is pushed apart along x, in opposite directions for the two
@@ -90,20 +87,22 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
     // The density pass listed exactly the pairs within h, in the grid search's order: the
     // same sums as simulate_particle_force_groups gives, over about a fifth of the pairs.
     let count = list.y & 0xffu;
-    let lane = (list.y >> 8u) & 3u;
-    let single = (list.y & (1u << 10u)) != 0u;
+    let lane = (list.y >> 8u) & 7u;
+    let single = (list.y & (1u << 11u)) != 0u;
+    let eight = (list.y & (1u << 12u)) != 0u;
     let shift = 16u * (lane & 1u);
-    // In vec2 units: a group's slot k holds lane pairs at 2 k and 2 k + 1, a single
-    // particle's entry k is at k.
-    let at = 2u * list.x + (lane >> 1u);
-    let stride = select(2u, 1u, single);
+    // In vec2 units: a four-lane slot k holds lane pairs at 2 k and 2 k + 1, an eight-lane
+    // slot at 4 k .. 4 k + 3, a single particle's entry k is at k.
+    let at = 2u * list.x + 2u * (lane >> 2u) + ((lane >> 1u) & 1u);
+    let stride = select(select(2u, 4u, eight), 1u, single);
+    let last = select(NEIGHBOUR_ENTRIES, EIGHT_LANE_ENTRIES, eight) - 1u;
     var slots = list.y >> 16u;
     var window = 0u;
     var bits = 0u;
     for (var n = 0u; n < count; n++) {
         // The next slot is loaded every time and used when the last one is spent (a load
         // under a data-dependent condition is slower on llvmpipe, see the density pass).
-        let k = min(firstTrailingBit(slots), NEIGHBOUR_ENTRIES - 1u);
+        let k = min(firstTrailingBit(slots), last);
         let e = neighbours[at + stride * k];
         let refill = bits == 0u;
         window = select(window, e.x, refill);
@@ -132,36 +131,41 @@ fn add_if_neighbour(sums: PairTerms, i: u32, me: ForceInput, j: u32,
                      sums.viscosity + select(vec3<f32>(0.0), t.viscosity, keep));
 }
 
-// One invocation: the indirect dispatches over the groups whose list did not fit.
+// One invocation: the indirect dispatch over the groups whose list did not fit.
 @compute @workgroup_size(1)
 fn dense_dispatch_args() {
     dense_args_out = dispatch_over(atomicLoad(&counters.dense_groups));
-    dense_odd_args_out = dispatch_over(atomicLoad(&counters.dense_odd));
 }
 
-// The force by grid search for the density groups whose list did not fit (dense smoke: more
-// than NEIGHBOUR_ENTRIES - 1 windows of candidates; all groups without a list): the group
-// that starts at sorted index `first` and, when `may_pair` and the cell's next group did not
-// fit its list either, that group too, as eight lanes. Each candidate's record is loaded once
-// for all of them (on llvmpipe a load is a loop over the SIMD lanes: a search per particle,
-// as before, made the force pass 3x slower in a dense box; eight lanes instead of four took
-// it another 16-18 % lower). Each particle's sum meets the candidates in its own search's
+// The force by grid search for a density group whose list did not fit (dense smoke: more
+// windows of candidates than its list has slots; all groups without a list): the up to
+// 2 GROUP_SIZE particles from sorted index `first`, as eight lanes. Each candidate's record is
+// loaded once for all of them (on llvmpipe a load is a loop over the SIMD lanes: a search per
+// particle, as before, made the force pass 3x slower in a dense box, eight lanes instead of
+// four another 16-18 % lower). Each particle's sum meets the candidates in its own search's
 // order (the rows of the lanes' box are a superset, in the same order) and adds +0 for those
-// that are not its neighbours: the list's sums, to the bit. (A wide group, sph_density.wgsl,
-// is two such groups whose lists are marked as overflowed.)
-fn search_group_forces(first: u32, may_pair: bool) {
+// that are not its neighbours: the list's sums, to the bit.
+@compute @workgroup_size(SIM_WORKGROUP)
+fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
+                                  @builtin(num_workgroups) nwg: vec3<u32>) {
+    let k = linear_index(gid, nwg);
+    if (k >= dense_args.count) {
+        return;
+    }
+    let first = dense_groups[k];
     let me0 = force_input(first);
-    let members = group_members(first, me0.position);
-    let second = first + GROUP_SIZE;
-    let with_next = may_pair && second < starts[cell_index(cell_coords(me0.position)) + 1u]
-        && overflowed(second);
+    let c = cell_coords(me0.position);
+    let key = cell_index(c);
+    let end = min(group_range(key, vec2<u32>(starts[key], starts[key + 1u])).y,
+                  first + 2u * GROUP_SIZE);
+    let members = group_members(first, end);
     let ids = members.ids;
     let me1 = force_input(ids.y);
     let me2 = force_input(ids.z);
     let me3 = force_input(ids.w);
-    // The next group's lanes, or this group's again (their sums are dropped; without a next
-    // group in the cell, `next` is not used).
-    let next = group_members(second, me0.position);
+    // The second four, or the first again (their sums are dropped) in a group of four or less.
+    let with_next = first + GROUP_SIZE < end;
+    let next = group_members(first + GROUP_SIZE, end);
     let ids2 = select(ids, next.ids, vec4<bool>(with_next));
     let valid2 = next.valid & vec4<bool>(with_next);
     let me4 = force_input(ids2.x);
@@ -181,7 +185,6 @@ fn search_group_forces(first: u32, may_pair: bool) {
     var s5 = zero;
     var s6 = zero;
     var s7 = zero;
-    let c = cell_coords(me0.position);
     let dims = vec3<i32>(u.grid_dims);
     let reach = i32(u.cell_reach);
     for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
@@ -222,38 +225,5 @@ fn search_group_forces(first: u32, may_pair: bool) {
     }
     if (valid2.w) {
         sorted[ids2.w].force = internal_force(s7);
-    }
-}
-
-// Is `first` a group whose list did not fit? (Any sorted index of a group tells.)
-fn overflowed(first: u32) -> bool {
-    return list_refs[first].y == LIST_OVERFLOW;
-}
-
-// The groups at an even place in their cell, each with the cell's next group when that one
-// did not fit either.
-@compute @workgroup_size(SIM_WORKGROUP)
-fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
-                                  @builtin(num_workgroups) nwg: vec3<u32>) {
-    let k = linear_index(gid, nwg);
-    if (k >= dense_args.count) {
-        return;
-    }
-    search_group_forces(dense_groups[k], true);
-}
-
-// The groups at an odd place whose cell's group before them fit its list (otherwise that
-// group's invocation above did them). A pass of its own: one dispatch over both kinds, the
-// search under a branch on the kind, was 1.5x slower on llvmpipe.
-@compute @workgroup_size(SIM_WORKGROUP)
-fn simulate_particle_force_groups_odd(@builtin(global_invocation_id) gid: vec3<u32>,
-                                      @builtin(num_workgroups) nwg: vec3<u32>) {
-    let k = linear_index(gid, nwg);
-    if (k >= dense_odd_args.count) {
-        return;
-    }
-    let first = dense_groups[arrayLength(&dense_groups) - 1u - k];
-    if (!overflowed(first - GROUP_SIZE)) {
-        search_group_forces(first, false);
     }
 }

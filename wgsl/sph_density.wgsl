@@ -17,12 +17,8 @@
 // particle, group_args.count of them.
 @group(0) @binding(21) var<storage, read> groups: array<u32>;
 @group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
-// The groups whose list does not fit, by their first sorted index: the force pass searches
-// the grid for those (sph.wgsl: simulate_particle_force_groups), two groups of a cell at a
-// time where it can. The groups at an even place in their cell (starting a multiple of
-// 2 GROUP_SIZE into it) come first, Counters.dense_groups of them, the others from the
-// buffer's end backwards, Counters.dense_odd of them: one buffer for both keeps the pass
-// within 8 storage buffers.
+// The groups whose list does not fit, by their first sorted index, Counters.dense_groups of
+// them: the force pass searches the grid for those (sph.wgsl: simulate_particle_force_groups).
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read_write> dense_groups: array<u32>;
 // The wide groups (grid.wgsl), from the end of `groups`, wide_args.count of them.
@@ -84,12 +80,13 @@ fn lane_bits(ids: vec4<u32>, valid: vec4<bool>, first: u32, bits: vec4<u32>) -> 
     return select(vec4<u32>(0u), bits & ~self_bit, valid);
 }
 
-// Density (eq. 2) for a group of up to GROUP_SIZE = 4 particles of one cell, one per vec4
-// lane: every candidate position is loaded once for the four, which is what the neighbour
-// search costs (on llvmpipe a load of another invocation's data is a loop over the SIMD lanes).
-// The rows searched cover the group's bounding box grown by h, a superset of each particle's
-// own search in the same order; the candidates beyond h add exactly 0, so every sum is the
-// one the particle's own search gives, to the bit.
+// Density (eq. 2) for a group of up to 2 GROUP_SIZE particles of a cell or of a pair of cells
+// (sph_search.wgsl: group_range), as two vec4 of lanes: every candidate position is loaded once
+// for the eight, which is what the neighbour search costs (on llvmpipe a load of another
+// invocation's data is a loop over the SIMD lanes: groups of four of one cell took a third
+// more time). The rows searched cover the group's bounding box grown by h, a superset of each
+// particle's own search in the same order; the candidates beyond h add exactly 0, so every
+// sum is the one the particle's own search gives, to the bit.
 @compute @workgroup_size(SIM_WORKGROUP)
 fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                              @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -100,17 +97,33 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let first = groups[g];
     let p0 = sorted[first].position;
     let c = cell_coords(p0);
-    let members = group_members(first, p0);
+    let key = cell_index(c);
+    let end = min(group_range(key, vec2<u32>(starts[key], starts[key + 1u])).y,
+                  first + 2u * GROUP_SIZE);
+    let members = group_members(first, end);
     let ids = members.ids;
     let valid = members.valid;
+    // More than four: the list's eight-lane slots (sph_search.wgsl). Otherwise the second
+    // vec4 of lanes repeats the first, and its results are dropped.
+    let eight = first + GROUP_SIZE < end;
+    let next = group_members(first + GROUP_SIZE, end);
+    let ids2 = select(ids, next.ids, vec4<bool>(eight));
+    let valid2 = next.valid & vec4<bool>(eight);
     let p1 = sorted[ids.y].position;
     let p2 = sorted[ids.z].position;
     let p3 = sorted[ids.w].position;
+    let p4 = sorted[ids2.x].position;
+    let p5 = sorted[ids2.y].position;
+    let p6 = sorted[ids2.z].position;
+    let p7 = sorted[ids2.w].position;
     let px = vec4<f32>(p0.x, p1.x, p2.x, p3.x);
     let py = vec4<f32>(p0.y, p1.y, p2.y, p3.y);
     let pz = vec4<f32>(p0.z, p1.z, p2.z, p3.z);
-    let lo3 = min(min(p0, p1), min(p2, p3));
-    let hi3 = max(max(p0, p1), max(p2, p3));
+    let qx = vec4<f32>(p4.x, p5.x, p6.x, p7.x);
+    let qy = vec4<f32>(p4.y, p5.y, p6.y, p7.y);
+    let qz = vec4<f32>(p4.z, p5.z, p6.z, p7.z);
+    let lo3 = min(min(min(p0, p1), min(p2, p3)), min(min(p4, p5), min(p6, p7)));
+    let hi3 = max(max(max(p0, p1), max(p2, p3)), max(max(p4, p5), max(p6, p7)));
     let h2 = vec4<f32>(u.h2);
     let dims = vec3<i32>(u.grid_dims);
     let reach = i32(u.cell_reach);
@@ -120,11 +133,15 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     // The list's room: LIST_SLOTS a particle, from the group's first (sph_search.wgsl).
     let base = LIST_SLOTS * first;
     let single = !valid.y;
+    let entries = select(NEIGHBOUR_ENTRIES, EIGHT_LANE_ENTRIES, eight);
     var sum = vec4<f32>(0.0);
+    var sum2 = vec4<f32>(0.0);
     var slot = 0u;
     var prev = vec2<u32>(0u);   // a single particle's last entry: the first half of its pair
     var slots = vec4<u32>(0u);   // per lane: the slots that hold its neighbours
+    var slots2 = vec4<u32>(0u);
     var count = vec4<u32>(0u);
+    var count2 = vec4<u32>(0u);
     for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
         for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
             let range = row_range(lo3, hi3, y, z);
@@ -133,11 +150,17 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
             // outside the candidate loop so that they run once a window, not once a candidate.)
             for (var window = range.x; window < range.y; window += width) {
                 var bits = vec4<u32>(0u);
+                var bits2 = vec4<u32>(0u);
                 for (var j = window; j < min(window + width, range.y); j++) {
                     // The self term j = i is included (eq. 2).
-                    let w = poly6_lanes(px, py, pz, sorted[j].position, h2);
+                    let q = sorted[j].position;
+                    let bit = vec4<u32>(1u << (j - window));
+                    let w = poly6_lanes(px, py, pz, q, h2);
                     sum += w.cube;
-                    bits |= select(vec4<u32>(0u), vec4<u32>(1u << (j - window)), w.r2 < h2);
+                    bits |= select(vec4<u32>(0u), bit, w.r2 < h2);
+                    let w2 = poly6_lanes(qx, qy, qz, q, h2);
+                    sum2 += w2.cube;
+                    bits2 |= select(vec4<u32>(0u), bit, w2.r2 < h2);
                 }
                 if (listed) {
                     // Written whether the window holds a neighbour or not (at the next free
@@ -145,40 +168,54 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                     // is full): on llvmpipe a store under a data-dependent condition costs a
                     // mispredicted branch per SIMD lane, a plain one does not.
                     let lb = lane_bits(ids, valid, window, bits);
-                    // A group's slot, or a single particle's entry paired with the one before
-                    // (an odd entry completes the pair, an even one starts it).
+                    let lb2 = lane_bits(ids2, valid2, window, bits2);
+                    // A single particle's entry paired with the one before (an odd entry
+                    // completes the pair, an even one starts it), or a slot of four lanes, or
+                    // one of eight (two vec4).
                     let entry = vec2<u32>(window, lb.x);
                     let pair = select(vec4<u32>(entry, entry), vec4<u32>(prev, entry),
                                       (slot & 1u) == 1u);
-                    let k = min(slot, NEIGHBOUR_ENTRIES - 1u);
+                    let k = min(slot, entries - 1u);
                     let lanes = vec4<u32>(window, lb.x | (lb.y << 16u), window,
                                           lb.z | (lb.w << 16u));
-                    neighbours[base + select(k, k / 2u, single)] = select(lanes, pair, single);
+                    let lanes2 = vec4<u32>(window, lb2.x | (lb2.y << 16u), window,
+                                           lb2.z | (lb2.w << 16u));
+                    let at = select(select(k, 2u * k, eight), k / 2u, single);
+                    // The second half first, where the first half's store then lands too
+                    // (or at the four-lane layout's spare) when the group has no eight lanes.
+                    neighbours[base + select(select(NEIGHBOUR_ENTRIES - 1u, at, single),
+                                             at + 1u, eight)] = lanes2;
+                    neighbours[base + at] = select(lanes, pair, single);
                     let held = lb != vec4<u32>(0u);
+                    let held2 = lb2 != vec4<u32>(0u);
                     prev = select(prev, entry, held.x);
-                    slots |= select(vec4<u32>(0u), vec4<u32>(1u << (slot & 31u)), held);
+                    let bit = vec4<u32>(1u << (slot & 31u));
+                    slots |= select(vec4<u32>(0u), bit, held);
+                    slots2 |= select(vec4<u32>(0u), bit, held2);
                     count += countOneBits(lb);
-                    slot += select(0u, 1u, any(held));
+                    count2 += countOneBits(lb2);
+                    slot += select(0u, 1u, any(held) || any(held2));
                 }
             }
         }
     }
     // Without a list every group is simulate_particle_force_groups's.
-    let overflow = !listed || slot > NEIGHBOUR_ENTRIES - 1u;
-    let word = select(count | (vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u))
-                      | vec4<u32>(select(0u, 1u << 10u, single)) | (slots << vec4<u32>(16u)),
+    let overflow = !listed || slot > entries - 1u;
+    let kind = select(0u, 1u << 11u, single) | select(0u, 1u << 12u, eight);
+    let lanes = vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u);
+    let word = select(count | lanes | vec4<u32>(kind) | (slots << vec4<u32>(16u)),
                       vec4<u32>(LIST_OVERFLOW), vec4<bool>(overflow));
+    let word2 = select(count2 | (lanes + vec4<u32>(4u << 8u)) | vec4<u32>(kind)
+                       | (slots2 << vec4<u32>(16u)), vec4<u32>(LIST_OVERFLOW),
+                       vec4<bool>(overflow));
     store_densities(ids, valid, sum, base, word);
+    if (eight) {
+        store_densities(ids2, valid2, sum2, base, word2);
+    }
     if (overflow) {
-        if ((first - starts[cell_index(c)]) % (2u * GROUP_SIZE) == 0u) {
-            dense_groups[atomicAdd(&counters.dense_groups, 1u)] = first;
-        } else {
-            dense_groups[arrayLength(&dense_groups) - 1u - atomicAdd(&counters.dense_odd, 1u)] =
-                first;
-        }
+        dense_groups[atomicAdd(&counters.dense_groups, 1u)] = first;
     }
 }
-
 
 // Density (eq. 2) for a wide group: up to 2 GROUP_SIZE particles of a cell of WIDE_CELL or more,
 // as two vec4 of lanes, each candidate position loaded once for the eight (in such a cell a
@@ -197,11 +234,12 @@ fn simulate_particle_density_wide(@builtin(global_invocation_id) gid: vec3<u32>,
     let first = groups[arrayLength(&groups) - 1u - g];
     let p0 = sorted[first].position;
     let c = cell_coords(p0);
-    let members = group_members(first, p0);
+    let end = min(starts[cell_index(c) + 1u], first + 2u * GROUP_SIZE);
+    let members = group_members(first, end);
     let ids = members.ids;
     // The second half, or the first again (its sums dropped) when the cell ends before it.
-    let has_next = first + GROUP_SIZE < starts[cell_index(c) + 1u];
-    let next = group_members(first + GROUP_SIZE, p0);
+    let has_next = first + GROUP_SIZE < end;
+    let next = group_members(first + GROUP_SIZE, end);
     let ids2 = select(ids, next.ids, vec4<bool>(has_next));
     let valid2 = next.valid & vec4<bool>(has_next);
     let p1 = sorted[ids.y].position;
@@ -239,6 +277,5 @@ fn simulate_particle_density_wide(@builtin(global_invocation_id) gid: vec3<u32>,
     if (has_next) {
         store_densities(ids2, valid2, sum2, 0u, word);
     }
-    // A wide group starts at a multiple of 2 GROUP_SIZE into its cell: an even place.
     dense_groups[atomicAdd(&counters.dense_groups, 1u)] = first;
 }

@@ -7,6 +7,7 @@
 @group(0) @binding(0) var<uniform> u: SimUniforms;
 // StartIndexList: where each cell starts in the sorted order (num_cells + 1 entries; grid.wgsl).
 @group(0) @binding(6) var<storage, read> starts: array<u32>;
+#include "group_range.wgsl"
 
 // The neighbour list the density pass writes and the force pass reads (when NEIGHBOUR_LIST is
 // set), kept per density group in the LIST_SLOTS vec4 a particle from the group's first
@@ -14,14 +15,15 @@
 // NEIGHBOUR_ENTRIES slots) has a slot for each window of LIST_WINDOW candidates that holds a
 // neighbour of one of its lanes: (first, lane 0 bits | lane 1 bits << 16, first, lane 2 bits |
 // lane 3 bits << 16), `first` the window's first sorted index and bit b of a lane standing for
-// sorted particle first + b. A particle alone in its cell (room for half as much) has an entry
-// (first, bits) a window, two to a vec4. Slots and entries follow the grid search's order
-// (rows, then j ascending), so the force pass meets each particle's pairs in the order its own
-// search would. Per sorted particle i, list_refs[i] = (LIST_SLOTS * f, count | lane << 8 |
-// single << 10 | slots << 16): its neighbour count, its lane, whether it is alone, and a bit per
-// slot (entry) that holds any of its neighbours; LIST_OVERFLOW in .y means the list did not fit
-// (more than NEIGHBOUR_ENTRIES - 1 windows): the force pass searches the grid again for i's
-// group (sph.wgsl: simulate_particle_force_groups).
+// sorted particle first + b; a group of more than four has two vec4 a slot (EIGHT_LANE_ENTRIES).
+// A particle alone in its group (room for half as much) has an entry (first, bits) a window,
+// two to a vec4. Slots and entries follow the grid search's order (rows, then j ascending), so
+// the force pass meets each particle's pairs in the order its own search would. Per sorted
+// particle i, list_refs[i] = (LIST_SLOTS * f, count | lane << 8 | single << 11 | eight << 12 |
+// slots << 16): its neighbour count, its lane (0-7), whether it is alone, whether its group has
+// eight-lane slots, and a bit per slot (entry) that holds any of its neighbours; LIST_OVERFLOW
+// in .y means the list did not fit (more windows than slots but the spare): the force pass
+// searches the grid again for i's group (sph.wgsl: simulate_particle_force_groups).
 // The first index is in a slot twice so that the force pass reads what one lane needs as one
 // vec2 (sph.wgsl): on llvmpipe a load of another invocation's data costs a loop over the SIMD
 // lanes and a bounds check per component, and the density pass stores one vec4 a window for
@@ -36,6 +38,10 @@ const NEIGHBOUR_ENTRIES: u32 = 12u;
 // particle alone NEIGHBOUR_ENTRIES vec2, so every group fits in its members' room.
 const LIST_SLOTS: u32 = 6u;
 const LIST_WINDOW: u32 = 16u;
+// Slots of a group of more than four (pywgsmoke.layout.EIGHT_LANE_ENTRIES): two vec4 a slot,
+// (first, lane 0 | lane 1 << 16, first, lane 2 | lane 3 << 16) then the same for lanes 4-7, in
+// the 6 x 5 or more vec4 of its members' room; the last a spare as above.
+const EIGHT_LANE_ENTRIES: u32 = 15u;
 const LIST_OVERFLOW: u32 = 0xffffffffu;
 
 // The sorted range of the particles in row (y, z) of the grid that can lie within h of a
@@ -59,16 +65,17 @@ fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
     return vec2<u32>(starts[base + u32(x0)], starts[base + u32(x1) + 1u]);
 }
 
-// The members of the density group that starts at sorted index `first` (grid.wgsl:
-// grid_order_copy), whose position is p0: up to GROUP_SIZE particles of one cell, one per vec4
-// lane. Lanes past the group's end repeat its last particle (their results are dropped).
+// Four lanes of a density group (grid.wgsl: grid_order_copy): the particles from sorted index
+// `first` up to `end` (the group's end), at most GROUP_SIZE, one per vec4 lane. Lanes past
+// `end` repeat its last particle (their results are dropped); with `first >= end` no lane is
+// valid (and the ids are not to be used).
 struct GroupMembers {
     ids: vec4<u32>,
     valid: vec4<bool>,
 }
 
-fn group_members(first: u32, p0: vec3<f32>) -> GroupMembers {
-    let size = min(starts[cell_index(cell_coords(p0)) + 1u] - first, GROUP_SIZE);
+fn group_members(first: u32, end: u32) -> GroupMembers {
+    let size = select(0u, min(end - first, GROUP_SIZE), end > first);
     let lanes = vec4<u32>(0u, 1u, 2u, 3u);
     return GroupMembers(min(vec4<u32>(first) + lanes, vec4<u32>(first + size - 1u)),
                         lanes < vec4<u32>(size));
