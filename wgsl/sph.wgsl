@@ -155,19 +155,14 @@ fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
     let first = dense_groups[k];
     let me0 = force_input(first);
     let c = cell_coords(me0.position);
-    let key = cell_index(c);
-    let end = min(group_range(key, vec2<u32>(starts[key], starts[key + 1u])).y,
-                  first + 2u * GROUP_SIZE);
-    let members = group_members(first, end);
-    let ids = members.ids;
+    // The second four, or the first again (their sums are dropped) in a group of four or less.
+    let lanes = group_lanes(first, cell_index(c));
+    let ids = lanes.ids;
+    let ids2 = lanes.ids2;
+    let valid2 = lanes.valid2;
     let me1 = force_input(ids.y);
     let me2 = force_input(ids.z);
     let me3 = force_input(ids.w);
-    // The second four, or the first again (their sums are dropped) in a group of four or less.
-    let with_next = first + GROUP_SIZE < end;
-    let next = group_members(first + GROUP_SIZE, end);
-    let ids2 = select(ids, next.ids, vec4<bool>(with_next));
-    let valid2 = next.valid & vec4<bool>(with_next);
     let me4 = force_input(ids2.x);
     let me5 = force_input(ids2.y);
     let me6 = force_input(ids2.z);
@@ -203,7 +198,7 @@ fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
             }
         }
     }
-    let valid = members.valid;
+    let valid = lanes.valid;
     sorted[ids.x].force = internal_force(s0);
     if (valid.y) {
         sorted[ids.y].force = internal_force(s1);

@@ -42,6 +42,35 @@ fn poly6_lanes(px: vec4<f32>, py: vec4<f32>, pz: vec4<f32>, q: vec3<f32>,
     return Poly6Lanes(d * d * d, r2);
 }
 
+// A group's positions (world m), lane by lane (x, y and z of the first and of the second vec4
+// of lanes), and the box around all eight.
+struct LanePositions {
+    px: vec4<f32>,
+    py: vec4<f32>,
+    pz: vec4<f32>,
+    qx: vec4<f32>,
+    qy: vec4<f32>,
+    qz: vec4<f32>,
+    lo3: vec3<f32>,
+    hi3: vec3<f32>,
+}
+
+fn lane_positions(lanes: GroupLanes, p0: vec3<f32>) -> LanePositions {
+    let p1 = sorted[lanes.ids.y].position;
+    let p2 = sorted[lanes.ids.z].position;
+    let p3 = sorted[lanes.ids.w].position;
+    let p4 = sorted[lanes.ids2.x].position;
+    let p5 = sorted[lanes.ids2.y].position;
+    let p6 = sorted[lanes.ids2.z].position;
+    let p7 = sorted[lanes.ids2.w].position;
+    return LanePositions(
+        vec4<f32>(p0.x, p1.x, p2.x, p3.x), vec4<f32>(p0.y, p1.y, p2.y, p3.y),
+        vec4<f32>(p0.z, p1.z, p2.z, p3.z), vec4<f32>(p4.x, p5.x, p6.x, p7.x),
+        vec4<f32>(p4.y, p5.y, p6.y, p7.y), vec4<f32>(p4.z, p5.z, p6.z, p7.z),
+        min(min(min(p0, p1), min(p2, p3)), min(min(p4, p5), min(p6, p7))),
+        max(max(max(p0, p1), max(p2, p3)), max(max(p4, p5), max(p6, p7))));
+}
+
 // The density (kg/m^3) and the list reference of the particles of one vec4 of lanes, and their
 // pressure (eq. 6, clamped at 0 by default: docs/physics.md), for the lanes that are valid.
 fn store_densities(ids: vec4<u32>, valid: vec4<bool>, sum: vec4<f32>, base: u32,
@@ -97,33 +126,14 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let first = groups[g];
     let p0 = sorted[first].position;
     let c = cell_coords(p0);
-    let key = cell_index(c);
-    let end = min(group_range(key, vec2<u32>(starts[key], starts[key + 1u])).y,
-                  first + 2u * GROUP_SIZE);
-    let members = group_members(first, end);
-    let ids = members.ids;
-    let valid = members.valid;
-    // More than four: the list's eight-lane slots (sph_search.wgsl). Otherwise the second
-    // vec4 of lanes repeats the first, and its results are dropped.
-    let eight = first + GROUP_SIZE < end;
-    let next = group_members(first + GROUP_SIZE, end);
-    let ids2 = select(ids, next.ids, vec4<bool>(eight));
-    let valid2 = next.valid & vec4<bool>(eight);
-    let p1 = sorted[ids.y].position;
-    let p2 = sorted[ids.z].position;
-    let p3 = sorted[ids.w].position;
-    let p4 = sorted[ids2.x].position;
-    let p5 = sorted[ids2.y].position;
-    let p6 = sorted[ids2.z].position;
-    let p7 = sorted[ids2.w].position;
-    let px = vec4<f32>(p0.x, p1.x, p2.x, p3.x);
-    let py = vec4<f32>(p0.y, p1.y, p2.y, p3.y);
-    let pz = vec4<f32>(p0.z, p1.z, p2.z, p3.z);
-    let qx = vec4<f32>(p4.x, p5.x, p6.x, p7.x);
-    let qy = vec4<f32>(p4.y, p5.y, p6.y, p7.y);
-    let qz = vec4<f32>(p4.z, p5.z, p6.z, p7.z);
-    let lo3 = min(min(min(p0, p1), min(p2, p3)), min(min(p4, p5), min(p6, p7)));
-    let hi3 = max(max(max(p0, p1), max(p2, p3)), max(max(p4, p5), max(p6, p7)));
+    // More than four (lanes.eight): the list's eight-lane slots (sph_search.wgsl).
+    let lanes = group_lanes(first, cell_index(c));
+    let ids = lanes.ids;
+    let valid = lanes.valid;
+    let ids2 = lanes.ids2;
+    let valid2 = lanes.valid2;
+    let eight = lanes.eight;
+    let at = lane_positions(lanes, p0);
     let h2 = vec4<f32>(u.h2);
     let dims = vec3<i32>(u.grid_dims);
     let reach = i32(u.cell_reach);
@@ -144,7 +154,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     var count2 = vec4<u32>(0u);
     for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
         for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
-            let range = row_range(lo3, hi3, y, z);
+            let range = row_range(at.lo3, at.hi3, y, z);
             // Windows of LIST_WINDOW candidates, one neighbour bit each. (On llvmpipe an `if`
             // runs its body under a lane mask whatever the condition: the list stores sit
             // outside the candidate loop so that they run once a window, not once a candidate.)
@@ -155,10 +165,10 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                     // The self term j = i is included (eq. 2).
                     let q = sorted[j].position;
                     let bit = vec4<u32>(1u << (j - window));
-                    let w = poly6_lanes(px, py, pz, q, h2);
+                    let w = poly6_lanes(at.px, at.py, at.pz, q, h2);
                     sum += w.cube;
                     bits |= select(vec4<u32>(0u), bit, w.r2 < h2);
-                    let w2 = poly6_lanes(qx, qy, qz, q, h2);
+                    let w2 = poly6_lanes(at.qx, at.qy, at.qz, q, h2);
                     sum2 += w2.cube;
                     bits2 |= select(vec4<u32>(0u), bit, w2.r2 < h2);
                 }
@@ -176,16 +186,16 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                     let pair = select(vec4<u32>(entry, entry), vec4<u32>(prev, entry),
                                       (slot & 1u) == 1u);
                     let k = min(slot, entries - 1u);
-                    let lanes = vec4<u32>(window, lb.x | (lb.y << 16u), window,
-                                          lb.z | (lb.w << 16u));
+                    let slot_lanes = vec4<u32>(window, lb.x | (lb.y << 16u), window,
+                                               lb.z | (lb.w << 16u));
                     let lanes2 = vec4<u32>(window, lb2.x | (lb2.y << 16u), window,
                                            lb2.z | (lb2.w << 16u));
-                    let at = select(select(k, 2u * k, eight), k / 2u, single);
+                    let to = select(select(k, 2u * k, eight), k / 2u, single);
                     // The second half first, where the first half's store then lands too
                     // (or at the four-lane layout's spare) when the group has no eight lanes.
-                    neighbours[base + select(select(NEIGHBOUR_ENTRIES - 1u, at, single),
-                                             at + 1u, eight)] = lanes2;
-                    neighbours[base + at] = select(lanes, pair, single);
+                    neighbours[base + select(select(NEIGHBOUR_ENTRIES - 1u, to, single),
+                                             to + 1u, eight)] = lanes2;
+                    neighbours[base + to] = select(slot_lanes, pair, single);
                     let held = lb != vec4<u32>(0u);
                     let held2 = lb2 != vec4<u32>(0u);
                     prev = select(prev, entry, held.x);
@@ -202,10 +212,10 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     // Without a list every group is simulate_particle_force_groups's.
     let overflow = !listed || slot > entries - 1u;
     let kind = select(0u, 1u << 11u, single) | select(0u, 1u << 12u, eight);
-    let lanes = vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u);
-    let word = select(count | lanes | vec4<u32>(kind) | (slots << vec4<u32>(16u)),
+    let lane_of = vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u);
+    let word = select(count | lane_of | vec4<u32>(kind) | (slots << vec4<u32>(16u)),
                       vec4<u32>(LIST_OVERFLOW), vec4<bool>(overflow));
-    let word2 = select(count2 | (lanes + vec4<u32>(4u << 8u)) | vec4<u32>(kind)
+    let word2 = select(count2 | (lane_of + vec4<u32>(4u << 8u)) | vec4<u32>(kind)
                        | (slots2 << vec4<u32>(16u)), vec4<u32>(LIST_OVERFLOW),
                        vec4<bool>(overflow));
     store_densities(ids, valid, sum, base, word);
@@ -234,29 +244,9 @@ fn simulate_particle_density_wide(@builtin(global_invocation_id) gid: vec3<u32>,
     let first = groups[arrayLength(&groups) - 1u - g];
     let p0 = sorted[first].position;
     let c = cell_coords(p0);
-    let end = min(starts[cell_index(c) + 1u], first + 2u * GROUP_SIZE);
-    let members = group_members(first, end);
-    let ids = members.ids;
-    // The second half, or the first again (its sums dropped) when the cell ends before it.
-    let has_next = first + GROUP_SIZE < end;
-    let next = group_members(first + GROUP_SIZE, end);
-    let ids2 = select(ids, next.ids, vec4<bool>(has_next));
-    let valid2 = next.valid & vec4<bool>(has_next);
-    let p1 = sorted[ids.y].position;
-    let p2 = sorted[ids.z].position;
-    let p3 = sorted[ids.w].position;
-    let p4 = sorted[ids2.x].position;
-    let p5 = sorted[ids2.y].position;
-    let p6 = sorted[ids2.z].position;
-    let p7 = sorted[ids2.w].position;
-    let px = vec4<f32>(p0.x, p1.x, p2.x, p3.x);
-    let py = vec4<f32>(p0.y, p1.y, p2.y, p3.y);
-    let pz = vec4<f32>(p0.z, p1.z, p2.z, p3.z);
-    let qx = vec4<f32>(p4.x, p5.x, p6.x, p7.x);
-    let qy = vec4<f32>(p4.y, p5.y, p6.y, p7.y);
-    let qz = vec4<f32>(p4.z, p5.z, p6.z, p7.z);
-    let lo3 = min(min(min(p0, p1), min(p2, p3)), min(min(p4, p5), min(p6, p7)));
-    let hi3 = max(max(max(p0, p1), max(p2, p3)), max(max(p4, p5), max(p6, p7)));
+    // A wide cell is its own group range: the group ends with the cell, eight on at most.
+    let lanes = group_lanes(first, cell_index(c));
+    let at = lane_positions(lanes, p0);
     let h2 = vec4<f32>(u.h2);
     let dims = vec3<i32>(u.grid_dims);
     let reach = i32(u.cell_reach);
@@ -264,18 +254,18 @@ fn simulate_particle_density_wide(@builtin(global_invocation_id) gid: vec3<u32>,
     var sum2 = vec4<f32>(0.0);
     for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
         for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
-            let range = row_range(lo3, hi3, y, z);
+            let range = row_range(at.lo3, at.hi3, y, z);
             for (var j = range.x; j < range.y; j++) {
                 let q = sorted[j].position;
-                sum += poly6_lanes(px, py, pz, q, h2).cube;
-                sum2 += poly6_lanes(qx, qy, qz, q, h2).cube;
+                sum += poly6_lanes(at.px, at.py, at.pz, q, h2).cube;
+                sum2 += poly6_lanes(at.qx, at.qy, at.qz, q, h2).cube;
             }
         }
     }
     let word = vec4<u32>(LIST_OVERFLOW);
-    store_densities(ids, members.valid, sum, 0u, word);
-    if (has_next) {
-        store_densities(ids2, valid2, sum2, 0u, word);
+    store_densities(lanes.ids, lanes.valid, sum, 0u, word);
+    if (lanes.eight) {
+        store_densities(lanes.ids2, lanes.valid2, sum2, 0u, word);
     }
     dense_groups[atomicAdd(&counters.dense_groups, 1u)] = first;
 }

@@ -80,3 +80,25 @@ fn group_members(first: u32, end: u32) -> GroupMembers {
     return GroupMembers(min(vec4<u32>(first) + lanes, vec4<u32>(first + size - 1u)),
                         lanes < vec4<u32>(size));
 }
+
+// The eight lanes of the density group that starts at sorted index `first` in cell `key`, as
+// two vec4: its first four particles, and the next four when `eight` (more than four), else
+// the first four again (their results are dropped: valid2 is all false). The group ends where
+// its range does (group_range.wgsl), at most 2 GROUP_SIZE on.
+struct GroupLanes {
+    ids: vec4<u32>,
+    valid: vec4<bool>,
+    ids2: vec4<u32>,
+    valid2: vec4<bool>,
+    eight: bool,
+}
+
+fn group_lanes(first: u32, key: u32) -> GroupLanes {
+    let end = min(group_range(key, vec2<u32>(starts[key], starts[key + 1u])).y,
+                  first + 2u * GROUP_SIZE);
+    let members = group_members(first, end);
+    let eight = first + GROUP_SIZE < end;
+    let next = group_members(first + GROUP_SIZE, end);
+    return GroupLanes(members.ids, members.valid, select(members.ids, next.ids, vec4<bool>(eight)),
+                      next.valid & vec4<bool>(eight), eight);
+}
