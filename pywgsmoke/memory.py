@@ -29,9 +29,10 @@ def simulation_bytes(n: int, device, params=None) -> dict:
     cells = params.num_cells
     cell_names = ("cell_counts", "cell_starts")
     per_cell = sum(sizes[k] for k in cell_names) / cells
-    fixed_names = ("uniforms", "counters", "args", "group_args", "spheres", "emit_points",
-                   "scan levels", *cell_names)
-    fixed = sum(v for k, v in sizes.items() if k in fixed_names or k.startswith("sorter"))
+    fixed_names = ("uniforms", "counters", "spheres", "emit_points", "scan levels", *cell_names)
+    # Indirect dispatch arguments ("args", "group_args", "pool_args", ...) do not grow with n.
+    fixed = sum(v for k, v in sizes.items()
+                if k in fixed_names or k.startswith("sorter") or k.endswith("args"))
     per_particle = (sum(sizes.values()) - fixed) / n
     return {"particles": n, "cells": cells, "buffers": sizes, "total": sum(sizes.values()),
             "per_particle": per_particle, "per_cell": per_cell}

@@ -214,7 +214,8 @@ class Simulation:
             "grid_values": gpu.storage_buffer(dev, 4 * n, label="GridList.values"),
             "counters": gpu.storage_buffer(dev, COUNTERS_DTYPE.itemsize, label="Counters"),
             "args": args("DispatchArgs"),
-            # Density groups (up to GROUP_SIZE particles of a cell) and the dispatch over them.
+            # Density groups (up to 2 GROUP_SIZE particles of a cell or a pair of cells, the wide
+            # ones from the end; grid.wgsl: grid_order_copy) and the dispatches over them.
             "groups": gpu.storage_buffer(dev, 4 * n, label="DensityGroups"),
             # Per sorted particle, its reference into the neighbour list (the density pass
             # writes it, the force pass reads it; layout.LIST_SLOTS).

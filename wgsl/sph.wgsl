@@ -155,7 +155,7 @@ fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
     let first = dense_groups[k];
     let me0 = force_input(first);
     let c = cell_coords(me0.position);
-    // The second four, or the first again (their sums are dropped) in a group of four or less.
+    // The second four, or the first again (their sums dropped) in a group of four or less.
     let lanes = group_lanes(first, cell_index(c));
     let ids = lanes.ids;
     let ids2 = lanes.ids2;
