@@ -24,8 +24,8 @@ _STAGE_OF = {
     "grid_order_copy": "grid_particle_find_start",
     "group_dispatch_args": "grid_particle_find_start",
     "simulate_particle_density_wide": "simulate_particle_density",
-    "dense_dispatch_args": "simulate_particle_force",
-    "simulate_particle_force_groups": "simulate_particle_force",
+    "dense_dispatch_args": "simulate_particle",
+    "simulate_particle_groups": "simulate_particle",
     "release_scan": "simulate_particle",
     "dead_push": "simulate_particle",
     "dead_commit": "simulate_particle",
@@ -99,7 +99,7 @@ def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting")
         sim.step(dt)
     gpu.sync(device)
     timer = gpu.PassTimer(device, max_passes=512)
-    wall, wall_timed, per_stage = [], [], {}
+    wall, wall_timed, per_stage, per_pass = [], [], {}, {}
     for _ in range(steps):
         # One step as a program runs it (the wall clock to the GPU's end), then one with
         # timestamp queries for the stages: those cost 5-10 % on llvmpipe.
@@ -115,6 +115,7 @@ def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting")
         totals: dict[str, float] = {}
         for name, ms in times.items():
             totals[_stage_of(name)] = totals.get(_stage_of(name), 0.0) + ms
+            per_pass.setdefault(name, []).append(ms)
         for name, ms in totals.items():
             per_stage.setdefault(name, []).append(ms)
     info = gpu.device_adapter_info(device)
@@ -123,6 +124,8 @@ def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting")
         "ms_per_step": statistics.median(wall),
         "ms_per_step_timed": statistics.median(wall_timed),
         "stages": {k: statistics.median(v) for k, v in per_stage.items()},
+        # Per compute pass name (the levels of a scan summed), ms.
+        "passes": {k: statistics.median(v) for k, v in per_pass.items()},
         "neighbours": mean_neighbours(pos, params.smoothing_radius, side),
         "adapter": info.get("device") or info.get("description") or "unknown",
         "gpu_timestamps": timer.gpu,

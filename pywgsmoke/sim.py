@@ -3,8 +3,8 @@
 One :meth:`Simulation.step` is, in order (SPEC section 5)::
 
     emit_particle -> grid_particle_divide -> sort GridList -> grid_particle_find_start
-    -> simulate_particle_density (with simulate_particle_pressure) -> simulate_particle_force
-    -> simulate_particle
+    -> simulate_particle_density (with simulate_particle_pressure)
+    -> simulate_particle (with simulate_particle_force)
 
 all recorded into one command encoder, with no CPU readback inside the step. The particle
 count after emission and culling lives only on the GPU (the seed's atomic counters); the stages
@@ -47,7 +47,8 @@ STAGES = (
     "sort_grid",
     "grid_particle_find_start",
     "simulate_particle_density",
-    "simulate_particle_force",
+    # The force and the integration in one pass (wgsl/sph.wgsl): each particle is integrated
+    # as soon as its force is summed.
     "simulate_particle",
 )
 
@@ -85,15 +86,13 @@ _KERNELS = {
     "simulate_particle_density_wide": ("sph_density.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_GROUPS, _B_WIDE_ARGS, _B_LIST_REFS, _B_COUNTERS,
         _B_DENSE_GROUPS)),
-    "simulate_particle_force": ("sph.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_ARGS, _B_NEIGHBOURS, _B_LIST_REFS)),
+    "simulate_particle": ("sph.wgsl", (
+        _B_UNIFORMS, _B_SORTED, _B_ARGS, _B_NEIGHBOURS, _B_LIST_REFS, _B_POOL, _B_VALUES,
+        _B_RELEASED, _B_SPHERES)),
     "dense_dispatch_args": ("sph.wgsl", (_B_COUNTERS, _B_DENSE_ARGS_OUT)),
-    "simulate_particle_force_groups": ("sph.wgsl", (
-        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ARGS)),
-    "simulate_particle": (
-        "integrate.wgsl",
-        (_B_UNIFORMS, _B_POOL, _B_SORTED, _B_RELEASED, _B_VALUES, _B_ARGS, _B_SPHERES),
-    ),
+    "simulate_particle_groups": ("sph.wgsl", (
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_POOL, _B_VALUES,
+        _B_RELEASED, _B_SPHERES)),
     # The end of every step: released slots back to DeadList, in slot order.
     "dead_push": ("dead.wgsl", (
         _B_UNIFORMS, _B_DEAD, _B_COUNTERS, _B_RELEASED, _B_RELEASED_RANK)),
@@ -568,14 +567,12 @@ class Simulation:
         self._dispatch(encoder, timer, "simulate_particle_density", indirect="group_args")
         self._dispatch(encoder, timer, "simulate_particle_density_wide", indirect="wide_args")
 
-    def _simulate_particle_force(self, encoder, timer):
-        # Over the neighbour lists, then by grid search for the groups whose list did not fit.
-        self._dispatch(encoder, timer, "simulate_particle_force", indirect=True)
-        self._dispatch(encoder, timer, "dense_dispatch_args", (1, 1, 1))
-        self._dispatch(encoder, timer, "simulate_particle_force_groups", indirect="dense_args")
-
     def _simulate_particle(self, encoder, timer):
+        # The force and the integration: over the neighbour lists, then by grid search for the
+        # groups whose list did not fit.
         self._dispatch(encoder, timer, "simulate_particle", indirect=True)
+        self._dispatch(encoder, timer, "dense_dispatch_args", (1, 1, 1))
+        self._dispatch(encoder, timer, "simulate_particle_groups", indirect="dense_args")
 
     def _return_released(self, encoder, timer):
         """The slots released by this step's stages back to DeadList, in slot order."""

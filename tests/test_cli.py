@@ -67,7 +67,7 @@ def test_bench_sim_json_is_exactly_one_object(device):
     assert result["particles"] == 3000
     assert result["ms_per_step"] > 0
     assert 8 < result["neighbours"] < 16  # ~11 at the seed's number density
-    assert "simulate_particle_force" in result["stages"] or "total" in result["stages"]
+    assert "simulate_particle" in result["stages"] or "total" in result["stages"]
     # Every pass is reported under one of the seed's stages (sim.STAGES).
     from pywgsmoke.sim import STAGES
 

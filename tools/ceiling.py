@@ -32,6 +32,10 @@ FLOPS_DENSITY = 13
 #   square (1), p_i + p_j (1), 2 rho_j (1), divide (1), scale and subtract the gradient (7),
 #   v_j - v_i (3), lap: h - r, max, coef (3), divide by rho_j (1), scale and add (6)
 FLOPS_FORCE = 41
+# The force pass also integrates each particle (integrate.wgsl), per particle: lifetime (1),
+# buoyancy and wind (8), acceleration with drag (12), velocity and position (12); the walls'
+# compares and selects are left out.
+FLOPS_INTEGRATE = 33
 
 FMA_SHADER = """
 @group(0) @binding(0) var<storage, read_write> out: array<vec4<f32>>;
@@ -240,12 +244,15 @@ def main(argv=None) -> int:
         "density_useful_pairs": useful,
         "force_pairs": pairs,
     }
-    for stage, flops, count in (("simulate_particle_density", FLOPS_DENSITY, lane_pairs),
-                                ("simulate_particle_force", FLOPS_FORCE, pairs)):
-        ms = sim["stages"].get(stage)
+    # The two passes themselves (bench_sim's stage times also hold the smaller passes around
+    # them).
+    n = args.particles
+    for name, work in (("simulate_particle_density", lane_pairs * FLOPS_DENSITY),
+                       ("simulate_particle", pairs * FLOPS_FORCE + n * FLOPS_INTEGRATE)):
+        ms = sim["passes"].get(name)
         if ms:
-            achieved = count * flops / (ms * 1e-3) / 1e9
-            result[stage] = {"ms": ms, "gflops": achieved, "fraction_of_fma": achieved / gflops}
+            achieved = work / (ms * 1e-3) / 1e9
+            result[name] = {"ms": ms, "gflops": achieved, "fraction_of_fma": achieved / gflops}
     if args.json:
         print(json.dumps(result))
         return 0
@@ -253,10 +260,9 @@ def main(argv=None) -> int:
     print(f"FMA throughput: {gflops:.1f} GFLOP/s")
     print(f"copy bandwidth, 16 MiB: shader {shader_bw:.1f} GB/s, copy_buffer_to_buffer "
           f"{copy_bw:.1f} GB/s; 64 MiB: {shader_bw_big:.1f} / {copy_bw_big:.1f} GB/s")
-    n = args.particles
     print(f"{n} particles: density evaluates {lane_pairs / n:.1f} lane-pairs a particle "
           f"({useful / n:.1f} with a particle in the lane), force {pairs / n:.1f} pairs")
-    for stage in ("simulate_particle_density", "simulate_particle_force"):
+    for stage in ("simulate_particle_density", "simulate_particle"):
         if stage in result:
             r = result[stage]
             print(f"{stage}: {r['ms']:.2f} ms, {r['gflops']:.2f} GFLOP/s = "

@@ -1,15 +1,18 @@
-// Stage 8 of the seed, simulate_particle: lifetime, buoyancy (eq. 9) and wind, Euler
-// integration (eqs. 10, 11), collisions with the spheres and the box, and the copy from
-// ParticlePoolSorted back to the particle's own slot in ParticlePool.
+// Stage 8 of the seed, simulate_particle, for one particle of ParticlePoolSorted: lifetime,
+// buoyancy (eq. 9) and wind, Euler integration (eqs. 10, 11), collisions with the spheres and
+// the box, and the copy back to the particle's own slot in ParticlePool. The force passes
+// (sph.wgsl) call it as soon as a particle's force is summed: a pass of its own loaded the
+// particle a second time and stored the force only to load it again (on llvmpipe every load
+// and store is a loop over the SIMD lanes; the pass was 10 % of the 50k step). The including
+// file declares `u`.
 #include "common.wgsl"
 #include "release.wgsl"
 
-@group(0) @binding(0) var<uniform> u: SimUniforms;
-// ParticlePool and ParticlePoolSorted as three vec4 a particle (see simulate_particle).
+// ParticlePool as three vec4 a slot (position|density, velocity|pressure, force|lifetime;
+// tests/test_layout.py checks the layout): three stores instead of one per field.
 @group(0) @binding(1) var<storage, read_write> pool: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> sorted: array<vec4<f32>>;
+// The GridList values: the ParticlePool slot of each sorted particle.
 @group(0) @binding(5) var<storage, read> grid_values: array<u32>;
-@group(0) @binding(8) var<storage, read> args: DispatchArgs;
 // Sphere obstacles: centre xyz and radius w, world m; the first SPHERE_COUNT are in use.
 @group(0) @binding(9) var<uniform> spheres: array<vec4<f32>, MAX_SPHERES>;
 // Per slot: 1 when released this step (release.wgsl).
@@ -28,23 +31,14 @@ fn bounce(v: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return v;
 }
 
-// One exit for every path: a particle is read and written as three vec4 (position|density,
-// velocity|pressure, force|lifetime; tests/test_layout.py checks the layout), three loads and
-// three stores instead of one per field (on llvmpipe each is a loop over the SIMD lanes).
-@compute @workgroup_size(SIM_WORKGROUP)
-fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
-                     @builtin(num_workgroups) nwg: vec3<u32>) {
-    let i = linear_index(gid, nwg);
-    if (i >= args.count) {
-        return;
-    }
-    let a = sorted[3u * i];
-    let b = sorted[3u * i + 1u];
-    let f = sorted[3u * i + 2u];
-    var position = a.xyz;
-    let density = a.w;
-    var velocity = b.xyz;
-    let lifetime = f.w - u.dt;
+// Sorted particle i with the force just summed for it (`p.force`, N/m^3) and the lifetime it
+// started the step with, integrated over u.dt and written to its slot. One exit for every
+// path.
+fn integrate(i: u32, p: Particle) {
+    var position = p.position;
+    let density = p.density;
+    var velocity = p.velocity;
+    let lifetime = p.lifetime - u.dt;
     let slot = grid_values[i];
 
     var gone = !(lifetime > 0.0);
@@ -53,7 +47,7 @@ fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
         let external_force = u.buoyancy * (density - u.rest_density) * u.gravity + u.wind;
         // Drag toward still air (SimParams.air_drag; 0 in the seed's model) as an
         // acceleration.
-        let acceleration = (f.xyz + external_force) / density - u.air_drag * velocity;
+        let acceleration = (p.force + external_force) / density - u.air_drag * velocity;
         velocity += u.dt * acceleration;
         position += u.dt * velocity;
 
@@ -88,6 +82,6 @@ fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
         release_slot(slot);
     }
     pool[3u * slot] = vec4<f32>(position, density);
-    pool[3u * slot + 1u] = vec4<f32>(velocity, b.w);
-    pool[3u * slot + 2u] = vec4<f32>(f.xyz, select(lifetime, 0.0, gone));
+    pool[3u * slot + 1u] = vec4<f32>(velocity, p.pressure);
+    pool[3u * slot + 2u] = vec4<f32>(p.force, select(lifetime, 0.0, gone));
 }

@@ -1,13 +1,15 @@
-// Stage 7 of the seed over ParticlePoolSorted (grid order): simulate_particle_force (eqs. 5
-// and 8), over the neighbour list of the density pass (sph_density.wgsl, which also does
-// stage 6, the pressure) or, where it did not fit, the grid search.
+// Stages 7 and 8 of the seed over ParticlePoolSorted (grid order), in one pass: the force
+// (simulate_particle_force, eqs. 5 and 8) over the neighbour list of the density pass
+// (sph_density.wgsl, which also does stage 6, the pressure) or, where it did not fit, the grid
+// search; then, as soon as a particle's force is summed, its integration and the copy back to
+// ParticlePool (simulate_particle, integrate.wgsl).
 #include "sph_search.wgsl"
+#include "integrate.wgsl"
 
 // ParticlePoolSorted in particle.wgsl's vec4 view: one load brings two fields (on llvmpipe
 // every load of another invocation's data is a loop over the SIMD lanes, and the
-// field-by-field loads of a Particle were four), and the force is stored without reading the
-// lifetime beside it.
-@group(0) @binding(2) var<storage, read_write> sorted: array<ParticleVec4s>;
+// field-by-field loads of a Particle were four). Read only: the results go to ParticlePool.
+@group(0) @binding(2) var<storage, read> sorted: array<ParticleVec4s>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(24) var<storage, read> list_refs: array<vec2<u32>>;  // sph_density.wgsl
 // The neighbour list (sph_search.wgsl) in vec2: a group's slot as (first, lanes 0 and 1),
@@ -69,10 +71,16 @@ fn internal_force(terms: PairTerms) -> vec3<f32> {
         * (u.spiky_grad * terms.pressure + (u.viscosity * u.visc_lap) * terms.viscosity);
 }
 
-// The force of each particle whose group's list fit, over that list. The others (and all
-// particles when there is no list) are simulate_particle_force_groups's.
+// Stage 8 for sorted particle i (read as `me`) once its pair sums are complete.
+fn finish(i: u32, me: ForceInput, sums: PairTerms) {
+    integrate(i, Particle(me.position, me.density, me.velocity, me.pressure,
+                          internal_force(sums), sorted[i].lifetime));
+}
+
+// The force of each particle whose group's list fit, over that list, and its integration. The
+// others (and all particles when there is no list) are simulate_particle_groups's.
 @compute @workgroup_size(SIM_WORKGROUP)
-fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
+fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
                            @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_index(gid, nwg);
     if (i >= args.count) {
@@ -85,7 +93,7 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
     let me = force_input(i);
     var sums = PairTerms(vec3<f32>(0.0), vec3<f32>(0.0));
     // The density pass listed exactly the pairs within h, in the grid search's order: the
-    // same sums as simulate_particle_force_groups gives, over about a fifth of the pairs.
+    // same sums as simulate_particle_groups gives, over about a fifth of the pairs.
     let count = list.y & 0xffu;
     let lane = (list.y >> 8u) & 7u;
     let single = (list.y & (1u << 11u)) != 0u;
@@ -116,7 +124,7 @@ fn simulate_particle_force(@builtin(global_invocation_id) gid: vec3<u32>,
         sums.pressure += t.pressure;
         sums.viscosity += t.viscosity;
     }
-    sorted[i].force = internal_force(sums);
+    finish(i, me, sums);
 }
 
 // `sums` plus the terms of pair (i, j) when j is a neighbour of i (not i, closer than h), plus
@@ -146,7 +154,7 @@ fn dense_dispatch_args() {
 // order (the rows of the lanes' box are a superset, in the same order) and adds +0 for those
 // that are not its neighbours: the list's sums, to the bit.
 @compute @workgroup_size(SIM_WORKGROUP)
-fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
+fn simulate_particle_groups(@builtin(global_invocation_id) gid: vec3<u32>,
                                   @builtin(num_workgroups) nwg: vec3<u32>) {
     let k = linear_index(gid, nwg);
     if (k >= dense_args.count) {
@@ -199,26 +207,26 @@ fn simulate_particle_force_groups(@builtin(global_invocation_id) gid: vec3<u32>,
         }
     }
     let valid = lanes.valid;
-    sorted[ids.x].force = internal_force(s0);
+    finish(ids.x, me0, s0);
     if (valid.y) {
-        sorted[ids.y].force = internal_force(s1);
+        finish(ids.y, me1, s1);
     }
     if (valid.z) {
-        sorted[ids.z].force = internal_force(s2);
+        finish(ids.z, me2, s2);
     }
     if (valid.w) {
-        sorted[ids.w].force = internal_force(s3);
+        finish(ids.w, me3, s3);
     }
     if (valid2.x) {
-        sorted[ids2.x].force = internal_force(s4);
+        finish(ids2.x, me4, s4);
     }
     if (valid2.y) {
-        sorted[ids2.y].force = internal_force(s5);
+        finish(ids2.y, me5, s5);
     }
     if (valid2.z) {
-        sorted[ids2.z].force = internal_force(s6);
+        finish(ids2.z, me6, s6);
     }
     if (valid2.w) {
-        sorted[ids2.w].force = internal_force(s7);
+        finish(ids2.w, me7, s7);
     }
 }

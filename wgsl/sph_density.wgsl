@@ -18,7 +18,7 @@
 @group(0) @binding(21) var<storage, read> groups: array<u32>;
 @group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
 // The groups whose list does not fit, by their first sorted index, Counters.dense_groups of
-// them: the force pass searches the grid for those (sph.wgsl: simulate_particle_force_groups).
+// them: the force pass searches the grid for those (sph.wgsl: simulate_particle_groups).
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read_write> dense_groups: array<u32>;
 // The wide groups (grid.wgsl), from the end of `groups`, wide_args.count of them.
@@ -209,7 +209,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
             }
         }
     }
-    // Without a list every group is simulate_particle_force_groups's.
+    // Without a list every group is simulate_particle_groups's.
     let overflow = !listed || slot > entries - 1u;
     let kind = select(0u, 1u << 11u, single) | select(0u, 1u << 12u, eight);
     let lane_of = vec4<u32>(0u, 1u, 2u, 3u) << vec4<u32>(8u);

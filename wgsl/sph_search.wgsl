@@ -23,7 +23,7 @@
 // slots << 16): its neighbour count, its lane (0-7), whether it is alone, whether its group has
 // eight-lane slots, and a bit per slot (entry) that holds any of its neighbours; LIST_OVERFLOW
 // in .y means the list did not fit (more windows than slots but the spare): the force pass
-// searches the grid again for i's group (sph.wgsl: simulate_particle_force_groups).
+// searches the grid again for i's group (sph.wgsl: simulate_particle_groups).
 // The first index is in a slot twice so that the force pass reads what one lane needs as one
 // vec2 (sph.wgsl): on llvmpipe a load of another invocation's data costs a loop over the SIMD
 // lanes and a bounds check per component, and the density pass stores one vec4 a window for
