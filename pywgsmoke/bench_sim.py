@@ -26,9 +26,7 @@ _STAGE_OF = {
     "simulate_particle_density_wide": "simulate_particle_density",
     "dense_dispatch_args": "simulate_particle",
     "simulate_particle_groups": "simulate_particle",
-    "release_scan": "simulate_particle",
-    "dead_push": "simulate_particle",
-    "dead_commit": "simulate_particle",
+    "dead_return": "simulate_particle",
 }
 
 

@@ -68,26 +68,15 @@ class PrefixScan:
         """(buffer, byte offset) of the sum of all elements, after encode()."""
         return self.raw[-1], 0
 
-    def encode(self, encoder, timer=None, level0_args=None) -> None:
-        """Record the passes. ``level0_args`` (buffer, byte offset of indirect dispatch
-        arguments) scans only the input's first blocks, as many as it says: for an input whose
-        rest is all zero. The block totals past them must be zero too (clear_totals)."""
-        last = len(self._passes) - 1
-        for k, (pipeline, group, groups) in enumerate(self._passes):
+    def encode(self, encoder, timer=None) -> None:
+        """Record the passes."""
+        for pipeline, group, groups in self._passes:
             cpass = timer.compute_pass(encoder, self.label) if timer else \
                 encoder.begin_compute_pass(label=self.label)
             cpass.set_pipeline(pipeline)
             cpass.set_bind_group(0, group)
-            # Pass 0 scans the input's blocks, the last one adds their offsets back.
-            if level0_args is not None and k in (0, last):
-                cpass.dispatch_workgroups_indirect(*level0_args)
-            else:
-                cpass.dispatch_workgroups(groups)
+            cpass.dispatch_workgroups(groups)
             cpass.end()
-
-    def clear_totals(self) -> None:
-        """Zero the input blocks' totals (see encode's level0_args), through the queue."""
-        self.device.queue.write_buffer(self.raw[0], 0, bytes(self.raw[0].size))
 
 
 def exclusive_scan(values: np.ndarray, device=None) -> tuple[np.ndarray, int]:

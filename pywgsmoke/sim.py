@@ -35,7 +35,6 @@ from .layout import (
     counters_offset,
 )
 from .params import MAX_DT, MAX_SPHERES, SimParams
-from .scan import BLOCK as SCAN_BLOCK
 from .scan import PrefixScan
 
 #: The stages of one step, in the seed's order. The seed's simulate_particle_pressure (eq. 6,
@@ -56,7 +55,7 @@ STAGES = (
 _B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_KEYS, _B_VALUES = 0, 1, 2, 3, 4, 5
 _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 8, 9, 10, 11
 _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 14, 15
-_B_RELEASED, _B_RELEASED_RANK, _B_RELEASED_TOTAL = 16, 17, 18
+_B_RELEASED = 16
 _B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
 _B_LIST_REFS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_DENSE_ARGS_OUT = 24, 25, 26, 27
 _B_POOL_ARGS = 28
@@ -94,9 +93,7 @@ _KERNELS = {
         _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_POOL, _B_VALUES,
         _B_RELEASED, _B_SPHERES)),
     # The end of every step: released slots back to DeadList, in slot order.
-    "dead_push": ("dead.wgsl", (
-        _B_UNIFORMS, _B_DEAD, _B_COUNTERS, _B_RELEASED, _B_RELEASED_RANK)),
-    "dead_commit": ("dead.wgsl", (_B_COUNTERS, _B_RELEASED_TOTAL)),
+    "dead_return": ("dead.wgsl", (_B_DEAD, _B_COUNTERS, _B_RELEASED)),
 }
 
 
@@ -128,6 +125,11 @@ def kernel_constants(h: float) -> dict[str, float]:
         "spiky_grad": 45.0 / (math.pi * h**6),
         "visc_lap": 45.0 / (math.pi * h**6),
     }
+
+
+def released_words(capacity: int) -> int:
+    """u32 words of the release marks, a bit per ParticlePool slot."""
+    return -(-capacity // 32)
 
 
 def dispatch_size(count: int) -> tuple[int, int, int]:
@@ -226,15 +228,14 @@ class Simulation:
             "group_args": args("DensityGroups.args"),
             "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
             "slot_rank": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_rank"),
-            "released": gpu.storage_buffer(dev, 4 * n, label="Released"),
-            "released_rank": gpu.storage_buffer(dev, 4 * n, label="Released.rank"),
+            # A bit per slot, set when the slot is released during a step (release.wgsl;
+            # dead.wgsl clears them when it returns the slots).
+            "released": gpu.storage_buffer(dev, 4 * released_words(n), label="Released"),
         }
-        self._release_scan = PrefixScan(dev, n, self.buffers["released"],
-                                        self.buffers["released_rank"], label="release_scan")
-        # The dispatches over the slots in use (Counters.high_water), one invocation a slot and
-        # the release scan's blocks: emit_reserve and _write_state keep them (emit.wgsl).
+        # The dispatch over the slots in use (Counters.high_water), one invocation a slot:
+        # emit_reserve and _write_state keep it (emit.wgsl).
         self.buffers["pool_args"] = gpu.storage_buffer(
-            dev, 2 * DISPATCH_ARGS_DTYPE.itemsize, label="PoolArgs",
+            dev, DISPATCH_ARGS_DTYPE.itemsize, label="PoolArgs",
             extra_usage=wgpu.BufferUsage.INDIRECT)
         self._make_scene_buffers()
         self.particle_buffer = self.buffers["pool"]
@@ -284,8 +285,7 @@ class Simulation:
             _B_SPHERES: b["spheres"], _B_EMIT_POINTS: b["emit_points"], _B_ARGS_OUT: b["args"],
             _B_CELL_COUNTS: b["cell_counts"],
             _B_SLOT_CELL: b["slot_cell"], _B_SLOT_RANK: b["slot_rank"],
-            _B_RELEASED: b["released"], _B_RELEASED_RANK: b["released_rank"],
-            _B_RELEASED_TOTAL: self._release_scan.total[0],
+            _B_RELEASED: b["released"],
             _B_NEIGHBOURS: b["neighbours"], _B_LIST_REFS: b["list_refs"],
             _B_DENSE_GROUPS: b["dense_groups"], _B_DENSE_ARGS: b["dense_args"],
             _B_DENSE_ARGS_OUT: b["dense_args"], _B_POOL_ARGS: b["pool_args"],
@@ -395,12 +395,10 @@ class Simulation:
         counters = np.zeros((), COUNTERS_DTYPE)
         counters["dead"] = len(dead)
         counters["high_water"] = n
-        pool_args = np.zeros(2, DISPATCH_ARGS_DTYPE)
-        pool_args[0] = (*dispatch_size(n), n)
-        pool_args[1] = (-(-n // SCAN_BLOCK), 1, 1, n)
-        self._release_scan.clear_totals()
+        pool_args = np.array([(*dispatch_size(n), n)], DISPATCH_ARGS_DTYPE)
         q = self.device.queue
         q.write_buffer(self.buffers["pool_args"], 0, pool_args.tobytes())
+        q.write_buffer(self.buffers["released"], 0, bytes(self.buffers["released"].size))
         q.write_buffer(self.buffers["pool"], 0, pool.tobytes())
         q.write_buffer(self.buffers["dead_list"], 0, dead_list.tobytes())
         q.write_buffer(self.buffers["counters"], 0, counters.tobytes())
@@ -478,7 +476,6 @@ class Simulation:
             self.buffers["uniforms"], 0, self._uniforms(dt, emission).tobytes())
         encoder = self.device.create_command_encoder(label="simulation step")
         self._emission = emission
-        encoder.clear_buffer(self.buffers["released"])
         for stage in stages:
             getattr(self, f"_{stage}")(encoder, timer)
         self._return_released(encoder, timer)
@@ -576,11 +573,7 @@ class Simulation:
 
     def _return_released(self, encoder, timer):
         """The slots released by this step's stages back to DeadList, in slot order."""
-        # Over the slots in use only (the marks past them are 0).
-        self._release_scan.encode(encoder, timer, level0_args=(
-            self.buffers["pool_args"], DISPATCH_ARGS_DTYPE.itemsize))
-        self._dispatch(encoder, timer, "dead_push", indirect="pool_args")
-        self._dispatch(encoder, timer, "dead_commit", (1, 1, 1))
+        self._dispatch(encoder, timer, "dead_return", (1, 1, 1))
 
 
 def _as_array(name: str, value, shape) -> np.ndarray:

@@ -51,7 +51,6 @@ def test_wgsl_constants_match_python():
     assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code
     from pywgsmoke.scan import BLOCK
     assert f"SCAN_BLOCK: u32 = {BLOCK}u" in load_source("scan.wgsl").code
-    assert f"SCAN_BLOCK_SLOTS: u32 = {BLOCK}u" in load_source("emit.wgsl").code
 
 
 def test_particle_is_three_vec4s_for_the_vec4_views():

@@ -10,12 +10,9 @@
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 // Lattice points of one layer in the emitter disc's plane: (u, v, 0, 0), m.
 @group(0) @binding(10) var<storage, read> emit_points: array<vec4<f32>>;
-// The dispatches over the slots in use, [0, Counters.high_water): over one invocation a slot
-// (the grid build's divide and scatter, dead_push) and over the release scan's blocks.
-@group(0) @binding(28) var<storage, read_write> pool_args: array<DispatchArgs, 2>;
-
-// Slots in the scan blocks of scan.wgsl (SCAN_BLOCK).
-const SCAN_BLOCK_SLOTS: u32 = 1024u;
+// The dispatch over the slots in use, [0, Counters.high_water), one invocation a slot (the
+// grid build's divide and scatter).
+@group(0) @binding(28) var<storage, read_write> pool_args: DispatchArgs;
 
 @compute @workgroup_size(1)
 fn emit_reserve() {
@@ -30,8 +27,7 @@ fn emit_reserve() {
     // free slots so far. The passes over the pool need cover only those.
     let high = max(atomicLoad(&counters.high_water), u.capacity - (free - take));
     atomicStore(&counters.high_water, high);
-    pool_args[0] = dispatch_over(high);
-    pool_args[1] = DispatchArgs((high + SCAN_BLOCK_SLOTS - 1u) / SCAN_BLOCK_SLOTS, 1u, 1u, high);
+    pool_args = dispatch_over(high);
 }
 
 // PCG hash (Jarzynski & Olano 2020): a good 32-bit mix, cheap on every GPU.

@@ -13,8 +13,8 @@
 // starts where the next one does. The counting build's prefix sum is exactly this.
 @group(0) @binding(6) var<storage, read_write> starts: array<u32>;
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
-// Per slot: 1 when released this step (release.wgsl).
-@group(0) @binding(16) var<storage, read_write> released: array<u32>;
+// A bit per slot: set when released this step (release.wgsl).
+@group(0) @binding(16) var<storage, read_write> released: array<atomic<u32>>;
 
 // The cell of the particle in `slot` this step, or INVALID when it is not in the grid: a free
 // slot is not; a particle outside the grid (or not a number) is not either and goes back to

@@ -15,8 +15,8 @@
 @group(0) @binding(5) var<storage, read> grid_values: array<u32>;
 // Sphere obstacles: centre xyz and radius w, world m; the first SPHERE_COUNT are in use.
 @group(0) @binding(9) var<uniform> spheres: array<vec4<f32>, MAX_SPHERES>;
-// Per slot: 1 when released this step (release.wgsl).
-@group(0) @binding(16) var<storage, read_write> released: array<u32>;
+// A bit per slot: set when released this step (release.wgsl).
+@group(0) @binding(16) var<storage, read_write> released: array<atomic<u32>>;
 
 // Particles are put back this far (m) inside a wall, so that the next grid_particle_divide
 // sees them inside the half-open domain.
