@@ -7,7 +7,8 @@ WGSL and checks sizes and offsets against these dtypes with WGSL's alignment rul
 Buffers (all sized for ``capacity`` particles unless noted):
 
 - ParticlePool: ``PARTICLE_DTYPE`` per slot; a slot keeps its particle from emission to death.
-- ParticlePoolSorted: the same records in grid order.
+- ParticlePoolSorted: ``SORTED_DTYPE`` per particle in grid order (position, density,
+  velocity, pressure).
 - DeadList: u32 slot indices; ``Counters.dead`` says how many are valid.
 - GridList: two u32 arrays, keys (cell index) and values (ParticlePool slot); ``Counters.grid``.
 - SortList: two u32 arrays for drawing (key = mapped half-vector depth, value = slot) with
@@ -35,6 +36,18 @@ PARTICLE_DTYPE = np.dtype(
     ]
 )
 assert PARTICLE_DTYPE.itemsize == 48
+
+# ParticlePoolSorted's record (SortedParticle in wgsl/particle.wgsl): a particle in grid order
+# as the SPH passes use it; its force and lifetime stay in ParticlePool.
+SORTED_DTYPE = np.dtype(
+    [
+        ("position", *_V3),
+        ("density", "<f4"),
+        ("velocity", *_V3),
+        ("pressure", "<f4"),
+    ]
+)
+assert SORTED_DTYPE.itemsize == 32
 
 COUNTERS_DTYPE = np.dtype(
     [

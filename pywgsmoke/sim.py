@@ -31,6 +31,7 @@ from .layout import (
     PARTICLE_DTYPE,
     SIM_UNIFORMS_DTYPE,
     SIM_WORKGROUP,
+    SORTED_DTYPE,
     SPHERE_DTYPE,
     counters_offset,
 )
@@ -208,7 +209,7 @@ class Simulation:
                 usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST),
             "pool": gpu.storage_buffer(dev, n * PARTICLE_DTYPE.itemsize, label="ParticlePool",
                                        extra_usage=wgpu.BufferUsage.VERTEX),
-            "sorted": gpu.storage_buffer(dev, n * PARTICLE_DTYPE.itemsize,
+            "sorted": gpu.storage_buffer(dev, n * SORTED_DTYPE.itemsize,
                                          label="ParticlePoolSorted"),
             "dead_list": gpu.storage_buffer(dev, 4 * n, label="DeadList"),
             "grid_keys": gpu.storage_buffer(dev, 4 * n, label="GridList.keys"),

@@ -7,6 +7,7 @@ from pywgsmoke.gpu import load_source
 
 STRUCTS = [
     ("Particle", layout.PARTICLE_DTYPE),
+    ("SortedParticle", layout.SORTED_DTYPE),
     ("Counters", layout.COUNTERS_DTYPE),
     ("DispatchArgs", layout.DISPATCH_ARGS_DTYPE),
     ("SimUniforms", layout.SIM_UNIFORMS_DTYPE),
@@ -54,8 +55,8 @@ def test_wgsl_constants_match_python():
 
 
 def test_particle_is_three_vec4s_for_the_vec4_views():
-    # sph.wgsl reads ParticlePoolSorted as (position, density), (velocity, pressure),
-    # (force, lifetime): one vec4 load brings two fields.
+    # integrate.wgsl writes ParticlePool as (position, density), (velocity, pressure),
+    # (force, lifetime); sph.wgsl reads ParticlePoolSorted as its first two (SortedVec4s).
     d = layout.PARTICLE_DTYPE
     assert d.itemsize == 48
     offsets = {name: d.fields[name][1] for name in d.names}
@@ -64,11 +65,13 @@ def test_particle_is_three_vec4s_for_the_vec4_views():
     code = load_source("particle.wgsl").code
     size, fields = layout.wgsl_struct_layout(code, "Particle")
     assert size == 48 and {k: v[0] for k, v in fields.items()} == offsets
-    # ParticleVec4s, the view sph.wgsl uses: each member where its fields are in Particle.
-    size, fields = layout.wgsl_struct_layout(code, "ParticleVec4s")
-    assert size == 48
-    assert fields == {"position_density": (0, 16), "velocity_pressure": (16, 16),
-                      "force": (32, 12), "lifetime": (44, 4)}
+    sd = layout.SORTED_DTYPE
+    sorted_offsets = {name: sd.fields[name][1] for name in sd.names}
+    assert sorted_offsets == {k: offsets[k] for k in ("position", "density", "velocity",
+                                                      "pressure")}
+    size, fields = layout.wgsl_struct_layout(code, "SortedVec4s")
+    assert size == layout.SORTED_DTYPE.itemsize == 32
+    assert fields == {"position_density": (0, 16), "velocity_pressure": (16, 16)}
 
 
 def test_every_wgsl_struct_is_defined_once():

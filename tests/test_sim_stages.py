@@ -5,7 +5,12 @@ import pytest
 import sph_reference as ref
 
 from pywgsmoke import SimParams, Simulation
-from pywgsmoke.layout import DISPATCH_ARGS_DTYPE, PARTICLE_DTYPE, counters_offset
+from pywgsmoke.layout import (
+    DISPATCH_ARGS_DTYPE,
+    PARTICLE_DTYPE,
+    SORTED_DTYPE,
+    counters_offset,
+)
 
 QUIET = dict(emit_rate=0.0, spheres=())  # no emission, no obstacles
 
@@ -136,8 +141,7 @@ def test_find_start_ranges_and_sorted_copy(device):
     ordered = values[np.lexsort((values, keys))]
     np.testing.assert_array_equal(sim.read_buffer("grid_values", np.uint32, n), ordered)
     assert not np.array_equal(ordered, values)  # the input was not ordered already
-    copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
-    np.testing.assert_array_equal(copy["lifetime"], pool["lifetime"][ordered])
+    copy = sim.read_buffer("sorted", SORTED_DTYPE, n)
     np.testing.assert_array_equal(copy["position"], pool["position"][ordered])
     np.testing.assert_array_equal(copy["velocity"], pool["velocity"][ordered])
 
@@ -159,7 +163,7 @@ def test_grid_after_sort_is_consistent(device, grid_sort):
     all_cells = np.arange(sim.params.num_cells)
     np.testing.assert_array_equal(starts[:-1], np.searchsorted(keys, all_cells, "left"))
     np.testing.assert_array_equal(starts[1:], np.searchsorted(keys, all_cells, "right"))
-    copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
+    copy = sim.read_buffer("sorted", SORTED_DTYPE, n)
     np.testing.assert_array_equal(copy["position"], pos[values])
 
 
@@ -180,7 +184,7 @@ def test_counting_and_bitonic_builds_agree(device):
         values = sim.read_buffer("grid_values", np.uint32, n)
         cells = sim.read_buffer("cell_starts", np.uint32, sim.params.num_cells + 1)
         args = sim.read_buffer("args", DISPATCH_ARGS_DTYPE, 1)[0]
-        copy = sim.read_buffer("sorted", PARTICLE_DTYPE, n)
+        copy = sim.read_buffer("sorted", SORTED_DTYPE, n)
         listed = sim.read_buffer("groups", np.uint32)
         groups = np.sort(listed[:int(c["groups"])])
         wide = np.sort(listed[len(listed) - int(c["wide_groups"]):])
@@ -504,14 +508,13 @@ def decode_neighbour_list(sim, n):
 
 
 def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
-    from pywgsmoke.layout import PARTICLE_DTYPE
 
     sim = make(device, wide_cell=NO_WIDE)  # the few cells of eight would have no list
     n = 500
     pos, vel, life = block(sim, n, seed=7)
     sim.set_particles(pos, vel, life)
     sim.step(dt=1e-4)
-    sorted_pos = sim.read_buffer("sorted", PARTICLE_DTYPE, n)["position"].astype(np.float64)
+    sorted_pos = sim.read_buffer("sorted", SORTED_DTYPE, n)["position"].astype(np.float64)
     lists = decode_neighbour_list(sim, n)
     h2 = sim.params.smoothing_radius ** 2
     d2 = ((sorted_pos[:, None, :] - sorted_pos[None, :, :]) ** 2).sum(axis=2)
@@ -526,7 +529,7 @@ def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
 
 @pytest.mark.parametrize("cells_per_h, spacing", [(1, (0.121, 0.058)), (2, (0.061, 0.04))])
 def test_particles_alone_in_their_groups_keep_their_lists(device, cells_per_h, spacing):
-    from pywgsmoke.layout import LIST_SLOTS, PARTICLE_DTYPE
+    from pywgsmoke.layout import LIST_SLOTS
 
     # A lattice coarser than two cells in x (a group range is a pair of x-neighbour cells) and
     # a little coarser than a cell in y and z: nearly every particle is alone in its group
@@ -544,7 +547,7 @@ def test_particles_alone_in_their_groups_keep_their_lists(device, cells_per_h, s
     sim.step(dt=1e-4)
     refs = sim.read_buffer("list_refs", np.uint32, 2 * n).reshape(n, 2)
     assert (refs[:, 1] >> 11 & 1).mean() > 0.8  # mostly particles alone
-    sorted_pos = sim.read_buffer("sorted", PARTICLE_DTYPE, n)["position"].astype(np.float64)
+    sorted_pos = sim.read_buffer("sorted", SORTED_DTYPE, n)["position"].astype(np.float64)
     lists = decode_neighbour_list(sim, n)
     d2 = ((sorted_pos[:, None, :] - sorted_pos[None, :, :]) ** 2).sum(axis=2)
     near = (d2 < sim.params.smoothing_radius ** 2) & ~np.eye(n, dtype=bool)

@@ -14,9 +14,8 @@
 // The wide groups (cells of WIDE_CELL or more particles cut into runs of 2 GROUP_SIZE), from
 // the end of `groups` backwards, Counters.wide_groups of them, and the dispatch over them.
 @group(0) @binding(31) var<storage, read_write> wide_args_out: DispatchArgs;
-// ParticlePoolSorted as three vec4 a particle, for the copy in grid_order_copy only (no entry
-// point uses both views of a buffer): three stores instead of one per field (on llvmpipe each
-// is a loop over the SIMD lanes).
+// ParticlePoolSorted (SortedParticle) as two vec4 a particle, for the copy in grid_order_copy:
+// two stores instead of one per field (on llvmpipe each is a loop over the SIMD lanes).
 @group(0) @binding(2) var<storage, read_write> sorted4: array<vec4<f32>>;
 // The GridList values before grid_order_copy orders each cell (a copy; the buffer is the
 // counting build's slot ranks, free by then).
@@ -121,11 +120,10 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
         place += select(0u, 1u, unordered[k] < slot);
     }
     grid_values[place] = slot;
-    // Only the fields the step reads before it writes them: the SPH passes fill in density,
-    // pressure and force (on llvmpipe a load costs per component, used or not).
-    sorted4[3u * place] = vec4<f32>(pool[slot].position, 0.0);
-    sorted4[3u * place + 1u] = vec4<f32>(pool[slot].velocity, 0.0);
-    sorted4[3u * place + 2u] = vec4<f32>(vec3<f32>(0.0), pool[slot].lifetime);
+    // Only the fields the step reads before it writes them: the density pass fills in density
+    // and pressure (on llvmpipe a load costs per component, used or not).
+    sorted4[2u * place] = vec4<f32>(pool[slot].position, 0.0);
+    sorted4[2u * place + 1u] = vec4<f32>(pool[slot].velocity, 0.0);
 }
 
 // One invocation: the indirect dispatch sizes over the density groups, narrow and wide.

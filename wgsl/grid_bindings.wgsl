@@ -5,7 +5,6 @@
 
 @group(0) @binding(0) var<uniform> u: SimUniforms;
 @group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
-@group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
 @group(0) @binding(4) var<storage, read_write> grid_keys: array<u32>;
 @group(0) @binding(5) var<storage, read_write> grid_values: array<u32>;
 // StartIndexList: where each cell's particles start in the sorted GridList, num_cells + 1

@@ -31,15 +31,15 @@ fn bounce(v: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return v;
 }
 
-// Sorted particle i with the force just summed for it (`p.force`, N/m^3) and the lifetime it
-// started the step with, integrated over u.dt and written to its slot. One exit for every
-// path.
-fn integrate(i: u32, p: Particle) {
+// Sorted particle i (`p`) with the force just summed for it (N/m^3), integrated over u.dt and
+// written to its slot, with the lifetime it started the step with there less u.dt. One exit
+// for every path.
+fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
     var position = p.position;
     let density = p.density;
     var velocity = p.velocity;
-    let lifetime = p.lifetime - u.dt;
     let slot = grid_values[i];
+    let lifetime = pool[3u * slot + 2u].w - u.dt;
 
     var gone = !(lifetime > 0.0);
     if (!gone) {
@@ -47,7 +47,7 @@ fn integrate(i: u32, p: Particle) {
         let external_force = u.buoyancy * (density - u.rest_density) * u.gravity + u.wind;
         // Drag toward still air (SimParams.air_drag; 0 in the seed's model) as an
         // acceleration.
-        let acceleration = (p.force + external_force) / density - u.air_drag * velocity;
+        let acceleration = (force + external_force) / density - u.air_drag * velocity;
         velocity += u.dt * acceleration;
         position += u.dt * velocity;
 
@@ -83,5 +83,5 @@ fn integrate(i: u32, p: Particle) {
     }
     pool[3u * slot] = vec4<f32>(position, density);
     pool[3u * slot + 1u] = vec4<f32>(velocity, p.pressure);
-    pool[3u * slot + 2u] = vec4<f32>(p.force, select(lifetime, 0.0, gone));
+    pool[3u * slot + 2u] = vec4<f32>(force, select(lifetime, 0.0, gone));
 }

@@ -8,8 +8,8 @@
 
 // ParticlePoolSorted in particle.wgsl's vec4 view: one load brings two fields (on llvmpipe
 // every load of another invocation's data is a loop over the SIMD lanes, and the
-// field-by-field loads of a Particle were four). Read only: the results go to ParticlePool.
-@group(0) @binding(2) var<storage, read> sorted: array<ParticleVec4s>;
+// field-by-field loads were four). Read only: the results go to ParticlePool.
+@group(0) @binding(2) var<storage, read> sorted: array<SortedVec4s>;
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(24) var<storage, read> list_refs: array<vec2<u32>>;  // sph_density.wgsl
 // The neighbour list (sph_search.wgsl) in vec2: a group's slot as (first, lanes 0 and 1),
@@ -73,8 +73,8 @@ fn internal_force(terms: PairTerms) -> vec3<f32> {
 
 // Stage 8 for sorted particle i (read as `me`) once its pair sums are complete.
 fn finish(i: u32, me: ForceInput, sums: PairTerms) {
-    integrate(i, Particle(me.position, me.density, me.velocity, me.pressure,
-                          internal_force(sums), sorted[i].lifetime));
+    integrate(i, SortedParticle(me.position, me.density, me.velocity, me.pressure),
+              internal_force(sums));
 }
 
 // The force of each particle whose group's list fit, over that list, and its integration. The

@@ -9,7 +9,7 @@
 // ParticlePoolSorted. The candidate loop reads only `position`, a vec3 (on llvmpipe a load
 // costs a bounds check per component and SIMD lane, used or not); the pass writes `density`
 // and `pressure` of its own particles, which no invocation reads here.
-@group(0) @binding(2) var<storage, read_write> sorted: array<Particle>;
+@group(0) @binding(2) var<storage, read_write> sorted: array<SortedParticle>;
 // Per sorted particle, its reference into the neighbour list (sph_search.wgsl).
 @group(0) @binding(24) var<storage, read_write> list_refs: array<vec2<u32>>;
 @group(0) @binding(19) var<storage, read_write> neighbours: array<vec4<u32>>;
