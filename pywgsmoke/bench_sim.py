@@ -24,6 +24,7 @@ _STAGE_OF = {
     "grid_order_copy": "grid_particle_find_start",
     "group_dispatch_args": "grid_particle_find_start",
     "simulate_particle_density_wide": "simulate_particle_density",
+    "simulate_particle_density_four": "simulate_particle_density",
     "dense_dispatch_args": "simulate_particle",
     "simulate_particle_groups": "simulate_particle",
     "dead_return": "simulate_particle",

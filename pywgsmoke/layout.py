@@ -61,6 +61,7 @@ COUNTERS_DTYPE = np.dtype(
         ("dense_groups", "<u4"),
         ("high_water", "<u4"),
         ("wide_groups", "<u4"),
+        ("four_groups", "<u4"),
     ]
 )
 

@@ -60,10 +60,11 @@ _B_RELEASED = 16
 _B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
 _B_LIST_REFS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_DENSE_ARGS_OUT = 24, 25, 26, 27
 _B_POOL_ARGS = 28
-_B_WIDE_ARGS_OUT, _B_WIDE_ARGS = 31, 32
+_B_WIDE_ARGS_OUT, _B_WIDE_ARGS, _B_FOUR_ARGS_OUT = 31, 32, 33
 
-# entry point -> (shader file, bindings it uses). Auto layouts hold only what an entry point
-# uses, so each bind group is made from its own list.
+# kernel -> (shader file, bindings it uses). Auto layouts hold only what an entry point uses,
+# so each bind group is made from its own list. A kernel is the entry point of its name, but
+# for the variants in _VARIANTS.
 _KERNELS = {
     "emit_reserve": ("emit.wgsl", (_B_UNIFORMS, _B_COUNTERS, _B_POOL_ARGS)),
     "emit_particle": ("emit.wgsl", (_B_UNIFORMS, _B_POOL, _B_DEAD, _B_COUNTERS, _B_EMIT_POINTS)),
@@ -79,8 +80,13 @@ _KERNELS = {
         _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
     "grid_scatter": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELLS, _B_SLOT_CELL, _B_SLOT_RANK)),
-    "group_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_GROUP_ARGS_OUT, _B_WIDE_ARGS_OUT)),
+    "group_dispatch_args": ("grid.wgsl", (
+        _B_COUNTERS, _B_GROUP_ARGS_OUT, _B_WIDE_ARGS_OUT, _B_FOUR_ARGS_OUT)),
     "simulate_particle_density": ("sph_density.wgsl", (
+        _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_GROUPS,
+        _B_GROUP_ARGS, _B_LIST_REFS, _B_COUNTERS, _B_DENSE_GROUPS)),
+    # The same entry point for the groups of at most GROUP_SIZE (their list and dispatch).
+    "simulate_particle_density_four": ("sph_density.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_GROUPS,
         _B_GROUP_ARGS, _B_LIST_REFS, _B_COUNTERS, _B_DENSE_GROUPS)),
     "simulate_particle_density_wide": ("sph_density.wgsl", (
@@ -95,6 +101,13 @@ _KERNELS = {
         _B_RELEASED, _B_SPHERES)),
     # The end of every step: released slots back to DeadList, in slot order.
     "dead_return": ("dead.wgsl", (_B_DEAD, _B_COUNTERS, _B_RELEASED)),
+}
+
+# kernel -> (entry point, its own override constants, buffers in place of the shared ones by
+# binding).
+_VARIANTS = {
+    "simulate_particle_density_four": (
+        "simulate_particle_density", {"FOUR_LANES": True}, {_B_GROUP_ARGS: "four_args"}),
 }
 
 
@@ -218,7 +231,9 @@ class Simulation:
             "args": args("DispatchArgs"),
             # Density groups (up to 2 GROUP_SIZE particles of a cell or a pair of cells, the wide
             # ones from the end; grid.wgsl: grid_order_copy) and the dispatches over them.
-            "groups": gpu.storage_buffer(dev, 4 * n, label="DensityGroups"),
+            # (three lists: n entries for the groups of more than GROUP_SIZE from the front and
+            # the others from the back, then n / 4 for the wide groups; grid.wgsl)
+            "groups": gpu.storage_buffer(dev, 4 * (n + -(-n // 4)), label="DensityGroups"),
             # Per sorted particle, its reference into the neighbour list (the density pass
             # writes it, the force pass reads it; layout.LIST_SLOTS).
             "list_refs": gpu.storage_buffer(dev, 8 * n, label="NeighbourListRefs"),
@@ -227,6 +242,7 @@ class Simulation:
             "dense_args": args("DenseGroups.args"),
             "wide_args": args("DensityGroups.wide_args"),
             "group_args": args("DensityGroups.args"),
+            "four_args": args("DensityGroups.four_args"),
             "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
             "slot_rank": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_rank"),
             # A bit per slot, set when the slot is released during a step (release.wgsl;
@@ -292,7 +308,7 @@ class Simulation:
             _B_DENSE_ARGS_OUT: b["dense_args"], _B_POOL_ARGS: b["pool_args"],
             _B_WIDE_ARGS: b["wide_args"], _B_WIDE_ARGS_OUT: b["wide_args"],
             _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
-            _B_GROUP_ARGS_OUT: b["group_args"],
+            _B_GROUP_ARGS_OUT: b["group_args"], _B_FOUR_ARGS_OUT: b["four_args"],
         }
         # The switches of common.wgsl, as pipeline constants (made again with the parameters).
         p = self.params
@@ -300,10 +316,11 @@ class Simulation:
                      "NEIGHBOUR_LIST": self.neighbour_list, "SPHERE_COUNT": len(p.spheres),
                      "WIDE_CELL": self.wide_cell}
         self._kernels = {}
-        for entry, (file, bindings) in _KERNELS.items():
-            pipeline = gpu.compute_pipeline(self.device, file, entry, constants)
-            group = gpu.bind_group(self.device, pipeline, 0, {k: by_binding[k] for k in bindings})
-            self._kernels[entry] = (pipeline, group)
+        for kernel, (file, bindings) in _KERNELS.items():
+            entry, own, swapped = _VARIANTS.get(kernel, (kernel, {}, {}))
+            pipeline = gpu.compute_pipeline(self.device, file, entry, {**constants, **own})
+            buffers = {k: b[swapped[k]] if k in swapped else by_binding[k] for k in bindings}
+            self._kernels[kernel] = (pipeline, gpu.bind_group(self.device, pipeline, 0, buffers))
 
     def _uniforms(self, dt: float, emission: EmissionStep) -> np.ndarray:
         p = self.params
@@ -547,7 +564,8 @@ class Simulation:
     def _grid_particle_find_start(self, encoder, timer):
         counting = self.params.grid_sort == "counting"
         encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
-        encoder.clear_buffer(self.buffers["counters"], counters_offset("wide_groups"), 4)
+        # wide_groups and four_groups, side by side
+        encoder.clear_buffer(self.buffers["counters"], counters_offset("wide_groups"), 8)
         if counting:  # its prefix sum is the StartIndexList already
             self._dispatch(encoder, timer, "grid_scatter", indirect="pool_args")
         else:
@@ -563,6 +581,7 @@ class Simulation:
     def _simulate_particle_density(self, encoder, timer):
         encoder.clear_buffer(self.buffers["counters"], counters_offset("dense_groups"), 4)
         self._dispatch(encoder, timer, "simulate_particle_density", indirect="group_args")
+        self._dispatch(encoder, timer, "simulate_particle_density_four", indirect="four_args")
         self._dispatch(encoder, timer, "simulate_particle_density_wide", indirect="wide_args")
 
     def _simulate_particle(self, encoder, timer):

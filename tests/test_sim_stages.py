@@ -32,11 +32,18 @@ NO_WIDE = 1 << 30
 def dense_groups_of(sim) -> tuple[np.ndarray, int]:
     """(the first sorted index of every density group, narrow then wide; how many of them
     went to the force pass's grid search)."""
+    eight, four, wide = group_lists(sim)
+    return np.concatenate([eight, four, wide]), int(sim.read_counters()["dense_groups"])
+
+
+def group_lists(sim) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The density groups' three lists (grid.wgsl: grid_order_copy), each sorted: the groups
+    of more than GROUP_SIZE, those of at most GROUP_SIZE, the wide ones."""
     c = sim.read_counters()
+    n = sim.capacity
     listed = sim.read_buffer("groups", np.uint32)
-    firsts = np.concatenate([listed[:int(c["groups"])],
-                             listed[len(listed) - int(c["wide_groups"]):]])
-    return firsts, int(c["dense_groups"])
+    return (np.sort(listed[:int(c["groups"])]), np.sort(listed[n - int(c["four_groups"]):n]),
+            np.sort(listed[n:n + int(c["wide_groups"])]))
 
 
 def group_ranges(starts: np.ndarray, dims_x: int, wide_cell: int) -> list[tuple[int, int]]:
@@ -185,14 +192,11 @@ def test_counting_and_bitonic_builds_agree(device):
         cells = sim.read_buffer("cell_starts", np.uint32, sim.params.num_cells + 1)
         args = sim.read_buffer("args", DISPATCH_ARGS_DTYPE, 1)[0]
         copy = sim.read_buffer("sorted", SORTED_DTYPE, n)
-        listed = sim.read_buffer("groups", np.uint32)
-        groups = np.sort(listed[:int(c["groups"])])
-        wide = np.sort(listed[len(listed) - int(c["wide_groups"]):])
-        group_args = sim.read_buffer("group_args", DISPATCH_ARGS_DTYPE, 1)[0]
-        wide_args = sim.read_buffer("wide_args", DISPATCH_ARGS_DTYPE, 1)[0]
-        assert group_args["count"] == len(groups) and wide_args["count"] == len(wide)
-        results[grid_sort] = (int(c["dead"]), n, keys, cells, values, tuple(args), copy, groups,
-                              wide)
+        eight, four, wide = group_lists(sim)
+        for name, listed in (("group_args", eight), ("four_args", four), ("wide_args", wide)):
+            assert sim.read_buffer(name, DISPATCH_ARGS_DTYPE, 1)[0]["count"] == len(listed)
+        results[grid_sort] = (int(c["dead"]), n, keys, cells, values, tuple(args), copy, eight,
+                              four, wide)
     a, b = results["bitonic"], results["counting"]
     assert a[0] == b[0] and a[1] == b[1] == 600
     np.testing.assert_array_equal(a[2], b[2])
@@ -212,13 +216,16 @@ def test_counting_and_bitonic_builds_agree(device):
     wide = [s for lo, hi in cells if hi - lo >= wide_cell
             for s in range(lo, hi, 2 * GROUP_SIZE)]
     ranges = group_ranges(a[3], sim.params.grid_dims[0], wide_cell)
-    narrow = sorted(s for lo, hi in ranges for s in range(lo, hi, 2 * GROUP_SIZE)
+    narrow = sorted((s, hi) for lo, hi in ranges for s in range(lo, hi, 2 * GROUP_SIZE)
                     if s not in set(wide))
-    assert len(wide) > 0  # the block has cells that full
-    np.testing.assert_array_equal(a[7], np.array(narrow))
-    np.testing.assert_array_equal(a[8], np.array(wide))
-    np.testing.assert_array_equal(b[7], a[7])
-    np.testing.assert_array_equal(b[8], a[8])
+    # The narrow ones in two lists: more than GROUP_SIZE particles to the group's end, or not.
+    eight = [s for s, end in narrow if s + GROUP_SIZE < end]
+    four = [s for s, end in narrow if s + GROUP_SIZE >= end]
+    assert len(wide) > 0 and len(eight) > 0 and len(four) > 0  # the block has all kinds
+    for r in (a, b):
+        np.testing.assert_array_equal(r[7], np.array(eight))
+        np.testing.assert_array_equal(r[8], np.array(four))
+        np.testing.assert_array_equal(r[9], np.array(wide))
 
 
 # ---------------------------------------------------------------------------------------------

@@ -6,11 +6,12 @@ Measures with GPU timestamps (wall clock where the adapter has none):
 - Copy bandwidth: a shader copying vec4s from one storage buffer to another (bytes read plus
   bytes written), and copy_buffer_to_buffer.
 Then runs the `bench sim` scenario and counts what the density and force passes really
-evaluate (numpy replays their searches): the density pass tests every candidate of a group's
-rows against the group's four vec4 lanes (counted as 4 lane-pairs, whether a lane holds a
-particle or not; the useful share is printed too), the force pass every listed neighbour
-pair, at FLOPS_DENSITY / FLOPS_FORCE flops a pair (counted from wgsl/sph_density.wgsl and
-wgsl/sph.wgsl below).
+evaluate (numpy replays their searches): the density passes test every candidate of a group's
+rows against the group's lanes (eight, two vec4, or four for a group of up to four; counted
+whether a lane holds a particle or not, the useful share printed too), the force pass every
+listed neighbour pair and integrates each particle, at FLOPS_DENSITY / FLOPS_FORCE flops a
+pair and FLOPS_INTEGRATE a particle (counted from wgsl/sph_density.wgsl, wgsl/sph.wgsl and
+wgsl/integrate.wgsl below).
 
     .venv/bin/python tools/ceiling.py [--particles 50000] [--json]
 """
@@ -177,17 +178,35 @@ def _row_ranges(lo3, hi3, cells, params, starts, dy, dz):
     return np.where(ok, first, 0), np.where(ok, end, 0)
 
 
+def _group_ends(key: np.ndarray, starts: np.ndarray, dims_x: int, wide_cell: int = 8):
+    """Per sorted particle, the end of the range its density group is cut from
+    (wgsl/group_range.wgsl: its cell and the x-neighbour of its pair, or the cell alone) and
+    that range's start."""
+    lo, hi = starts[key], starts[key + 1]
+    x = key % dims_x
+    even = (x & 1) == 0
+    partner = np.where(even, key + 1, key - 1)
+    has_pair = (x | 1) < dims_x
+    partner = np.where(has_pair, partner, key)
+    plo, phi = starts[partner], starts[partner + 1]
+    pair = has_pair & (hi - lo < wide_cell) & (phi - plo < wide_cell)
+    return np.where(pair, np.minimum(lo, plo), lo), np.where(pair, np.maximum(hi, phi), hi), \
+        hi - lo >= wide_cell
+
+
 def density_lane_pairs(pos: np.ndarray, params) -> tuple[int, int]:
-    """(lane-pairs the density pass evaluates, of which lanes holding a particle): every
-    candidate of a group's rows against its 4 lanes."""
+    """(lane-pairs the density passes evaluate, of which lanes holding a particle): every
+    candidate of a group's rows against its lanes: 8 for a group of more than four and for a
+    wide group, 4 for the others (the FOUR_LANES pipeline)."""
     cells, key, spos, starts = _grid(pos, params)
     n = len(pos)
-    place = np.arange(n) - starts[key]
-    firsts = np.flatnonzero(place % 4 == 0)
-    size = np.minimum(starts[key[firsts] + 1] - firsts, 4)
+    range_lo, range_hi, wide = _group_ends(key, starts, int(params.grid_dims[0]))
+    firsts = np.flatnonzero((np.arange(n) - range_lo) % 8 == 0)
+    size = np.minimum(range_hi[firsts] - firsts, 8)
+    lanes = np.where((size > 4) | wide[firsts], 8, 4)
     lo3 = np.full((len(firsts), 3), np.inf)
     hi3 = np.full((len(firsts), 3), -np.inf)
-    for k in range(4):
+    for k in range(8):
         p = spos[np.minimum(firsts + k, firsts + size - 1)]
         lo3, hi3 = np.minimum(lo3, p), np.maximum(hi3, p)
     reach = params.cells_per_h
@@ -196,7 +215,7 @@ def density_lane_pairs(pos: np.ndarray, params) -> tuple[int, int]:
         for dy in range(-reach, reach + 1):
             first, end = _row_ranges(lo3, hi3, cells[firsts], params, starts, dy, dz)
             candidates += end - first
-    return int(4 * candidates.sum()), int((size * candidates).sum())
+    return int((lanes * candidates).sum()), int((size * candidates).sum())
 
 
 def neighbour_pairs(pos: np.ndarray, params) -> int:
@@ -244,12 +263,17 @@ def main(argv=None) -> int:
         "density_useful_pairs": useful,
         "force_pairs": pairs,
     }
-    # The two passes themselves (bench_sim's stage times also hold the smaller passes around
-    # them).
+    # The passes themselves (bench_sim's stage times also hold the smaller passes around
+    # them): the three density pipelines, and the force passes.
     n = args.particles
-    for name, work in (("simulate_particle_density", lane_pairs * FLOPS_DENSITY),
-                       ("simulate_particle", pairs * FLOPS_FORCE + n * FLOPS_INTEGRATE)):
-        ms = sim["passes"].get(name)
+    passes = sim["passes"]
+    for name, work, parts in (
+            ("simulate_particle_density", lane_pairs * FLOPS_DENSITY,
+             ("simulate_particle_density", "simulate_particle_density_four",
+              "simulate_particle_density_wide")),
+            ("simulate_particle", pairs * FLOPS_FORCE + n * FLOPS_INTEGRATE,
+             ("simulate_particle", "simulate_particle_groups"))):
+        ms = sum(passes.get(part, 0.0) for part in parts)
         if ms:
             achieved = work / (ms * 1e-3) / 1e9
             result[name] = {"ms": ms, "gflops": achieved, "fraction_of_fma": achieved / gflops}

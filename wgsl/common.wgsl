@@ -18,6 +18,7 @@ struct Counters {
     dense_groups: atomic<u32>,  // groups whose list did not fit (sph_density.wgsl)
     high_water: atomic<u32>,  // slots [0, high_water) are all ever handed out since the reset
     wide_groups: atomic<u32>, // wide density groups listed this frame (grid.wgsl)
+    four_groups: atomic<u32>, // density groups of at most GROUP_SIZE listed this frame
 }
 
 // Indirect dispatch arguments over the particles inside the grid, written on the GPU after
@@ -87,6 +88,9 @@ override SPHERE_COUNT: u32 = 0u;        // sphere obstacles in use (at most MAX_
 // (sph_density.wgsl): that dense, their lists would not fit. (Simulation.wide_cell; a test
 // turns it off to compare.)
 override WIDE_CELL: u32 = 8u;
+// The density pipeline for groups of at most GROUP_SIZE particles (sph_density.wgsl): one vec4
+// of lanes, the second vec4's arithmetic and list stores compiled out.
+override FOUR_LANES: bool = false;
 
 const INVALID: u32 = 0xffffffffu;
 

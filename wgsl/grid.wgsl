@@ -7,13 +7,17 @@
 
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(11) var<storage, read_write> args_out: DispatchArgs;
-// The density groups: the sorted index where each starts (sph.wgsl reads them; see
-// grid_order_copy), Counters.groups of them, and the indirect dispatch over them.
+// The density groups by the sorted index where each starts (sph_density.wgsl reads them; see
+// grid_order_copy), in three lists of one buffer of capacity + capacity / 4 entries (u.capacity
+// = n): the groups of more than GROUP_SIZE particles from 0 up (Counters.groups of them, at
+// most n / 5), those of at most GROUP_SIZE from n - 1 down (Counters.four_groups; with the
+// first list at most n together, a particle a group at least) and the wide groups from n up
+// (Counters.wide_groups, at most n / 4: a wide cell of s >= 8 particles has ceil(s / 8) <= s / 4
+// groups). The indirect dispatches over each list.
 @group(0) @binding(21) var<storage, read_write> groups: array<u32>;
 @group(0) @binding(23) var<storage, read_write> group_args_out: DispatchArgs;
-// The wide groups (cells of WIDE_CELL or more particles cut into runs of 2 GROUP_SIZE), from
-// the end of `groups` backwards, Counters.wide_groups of them, and the dispatch over them.
 @group(0) @binding(31) var<storage, read_write> wide_args_out: DispatchArgs;
+@group(0) @binding(33) var<storage, read_write> four_args_out: DispatchArgs;
 // ParticlePoolSorted (SortedParticle) as two vec4 a particle, for the copy in grid_order_copy:
 // two stores instead of one per field (on llvmpipe each is a loop over the SIMD lanes).
 @group(0) @binding(2) var<storage, read_write> sorted4: array<vec4<f32>>;
@@ -89,7 +93,8 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
 // The same pass lists the density groups: each group range (group_range.wgsl: a cell, or a
 // pair of x-neighbour cells) cut into runs of 2 GROUP_SIZE from its start (the last run may be
 // shorter), so every particle is in exactly one; the runs of a cell of WIDE_CELL or more
-// particles (the wide groups) listed from the end.
+// particles (the wide groups) in a list of their own, the other groups by size: one vec4 of
+// lanes or two (sph_density.wgsl: a pipeline for each).
 // The list's order follows the atomics, which changes no result (each group's depend on its
 // particles only) but matters for speed: invocations next to each other in the sorted order
 // append next to each other, so the density pass's neighbouring invocations search
@@ -107,11 +112,14 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
     let key = grid_keys[i];
     let range = vec2<u32>(starts[key], starts[key + 1u]);
     let wide = range.y - range.x >= WIDE_CELL;
-    if ((i - group_range(key, range).x) % (2u * GROUP_SIZE) == 0u) {
+    let from_range = group_range(key, range);
+    if ((i - from_range.x) % (2u * GROUP_SIZE) == 0u) {
         if (wide) {
-            groups[arrayLength(&groups) - 1u - atomicAdd(&counters.wide_groups, 1u)] = i;
-        } else {
+            groups[u.capacity + atomicAdd(&counters.wide_groups, 1u)] = i;
+        } else if (i + GROUP_SIZE < from_range.y) {  // sph_search.wgsl: group_lanes' `eight`
             groups[atomicAdd(&counters.groups, 1u)] = i;
+        } else {
+            groups[u.capacity - 1u - atomicAdd(&counters.four_groups, 1u)] = i;
         }
     }
     let slot = unordered[i];
@@ -126,9 +134,10 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
     sorted4[2u * place + 1u] = vec4<f32>(pool[slot].velocity, 0.0);
 }
 
-// One invocation: the indirect dispatch sizes over the density groups, narrow and wide.
+// One invocation: the indirect dispatch sizes over the three lists of density groups.
 @compute @workgroup_size(1)
 fn group_dispatch_args() {
     group_args_out = dispatch_over(atomicLoad(&counters.groups));
     wide_args_out = dispatch_over(atomicLoad(&counters.wide_groups));
+    four_args_out = dispatch_over(atomicLoad(&counters.four_groups));
 }

@@ -14,14 +14,16 @@
 @group(0) @binding(24) var<storage, read_write> list_refs: array<vec2<u32>>;
 @group(0) @binding(19) var<storage, read_write> neighbours: array<vec4<u32>>;
 // The density groups (grid.wgsl: grid_order_copy): the sorted index of each group's first
-// particle, group_args.count of them.
+// particle, in three lists; group_args.count of them in the list of this pipeline's kind
+// (FOUR_LANES: the groups of at most GROUP_SIZE, from u.capacity - 1 down; else the bigger
+// ones, from 0 up).
 @group(0) @binding(21) var<storage, read> groups: array<u32>;
 @group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
 // The groups whose list does not fit, by their first sorted index, Counters.dense_groups of
 // them: the force pass searches the grid for those (sph.wgsl: simulate_particle_groups).
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read_write> dense_groups: array<u32>;
-// The wide groups (grid.wgsl), from the end of `groups`, wide_args.count of them.
+// The wide groups (grid.wgsl), from u.capacity on in `groups`, wide_args.count of them.
 @group(0) @binding(32) var<storage, read> wide_args: DispatchArgs;
 
 // What candidate q (world m) adds to the density sums of four lanes at (px, py, pz): (h^2 -
@@ -116,6 +118,9 @@ fn lane_bits(ids: vec4<u32>, valid: vec4<bool>, first: u32, bits: vec4<u32>) -> 
 // more time). The rows searched cover the group's bounding box grown by h, a superset of each
 // particle's own search in the same order; the candidates beyond h add exactly 0, so every
 // sum is the one the particle's own search gives, to the bit.
+// Two pipelines of this entry point: FOUR_LANES for the groups of at most GROUP_SIZE (half the
+// groups of the bench cube), with the second vec4 of lanes compiled out, a fifth less time a
+// group; the other for the groups of more, whose second vec4 is never empty.
 @compute @workgroup_size(SIM_WORKGROUP)
 fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                              @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -123,16 +128,23 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     if (g >= group_args.count) {
         return;
     }
-    let first = groups[g];
+    var first: u32;
+    if (FOUR_LANES) {
+        first = groups[u.capacity - 1u - g];
+    } else {
+        first = groups[g];
+    }
     let p0 = sorted[first].position;
     let c = cell_coords(p0);
-    // More than four (lanes.eight): the list's eight-lane slots (sph_search.wgsl).
+    // More than four: the list's eight-lane slots (sph_search.wgsl). grid_order_copy sorted
+    // the groups by the same test as group_lanes' `eight`; as a constant, it compiles out
+    // what the other kind needs.
     let lanes = group_lanes(first, cell_index(c));
     let ids = lanes.ids;
     let valid = lanes.valid;
     let ids2 = lanes.ids2;
     let valid2 = lanes.valid2;
-    let eight = lanes.eight;
+    let eight = !FOUR_LANES;
     let at = lane_positions(lanes, p0);
     let h2 = vec4<f32>(u.h2);
     let dims = vec3<i32>(u.grid_dims);
@@ -168,9 +180,11 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                     let w = poly6_lanes(at.px, at.py, at.pz, q, h2);
                     sum += w.cube;
                     bits |= select(vec4<u32>(0u), bit, w.r2 < h2);
-                    let w2 = poly6_lanes(at.qx, at.qy, at.qz, q, h2);
-                    sum2 += w2.cube;
-                    bits2 |= select(vec4<u32>(0u), bit, w2.r2 < h2);
+                    if (!FOUR_LANES) {
+                        let w2 = poly6_lanes(at.qx, at.qy, at.qz, q, h2);
+                        sum2 += w2.cube;
+                        bits2 |= select(vec4<u32>(0u), bit, w2.r2 < h2);
+                    }
                 }
                 if (listed) {
                     // Written whether the window holds a neighbour or not (at the next free
@@ -191,10 +205,9 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
                     let lanes2 = vec4<u32>(window, lb2.x | (lb2.y << 16u), window,
                                            lb2.z | (lb2.w << 16u));
                     let to = select(select(k, 2u * k, eight), k / 2u, single);
-                    // The second half first, where the first half's store then lands too
-                    // (or at the four-lane layout's spare) when the group has no eight lanes.
-                    neighbours[base + select(select(NEIGHBOUR_ENTRIES - 1u, to, single),
-                                             to + 1u, eight)] = lanes2;
+                    if (eight) {
+                        neighbours[base + to + 1u] = lanes2;
+                    }
                     neighbours[base + to] = select(slot_lanes, pair, single);
                     let held = lb != vec4<u32>(0u);
                     let held2 = lb2 != vec4<u32>(0u);
@@ -241,7 +254,7 @@ fn simulate_particle_density_wide(@builtin(global_invocation_id) gid: vec3<u32>,
     if (g >= wide_args.count) {
         return;
     }
-    let first = groups[arrayLength(&groups) - 1u - g];
+    let first = groups[u.capacity + g];
     let p0 = sorted[first].position;
     let c = cell_coords(p0);
     // A wide cell is its own group range: the group ends with the cell, eight on at most.
