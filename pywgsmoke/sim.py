@@ -166,7 +166,7 @@ class Simulation:
     #: Cells of at least this many particles are searched in wide groups of eight
     #: (sph_density.wgsl; the same sums either way). Tests set it high to compare the paths;
     #: set_params applies a change.
-    wide_cell: int = 8
+    wide_cell: int = 10
 
     def __init__(self, params: SimParams | None = None, device=None):
         self.params = params if params is not None else SimParams()

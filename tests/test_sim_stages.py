@@ -516,7 +516,7 @@ def decode_neighbour_list(sim, n):
 
 def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
 
-    sim = make(device, wide_cell=NO_WIDE)  # the few cells of eight would have no list
+    sim = make(device, wide_cell=NO_WIDE)  # the few cells of ten or more would have no list
     n = 500
     pos, vel, life = block(sim, n, seed=7)
     sim.set_particles(pos, vel, life)
@@ -632,8 +632,9 @@ def test_dense_groups_beside_listed_particles(device):
 
 
 def test_wide_groups_give_the_narrow_sums(device):
-    # Cells of eight or more particles get wide density groups (eight lanes, no list): the same
-    # densities, pressures and forces to the bit as groups of four, in a clump and around it.
+    # Cells of wide_cell or more particles get wide density groups (eight lanes, no list): the
+    # same densities, pressures and forces to the bit as the narrow groups, in a clump and
+    # around it (8 here: more cells than the default's 10).
     rng = np.random.default_rng(17)
     clump = (np.array([0.1, 0.8, -0.1]) + rng.standard_normal((700, 3)) * 0.04).astype(np.float32)
     vel = (rng.standard_normal(clump.shape) * 0.1).astype(np.float32)

@@ -178,7 +178,7 @@ def _row_ranges(lo3, hi3, cells, params, starts, dy, dz):
     return np.where(ok, first, 0), np.where(ok, end, 0)
 
 
-def _group_ends(key: np.ndarray, starts: np.ndarray, dims_x: int, wide_cell: int = 8):
+def _group_ends(key: np.ndarray, starts: np.ndarray, dims_x: int, wide_cell: int):
     """Per sorted particle, the end of the range its density group is cut from
     (wgsl/group_range.wgsl: its cell and the x-neighbour of its pair, or the cell alone) and
     that range's start."""
@@ -198,9 +198,12 @@ def density_lane_pairs(pos: np.ndarray, params) -> tuple[int, int]:
     """(lane-pairs the density passes evaluate, of which lanes holding a particle): every
     candidate of a group's rows against its lanes: 8 for a group of more than four and for a
     wide group, 4 for the others (the FOUR_LANES pipeline)."""
+    from pywgsmoke.sim import Simulation
+
     cells, key, spos, starts = _grid(pos, params)
     n = len(pos)
-    range_lo, range_hi, wide = _group_ends(key, starts, int(params.grid_dims[0]))
+    range_lo, range_hi, wide = _group_ends(key, starts, int(params.grid_dims[0]),
+                                          Simulation.wide_cell)
     firsts = np.flatnonzero((np.arange(n) - range_lo) % 8 == 0)
     size = np.minimum(range_hi[firsts] - firsts, 8)
     lanes = np.where((size > 4) | wide[firsts], 8, 4)

@@ -87,7 +87,7 @@ override SPHERE_COUNT: u32 = 0u;        // sphere obstacles in use (at most MAX_
 // Cells of at least this many particles are searched in wide groups of 2 GROUP_SIZE
 // (sph_density.wgsl): that dense, their lists would not fit. (Simulation.wide_cell; a test
 // turns it off to compare.)
-override WIDE_CELL: u32 = 8u;
+override WIDE_CELL: u32 = 10u;
 // The density pipeline for groups of at most GROUP_SIZE particles (sph_density.wgsl): one vec4
 // of lanes, the second vec4's arithmetic and list stores compiled out.
 override FOUR_LANES: bool = false;
