@@ -57,9 +57,9 @@ COUNTERS_DTYPE = np.dtype(
         ("emit_base", "<u4"),
         ("emitted", "<u4"),
         ("killed", "<u4"),
+        ("high_water", "<u4"),
         ("groups", "<u4"),
         ("dense_groups", "<u4"),
-        ("high_water", "<u4"),
         ("wide_groups", "<u4"),
         ("four_groups", "<u4"),
     ]

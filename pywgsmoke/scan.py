@@ -68,15 +68,11 @@ class PrefixScan:
         """(buffer, byte offset) of the sum of all elements, after encode()."""
         return self.raw[-1], 0
 
-    def encode(self, encoder, timer=None) -> None:
-        """Record the passes."""
+    def encode(self, recorder) -> None:
+        """Record the levels through a :class:`pywgsmoke.gpu.PassRecorder` (one compute pass
+        for all, or a timed pass each under ``label``)."""
         for pipeline, group, groups in self._passes:
-            cpass = timer.compute_pass(encoder, self.label) if timer else \
-                encoder.begin_compute_pass(label=self.label)
-            cpass.set_pipeline(pipeline)
-            cpass.set_bind_group(0, group)
-            cpass.dispatch_workgroups(groups)
-            cpass.end()
+            recorder.dispatch(self.label, pipeline, group, (groups,))
 
 
 def exclusive_scan(values: np.ndarray, device=None) -> tuple[np.ndarray, int]:
@@ -91,7 +87,9 @@ def exclusive_scan(values: np.ndarray, device=None) -> tuple[np.ndarray, int]:
     dst = gpu.storage_buffer(device, values.nbytes)
     scan = PrefixScan(device, len(values), src, dst)
     encoder = device.create_command_encoder()
-    scan.encode(encoder)
+    recorder = gpu.PassRecorder(encoder)
+    scan.encode(recorder)
+    recorder.close()
     device.queue.submit([encoder.finish()])
     out = gpu.download(device, dst, np.uint32, len(values))
     buf, offset = scan.total

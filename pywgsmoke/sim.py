@@ -175,6 +175,7 @@ class Simulation:
         self.device = device if device is not None else gpu.get_device()
         self.capacity = self.params.max_particles
         self._check_device_limits()
+        self._uniform_base = None  # (params, SimUniforms) made from them; see _uniforms
 
         from .sort import BitonicSorter
 
@@ -323,32 +324,40 @@ class Simulation:
             self._kernels[kernel] = (pipeline, gpu.bind_group(self.device, pipeline, 0, buffers))
 
     def _uniforms(self, dt: float, emission: EmissionStep) -> np.ndarray:
+        """SimUniforms for one step: the parameters' part made once per set of parameters
+        (a numpy struct of 40 fields and the emitter's basis cost 0.1 ms a step), the step's
+        own fields filled in."""
         p = self.params
-        u = np.zeros((), SIM_UNIFORMS_DTYPE)
-        h = p.smoothing_radius
-        axis, eu, ev = disc_basis(p.emit_velocity)
-        u["domain_min"], u["domain_max"] = p.domain_min, p.domain_max
-        u["cell_size"], u["particle_mass"] = p.cell_size, p.particle_mass
-        u["cell_reach"] = p.cells_per_h
-        u["air_drag"] = p.air_drag
-        u["grid_dims"], u["num_cells"] = p.grid_dims, p.num_cells
-        u["gravity"], u["dt"], u["wind"] = p.gravity, dt, p.wind
-        u["rest_density"], u["stiffness"], u["viscosity"] = p.rest_density, p.stiffness, p.viscosity
-        u["buoyancy"], u["restitution"] = p.buoyancy, p.restitution
-        u["h"], u["h2"] = h, h * h
-        for name, value in kernel_constants(h).items():
-            u[name] = value
-        u["capacity"] = self.capacity
-        u["emitter_center"], u["emitter_radius"] = p.emitter_position, p.emitter_radius
-        u["emitter_velocity"], u["emit_jitter"] = p.emit_velocity, p.emit_jitter
-        u["emitter_u"], u["emitter_v"] = eu, ev
-        u["lifetime"], u["lifetime_jitter"] = p.lifetime, p.lifetime_jitter
+        if self._uniform_base is None or self._uniform_base[0] is not p:
+            u = np.zeros((), SIM_UNIFORMS_DTYPE)
+            h = p.smoothing_radius
+            axis, eu, ev = disc_basis(p.emit_velocity)
+            u["domain_min"], u["domain_max"] = p.domain_min, p.domain_max
+            u["cell_size"], u["particle_mass"] = p.cell_size, p.particle_mass
+            u["cell_reach"] = p.cells_per_h
+            u["air_drag"] = p.air_drag
+            u["grid_dims"], u["num_cells"] = p.grid_dims, p.num_cells
+            u["gravity"], u["wind"] = p.gravity, p.wind
+            u["rest_density"], u["stiffness"] = p.rest_density, p.stiffness
+            u["viscosity"] = p.viscosity
+            u["buoyancy"], u["restitution"] = p.buoyancy, p.restitution
+            u["h"], u["h2"] = h, h * h
+            for name, value in kernel_constants(h).items():
+                u[name] = value
+            u["capacity"] = self.capacity
+            u["emitter_center"], u["emitter_radius"] = p.emitter_position, p.emitter_radius
+            u["emitter_velocity"], u["emit_jitter"] = p.emit_velocity, p.emit_jitter
+            u["emitter_u"], u["emitter_v"] = eu, ev
+            u["lifetime"], u["lifetime_jitter"] = p.lifetime, p.lifetime_jitter
+            u["seed"] = p.seed & 0xFFFFFFFF
+            u["emit_layer_points"] = len(self._emit_points)
+            u["emit_spacing"] = p.lattice_spacing
+            self._uniform_base = (p, u)
+        u = self._uniform_base[1].copy()
+        u["dt"] = dt
         u["emit_count"], u["emit_serial"] = emission.count, emission.serial & 0xFFFFFFFF
-        u["seed"] = p.seed & 0xFFFFFFFF
-        u["emit_layer_points"] = len(self._emit_points)
         u["emit_age0"] = emission.age0
         u["emit_layer_interval"] = min(emission.interval, 3.0e38)
-        u["emit_spacing"] = p.lattice_spacing
         return u
 
     def set_params(self, params: SimParams) -> None:
@@ -494,9 +503,13 @@ class Simulation:
             self.buffers["uniforms"], 0, self._uniforms(dt, emission).tobytes())
         encoder = self.device.create_command_encoder(label="simulation step")
         self._emission = emission
+        rec = gpu.PassRecorder(encoder, timer)
+        # The lists this step fills start empty (Counters, from `groups` on).
+        rec.clear_buffer(self.buffers["counters"], counters_offset("groups"), 16)
         for stage in stages:
-            getattr(self, f"_{stage}")(encoder, timer)
-        self._return_released(encoder, timer)
+            getattr(self, f"_{stage}")(rec)
+        self._return_released(rec)
+        rec.close()
         if timer is not None:
             timer.resolve(encoder)
         self.device.queue.submit([encoder.finish()])
@@ -511,89 +524,78 @@ class Simulation:
             raise ValueError(f"dt={dt!r}: allowed range (0, {MAX_DT}] s")
         return float(dt)
 
-    def _dispatch(self, encoder, timer, entry: str, groups=None, indirect: bool | str = False):
+    def _dispatch(self, rec, entry: str, groups=None, indirect: bool | str = False):
         pipeline, group = self._kernels[entry]
-        cpass = timer.compute_pass(encoder, entry) if timer else encoder.begin_compute_pass(
-            label=entry)
-        cpass.set_pipeline(pipeline)
-        cpass.set_bind_group(0, group)
-        if indirect:
-            # indirect=True: over the particles in the grid; a buffer name: its own args.
-            args = self.buffers["args" if indirect is True else indirect]
-            cpass.dispatch_workgroups_indirect(args, 0)
-        else:
-            cpass.dispatch_workgroups(*groups)
-        cpass.end()
+        # indirect=True: over the particles in the grid; a buffer name: its own args.
+        args = (self.buffers["args" if indirect is True else indirect], 0) if indirect else None
+        rec.dispatch(entry, pipeline, group, groups, args)
 
-    def _emit_particle(self, encoder, timer):
+    def _emit_particle(self, rec):
         count = self._emission.count
         if count == 0:
             return
-        self._dispatch(encoder, timer, "emit_reserve", (1, 1, 1))
-        self._dispatch(encoder, timer, "emit_particle", dispatch_size(count))
+        self._dispatch(rec, "emit_reserve", (1, 1, 1))
+        self._dispatch(rec, "emit_particle", dispatch_size(count))
 
     # Stages 2-4 have two implementations (SimParams.grid_sort): the seed's bitonic sort of
     # the GridList, and a counting sort (count per cell, prefix sum, scatter). Both end in the
     # same grid_particle_find_start, which orders each cell by slot first: the GridList,
     # StartIndexList, ParticlePoolSorted and DispatchArgs come out identical, every run.
 
-    def _grid_particle_divide(self, encoder, timer):
+    def _grid_particle_divide(self, rec):
         if self.params.grid_sort == "counting":
-            encoder.clear_buffer(self.buffers["cell_counts"])
-            self._dispatch(encoder, timer, "grid_count_divide", indirect="pool_args")
+            rec.clear_buffer(self.buffers["cell_counts"])
+            self._dispatch(rec, "grid_count_divide", indirect="pool_args")
             return
-        encoder.clear_buffer(self.buffers["counters"], counters_offset("grid"), 4)
-        self._dispatch(encoder, timer, "grid_particle_divide", indirect="pool_args")
-        self._dispatch(encoder, timer, "grid_dispatch_args", (1, 1, 1))
+        rec.clear_buffer(self.buffers["counters"], counters_offset("grid"), 4)
+        self._dispatch(rec, "grid_particle_divide", indirect="pool_args")
+        self._dispatch(rec, "grid_dispatch_args", (1, 1, 1))
 
-    def _sort_grid(self, encoder, timer):
+    def _sort_grid(self, rec):
         if self.params.grid_sort == "counting":
-            self._scan.encode(encoder, timer)
+            self._scan.encode(rec)
             # The scan is the StartIndexList already; its total is the last entry.
             total, offset = self._scan.total
-            encoder.copy_buffer_to_buffer(
+            rec.copy_buffer_to_buffer(
                 total, offset, self.buffers["counters"], counters_offset("grid"), 4)
-            encoder.copy_buffer_to_buffer(
+            rec.copy_buffer_to_buffer(
                 total, offset, self.buffers["cell_starts"], 4 * self.params.num_cells, 4)
-            self._dispatch(encoder, timer, "grid_dispatch_args", (1, 1, 1))
+            self._dispatch(rec, "grid_dispatch_args", (1, 1, 1))
             return
+        rec.close()
         self.sorter.encode(
-            encoder, self.buffers["grid_keys"], self.buffers["grid_values"],
-            (self.buffers["counters"], counters_offset("grid")), timer=timer)
+            rec.encoder, self.buffers["grid_keys"], self.buffers["grid_values"],
+            (self.buffers["counters"], counters_offset("grid")), timer=rec.timer)
 
-    def _grid_particle_find_start(self, encoder, timer):
+    def _grid_particle_find_start(self, rec):
         counting = self.params.grid_sort == "counting"
-        encoder.clear_buffer(self.buffers["counters"], counters_offset("groups"), 4)
-        # wide_groups and four_groups, side by side
-        encoder.clear_buffer(self.buffers["counters"], counters_offset("wide_groups"), 8)
         if counting:  # its prefix sum is the StartIndexList already
-            self._dispatch(encoder, timer, "grid_scatter", indirect="pool_args")
+            self._dispatch(rec, "grid_scatter", indirect="pool_args")
         else:
-            encoder.clear_buffer(self.buffers["cell_starts"])
-            self._dispatch(encoder, timer, "grid_particle_find_start", indirect=True)
+            rec.clear_buffer(self.buffers["cell_starts"])
+            self._dispatch(rec, "grid_particle_find_start", indirect=True)
         # grid_order_copy orders each cell from a copy of the GridList values, in the
         # counting build's rank buffer (free by now).
-        encoder.copy_buffer_to_buffer(
+        rec.copy_buffer_to_buffer(
             self.buffers["grid_values"], 0, self.buffers["slot_rank"], 0, 4 * self.capacity)
-        self._dispatch(encoder, timer, "grid_order_copy", indirect=True)
-        self._dispatch(encoder, timer, "group_dispatch_args", (1, 1, 1))
+        self._dispatch(rec, "grid_order_copy", indirect=True)
+        self._dispatch(rec, "group_dispatch_args", (1, 1, 1))
 
-    def _simulate_particle_density(self, encoder, timer):
-        encoder.clear_buffer(self.buffers["counters"], counters_offset("dense_groups"), 4)
-        self._dispatch(encoder, timer, "simulate_particle_density", indirect="group_args")
-        self._dispatch(encoder, timer, "simulate_particle_density_four", indirect="four_args")
-        self._dispatch(encoder, timer, "simulate_particle_density_wide", indirect="wide_args")
+    def _simulate_particle_density(self, rec):
+        self._dispatch(rec, "simulate_particle_density", indirect="group_args")
+        self._dispatch(rec, "simulate_particle_density_four", indirect="four_args")
+        self._dispatch(rec, "simulate_particle_density_wide", indirect="wide_args")
 
-    def _simulate_particle(self, encoder, timer):
+    def _simulate_particle(self, rec):
         # The force and the integration: over the neighbour lists, then by grid search for the
         # groups whose list did not fit.
-        self._dispatch(encoder, timer, "simulate_particle", indirect=True)
-        self._dispatch(encoder, timer, "dense_dispatch_args", (1, 1, 1))
-        self._dispatch(encoder, timer, "simulate_particle_groups", indirect="dense_args")
+        self._dispatch(rec, "simulate_particle", indirect=True)
+        self._dispatch(rec, "dense_dispatch_args", (1, 1, 1))
+        self._dispatch(rec, "simulate_particle_groups", indirect="dense_args")
 
-    def _return_released(self, encoder, timer):
+    def _return_released(self, rec):
         """The slots released by this step's stages back to DeadList, in slot order."""
-        self._dispatch(encoder, timer, "dead_return", (1, 1, 1))
+        self._dispatch(rec, "dead_return", (1, 1, 1))
 
 
 def _as_array(name: str, value, shape) -> np.ndarray:

@@ -14,11 +14,12 @@ struct Counters {
     emit_base: atomic<u32>,   // DeadList index of the first reserved slot
     emitted: atomic<u32>,     // particles emitted since the last reset
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
-    groups: atomic<u32>,      // density groups listed this frame (grid.wgsl: grid_order_copy)
-    dense_groups: atomic<u32>,  // groups whose list did not fit (sph_density.wgsl)
     high_water: atomic<u32>,  // slots [0, high_water) are all ever handed out since the reset
-    wide_groups: atomic<u32>, // wide density groups listed this frame (grid.wgsl)
-    four_groups: atomic<u32>, // density groups of at most GROUP_SIZE listed this frame
+    // The lists of this step (zeroed together at its start):
+    groups: atomic<u32>,      // density groups of more than GROUP_SIZE (grid.wgsl)
+    dense_groups: atomic<u32>,  // groups whose list did not fit (sph_density.wgsl)
+    wide_groups: atomic<u32>, // wide density groups (grid.wgsl)
+    four_groups: atomic<u32>, // density groups of at most GROUP_SIZE (grid.wgsl)
 }
 
 // Indirect dispatch arguments over the particles inside the grid, written on the GPU after
