@@ -55,7 +55,7 @@ STAGES = (
 # Buffer bindings shared by every simulation shader (the same numbers in each .wgsl file).
 _B_UNIFORMS, _B_POOL, _B_SORTED, _B_DEAD, _B_KEYS, _B_VALUES = 0, 1, 2, 3, 4, 5
 _B_CELLS, _B_COUNTERS, _B_ARGS, _B_SPHERES, _B_EMIT_POINTS, _B_ARGS_OUT = 6, 7, 8, 9, 10, 11
-_B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK = 12, 14, 15
+_B_CELL_COUNTS, _B_SLOT_CELL, _B_UNORDERED = 12, 14, 15
 _B_RELEASED = 16
 _B_NEIGHBOURS, _B_GROUPS, _B_GROUP_ARGS, _B_GROUP_ARGS_OUT = 19, 21, 22, 23
 _B_LIST_REFS, _B_DENSE_GROUPS, _B_DENSE_ARGS, _B_DENSE_ARGS_OUT = 24, 25, 26, 27
@@ -74,12 +74,12 @@ _KERNELS = {
     "grid_particle_find_start": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_ARGS)),
     "grid_order_copy": ("grid.wgsl", (
         _B_UNIFORMS, _B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_COUNTERS,
-        _B_SLOT_RANK, _B_GROUPS)),
+        _B_UNORDERED, _B_GROUPS)),
     # The counting-sort grid build (grid_sort="counting").
     "grid_count_divide": ("grid_counting.wgsl", (
-        _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL, _B_SLOT_RANK)),
+        _B_UNIFORMS, _B_POOL, _B_RELEASED, _B_CELL_COUNTS, _B_SLOT_CELL)),
     "grid_scatter": ("grid_counting.wgsl", (
-        _B_UNIFORMS, _B_KEYS, _B_VALUES, _B_CELLS, _B_SLOT_CELL, _B_SLOT_RANK)),
+        _B_UNIFORMS, _B_KEYS, _B_CELLS, _B_SLOT_CELL, _B_UNORDERED)),
     "group_dispatch_args": ("grid.wgsl", (
         _B_COUNTERS, _B_GROUP_ARGS_OUT, _B_WIDE_ARGS_OUT, _B_FOUR_ARGS_OUT)),
     "simulate_particle_density": ("sph_density.wgsl", (
@@ -244,8 +244,10 @@ class Simulation:
             "wide_args": args("DensityGroups.wide_args"),
             "group_args": args("DensityGroups.args"),
             "four_args": args("DensityGroups.four_args"),
-            "slot_cell": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_cell"),
-            "slot_rank": gpu.storage_buffer(dev, 4 * n, label="GridCount.slot_rank"),
+            # Per slot (cell, rank in the cell) of the counting build, and the GridList
+            # values before each cell is ordered (grid_counting.wgsl, grid.wgsl).
+            "slot_cell": gpu.storage_buffer(dev, 8 * n, label="GridCount.slot_cell"),
+            "unordered": gpu.storage_buffer(dev, 4 * n, label="GridList.unordered"),
             # A bit per slot, set when the slot is released during a step (release.wgsl;
             # dead.wgsl clears them when it returns the slots).
             "released": gpu.storage_buffer(dev, 4 * released_words(n), label="Released"),
@@ -302,7 +304,7 @@ class Simulation:
             _B_CELLS: b["cell_starts"], _B_COUNTERS: b["counters"], _B_ARGS: b["args"],
             _B_SPHERES: b["spheres"], _B_EMIT_POINTS: b["emit_points"], _B_ARGS_OUT: b["args"],
             _B_CELL_COUNTS: b["cell_counts"],
-            _B_SLOT_CELL: b["slot_cell"], _B_SLOT_RANK: b["slot_rank"],
+            _B_SLOT_CELL: b["slot_cell"], _B_UNORDERED: b["unordered"],
             _B_RELEASED: b["released"],
             _B_NEIGHBOURS: b["neighbours"], _B_LIST_REFS: b["list_refs"],
             _B_DENSE_GROUPS: b["dense_groups"], _B_DENSE_ARGS: b["dense_args"],
@@ -569,15 +571,15 @@ class Simulation:
 
     def _grid_particle_find_start(self, rec):
         counting = self.params.grid_sort == "counting"
+        # grid_order_copy orders each cell from the GridList values in `unordered`: the
+        # counting build's scatter writes them there, the bitonic build's are copied.
         if counting:  # its prefix sum is the StartIndexList already
             self._dispatch(rec, "grid_scatter", indirect="pool_args")
         else:
             rec.clear_buffer(self.buffers["cell_starts"])
             self._dispatch(rec, "grid_particle_find_start", indirect=True)
-        # grid_order_copy orders each cell from a copy of the GridList values, in the
-        # counting build's rank buffer (free by now).
-        rec.copy_buffer_to_buffer(
-            self.buffers["grid_values"], 0, self.buffers["slot_rank"], 0, 4 * self.capacity)
+            rec.copy_buffer_to_buffer(
+                self.buffers["grid_values"], 0, self.buffers["unordered"], 0, 4 * self.capacity)
         self._dispatch(rec, "grid_order_copy", indirect=True)
         self._dispatch(rec, "group_dispatch_args", (1, 1, 1))
 

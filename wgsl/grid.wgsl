@@ -21,8 +21,8 @@
 // ParticlePoolSorted (SortedParticle) as two vec4 a particle, for the copy in grid_order_copy:
 // two stores instead of one per field (on llvmpipe each is a loop over the SIMD lanes).
 @group(0) @binding(2) var<storage, read_write> sorted4: array<vec4<f32>>;
-// The GridList values before grid_order_copy orders each cell (a copy; the buffer is the
-// counting build's slot ranks, free by then).
+// The GridList values before grid_order_copy orders each cell: the counting build's scatter
+// writes them here, the bitonic build's sorted values are copied here.
 @group(0) @binding(15) var<storage, read> unordered: array<u32>;
 
 @compute @workgroup_size(SIM_WORKGROUP)

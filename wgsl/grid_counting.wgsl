@@ -7,9 +7,12 @@
 #include "grid_bindings.wgsl"
 
 @group(0) @binding(12) var<storage, read_write> cell_counts: array<atomic<u32>>;
-// Per ParticlePool slot: its cell (INVALID when not in the grid) and rank inside the cell.
-@group(0) @binding(14) var<storage, read_write> slot_cell: array<u32>;
-@group(0) @binding(15) var<storage, read_write> slot_rank: array<u32>;
+// Per ParticlePool slot: its cell (INVALID when not in the grid) and its rank inside the cell,
+// one vec2 (one store and one load instead of two of each).
+@group(0) @binding(14) var<storage, read_write> slot_cell: array<vec2<u32>>;
+// The GridList values in the order the atomics ran (grid.wgsl: grid_order_copy orders each
+// cell from these).
+@group(0) @binding(15) var<storage, read_write> unordered: array<u32>;
 
 @compute @workgroup_size(SIM_WORKGROUP)
 fn grid_count_divide(@builtin(global_invocation_id) gid: vec3<u32>,
@@ -19,10 +22,11 @@ fn grid_count_divide(@builtin(global_invocation_id) gid: vec3<u32>,
         return;
     }
     let c = grid_cell(slot);
-    slot_cell[slot] = c;
+    var rank = 0u;
     if (c != INVALID) {
-        slot_rank[slot] = atomicAdd(&cell_counts[c], 1u);
+        rank = atomicAdd(&cell_counts[c], 1u);
     }
+    slot_cell[slot] = vec2<u32>(c, rank);
 }
 
 @compute @workgroup_size(SIM_WORKGROUP)
@@ -32,11 +36,11 @@ fn grid_scatter(@builtin(global_invocation_id) gid: vec3<u32>,
     if (slot >= u.capacity) {
         return;
     }
-    let c = slot_cell[slot];
-    if (c == INVALID) {
+    let cell_rank = slot_cell[slot];
+    if (cell_rank.x == INVALID) {
         return;
     }
-    let at = starts[c] + slot_rank[slot];
-    grid_keys[at] = c;
-    grid_values[at] = slot;
+    let at = starts[cell_rank.x] + cell_rank.y;
+    grid_keys[at] = cell_rank.x;
+    unordered[at] = slot;
 }
