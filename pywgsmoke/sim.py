@@ -26,6 +26,7 @@ from .emitter import EmissionClock, EmissionStep, disc_basis, disc_lattice
 from .layout import (
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
+    GROUP_SIZE,
     LIST_SLOTS,
     MAX_GROUPS_X,
     PARTICLE_DTYPE,
@@ -163,7 +164,7 @@ class Simulation:
     slot, a slot is alive iff its lifetime > 0) is what the renderer reads.
     """
 
-    #: Cells of at least this many particles are searched in wide groups of eight
+    #: Cells of at least this many particles (8 or more) are searched in wide groups of eight
     #: (sph_density.wgsl; the same sums either way). Tests set it high to compare the paths;
     #: set_params applies a change.
     wide_cell: int = 10
@@ -230,10 +231,10 @@ class Simulation:
             "grid_values": gpu.storage_buffer(dev, 4 * n, label="GridList.values"),
             "counters": gpu.storage_buffer(dev, COUNTERS_DTYPE.itemsize, label="Counters"),
             "args": args("DispatchArgs"),
-            # Density groups (up to 2 GROUP_SIZE particles of a cell or a pair of cells, the wide
-            # ones from the end; grid.wgsl: grid_order_copy) and the dispatches over them.
-            # (three lists: n entries for the groups of more than GROUP_SIZE from the front and
-            # the others from the back, then n / 4 for the wide groups; grid.wgsl)
+            # Density groups (up to 2 GROUP_SIZE particles of a cell or a pair of cells;
+            # grid.wgsl: grid_order_copy) in three lists: n entries for the groups of more
+            # than GROUP_SIZE from the front and the others from the back, then n / 4 for the
+            # wide groups (enough for cells of wide_cell >= 2 GROUP_SIZE particles).
             "groups": gpu.storage_buffer(dev, 4 * (n + -(-n // 4)), label="DensityGroups"),
             # Per sorted particle, its reference into the neighbour list (the density pass
             # writes it, the force pass reads it; layout.LIST_SLOTS).
@@ -313,6 +314,7 @@ class Simulation:
             _B_GROUPS: b["groups"], _B_GROUP_ARGS: b["group_args"],
             _B_GROUP_ARGS_OUT: b["group_args"], _B_FOUR_ARGS_OUT: b["four_args"],
         }
+        self._check_wide_cell()
         # The switches of common.wgsl, as pipeline constants (made again with the parameters).
         p = self.params
         constants = {"OPEN_TOP": p.open_top, "CLAMP_PRESSURE": p.clamp_pressure,
@@ -324,6 +326,13 @@ class Simulation:
             pipeline = gpu.compute_pipeline(self.device, file, entry, {**constants, **own})
             buffers = {k: b[swapped[k]] if k in swapped else by_binding[k] for k in bindings}
             self._kernels[kernel] = (pipeline, gpu.bind_group(self.device, pipeline, 0, buffers))
+
+    def _check_wide_cell(self) -> None:
+        # The wide groups' list has room for n / 4 (a cell of s >= 8 particles has
+        # ceil(s / 8) <= s / 4 groups).
+        w = self.wide_cell
+        if isinstance(w, bool) or not isinstance(w, int) or not 2 * GROUP_SIZE <= w < 1 << 31:
+            raise ValueError(f"wide_cell={w!r}: must be an integer in [{2 * GROUP_SIZE}, 2^31)")
 
     def _uniforms(self, dt: float, emission: EmissionStep) -> np.ndarray:
         """SimUniforms for one step: the parameters' part made once per set of parameters
@@ -371,6 +380,7 @@ class Simulation:
         """
         if not isinstance(params, SimParams):
             raise ValueError(f"params={params!r}: must be a SimParams")
+        self._check_wide_cell()
         if params.max_particles != self.capacity:
             raise ValueError(
                 f"max_particles={params.max_particles}: a running simulation keeps its "

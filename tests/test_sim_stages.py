@@ -655,6 +655,23 @@ def test_wide_groups_give_the_narrow_sums(device):
     np.testing.assert_allclose(results[0][0], rho, rtol=1e-4)
 
 
+@pytest.mark.parametrize("bad", [7, 0, -1, 2.5, True, 1 << 31])
+def test_wide_cell_below_eight_is_refused_before_anything_changes(device, bad):
+    # The wide groups' list has room for n / 4: cells of fewer than eight could overflow it.
+    sim = make(device)
+    kernels, params = sim._kernels, sim.params
+    sim.wide_cell = bad
+    with pytest.raises(ValueError, match=f"wide_cell={bad!r}"):
+        sim.set_params(params.replace(viscosity=0.02))
+    assert sim._kernels is kernels and sim.params is params
+
+    class Narrow(Simulation):
+        wide_cell = bad
+
+    with pytest.raises(ValueError, match="wide_cell"):
+        Narrow(params, device=device)
+
+
 def test_neighbour_list_can_be_switched_live(device):
     sim = make(device, neighbour_list=False)
     pos, vel, life = block(sim, 300, seed=41)
