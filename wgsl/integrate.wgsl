@@ -72,7 +72,8 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
             let below = position < lo;
             let above = (position > hi) & !below;
             position = select(select(position, hi, above), lo, below);
-            let into = (below & (velocity < vec3<f32>(0.0))) | (above & (velocity > vec3<f32>(0.0)));
+            let zero = vec3<f32>(0.0);
+            let into = (below & (velocity < zero)) | (above & (velocity > zero));
             velocity = select(velocity, velocity - (1.0 + u.restitution) * velocity, into);
             // Only a position that is not a number is outside now (the walls clamp the rest).
             gone = !inside_domain(position);
