@@ -338,7 +338,8 @@ class PassRecorder:
     """The compute work of one command encoder: consecutive dispatches share a compute pass
     (WebGPU orders the dispatches of a pass as it orders passes, each dispatch being a usage
     scope of its own), which saves a pass's begin and end per dispatch: Python calls and
-    wgpu's tracking, a third of a step's encode time at 15 dispatches. Under a
+    wgpu's tracking (with the simulation's cached uniforms, a step's encode went from 0.86 to
+    0.56 ms on lavapipe at 15 dispatches). Under a
     :class:`PassTimer` each dispatch gets a pass of its own, for its timestamps. Buffer clears
     and copies end the open pass (they are encoder commands); :meth:`close` ends it before
     the encoder is finished or used directly.
