@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from pywgsmoke import SimParams, Simulation
+from pywgsmoke import SimParams, Simulation, gpu
 from pywgsmoke.emitter import EmissionClock, disc_basis, disc_lattice
 
 
@@ -117,6 +117,26 @@ def test_full_steps_are_repeatable(device):
     assert a[4] > 500  # slots were reused many times over
     for x, y in zip(a[:4], b[:4]):
         np.testing.assert_array_equal(x, y)
+
+
+def test_timed_steps_give_the_untimed_particles(device):
+    # Untimed, a step's dispatches share compute passes (gpu.PassRecorder); under a PassTimer
+    # each has its own. Both must run the same work in the same order, deaths, reuse and
+    # emission included.
+    p = emitter_params(emit_rate=900.0, lifetime=0.3, lifetime_jitter=0.1, max_particles=600,
+                       open_top=True)
+    sims = [Simulation(p, device=device) for _ in range(2)]
+    timer = gpu.PassTimer(device, max_passes=64)
+    for _ in range(120):
+        sims[0].step()
+        timer.begin()
+        sims[1].step(timer=timer)
+    assert len(timer.read()) > 5  # the timed step really had a pass per dispatch
+    a, b = (s.read_particles() for s in sims)
+    assert len(a) > 100 and int(sims[0].read_counters()["killed"]) > 100
+    for field in ("index", "position", "velocity", "density", "force", "lifetime"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    np.testing.assert_array_equal(*(s.read_buffer("dead_list", np.uint32) for s in sims))
 
 
 def test_neighbour_list_and_grid_search_agree_over_the_default_scene(device):
