@@ -82,18 +82,26 @@ def mean_neighbours(pos: np.ndarray, h: float, side: float, sample: int = 400) -
     return float(np.mean(counts))
 
 
+def cube_simulation(n: int, device, grid_sort: str = "counting"):
+    """(a Simulation holding the benchmark cube at rest, its positions, the cube's side m)."""
+    from .sim import Simulation
+
+    params, pos, side = scenario(n, grid_sort=grid_sort)
+    sim = Simulation(params, device=device)
+    sim.set_particles(pos, np.zeros_like(pos), np.full(n, 1e6, np.float32))
+    return sim, pos, side
+
+
 def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting") -> dict:
     from . import gpu
-    from .sim import Simulation
 
     if n < 1:
         raise ValueError(f"--particles={n}: must be >= 1")
     if steps < 1:
         raise ValueError(f"--steps={steps}: must be >= 1")
     device = device or gpu.get_device()
-    params, pos, side = scenario(n, grid_sort=grid_sort)
-    sim = Simulation(params, device=device)
-    sim.set_particles(pos, np.zeros_like(pos), np.full(n, 1e6, np.float32))
+    sim, pos, side = cube_simulation(n, device, grid_sort)
+    params = sim.params
     for _ in range(10):
         sim.step(dt)
     gpu.sync(device)

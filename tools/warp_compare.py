@@ -22,8 +22,6 @@ import statistics
 import sys
 import time
 
-import numpy as np
-
 
 def warp_stepper(n: int, dt: float):
     """Warp's SPH example on the bench cube: (one synchronised step, the Warp version, a
@@ -68,12 +66,9 @@ def warp_stepper(n: int, dt: float):
 def ours_stepper(n: int, dt: float):
     """pywgsmoke's simulation on the same cube: (one step to the GPU's end, the adapter)."""
     from pywgsmoke import bench_sim, gpu
-    from pywgsmoke.sim import Simulation
 
     device = gpu.get_device()
-    params, pos, _ = bench_sim.scenario(n)
-    sim = Simulation(params, device=device)
-    sim.set_particles(pos, np.zeros_like(pos), np.full(n, 1e6, np.float32))
+    sim, _, _ = bench_sim.cube_simulation(n, device)
 
     def step():
         sim.step(dt)

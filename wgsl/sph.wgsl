@@ -81,7 +81,7 @@ fn finish(i: u32, me: ForceInput, sums: PairTerms) {
 // others (and all particles when there is no list) are simulate_particle_groups's.
 @compute @workgroup_size(SIM_WORKGROUP)
 fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
-                           @builtin(num_workgroups) nwg: vec3<u32>) {
+                     @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_index(gid, nwg);
     if (i >= args.count) {
         return;
@@ -155,7 +155,7 @@ fn dense_dispatch_args() {
 // that are not its neighbours: the list's sums, to the bit.
 @compute @workgroup_size(SIM_WORKGROUP)
 fn simulate_particle_groups(@builtin(global_invocation_id) gid: vec3<u32>,
-                                  @builtin(num_workgroups) nwg: vec3<u32>) {
+                            @builtin(num_workgroups) nwg: vec3<u32>) {
     let k = linear_index(gid, nwg);
     if (k >= dense_args.count) {
         return;
