@@ -18,7 +18,8 @@ struct Frame {
     light_up: vec4<f32>,              // xyz unit, world: light sprites' y axis
     light_dir: vec4<f32>,             // xyz unit TOWARD the sun; w = cos(sun angular radius)
     light_color: vec4<f32>,           // rgb 0..1; w = sun intensity (HDR scale)
-    half_vector: vec4<f32>,           // xyz slice axis, drawing order = ascending dot; w = 1 front to back
+    // xyz slice axis, drawing order = ascending dot; w = 1 front to back
+    half_vector: vec4<f32>,
     sky_zenith: vec4<f32>,            // rgb; w = sun disc radiance
     sky_horizon: vec4<f32>,           // rgb; w = ambient strength
     ground_color: vec4<f32>,          // rgb albedo
@@ -28,7 +29,8 @@ struct Frame {
     color_attenuation: vec4<f32>,     // rgb; w = shadow alpha
     box_min: vec4<f32>,               // xyz world m
     box_max: vec4<f32>,               // xyz world m
-    sprite: vec4<f32>,                // x radius m, y lifetime s, z fade start, w smoke depth ramp (light NDC)
+    // x radius m, y lifetime s, z fade start, w smoke depth ramp (light NDC)
+    sprite: vec4<f32>,
     viewport: vec4<f32>,              // xy eye target px, zw light buffer px
     shafts: vec4<f32>,                // density, weight, decay, exposure
     sun_screen: vec4<f32>,            // xy sun uv (+Y down), z shaft visibility 0..1, w shadow bias

@@ -35,7 +35,8 @@ fn sky_color(d: vec3<f32>) -> vec3<f32> {
     let cos_sun = dot(d, frame.light_dir.xyz);
     let sun = frame.light_color.rgb;
     let edge = 1.0 - frame.light_dir.w; // 1 - cos(angular radius)
-    let disc = smoothstep(frame.light_dir.w - 0.15 * edge, frame.light_dir.w + 0.15 * edge, cos_sun);
+    let rim = 0.15 * edge;
+    let disc = smoothstep(frame.light_dir.w - rim, frame.light_dir.w + rim, cos_sun);
     c = c + sun * (disc * frame.sky_zenith.w + pow(max(cos_sun, 0.0), 256.0) * 2.0
                    + pow(max(cos_sun, 0.0), 16.0) * 0.25);
     return c;

@@ -58,7 +58,8 @@ fn fs_blur(v: Fullscreen) -> @location(0) vec4<f32> {
     var fall = 1.0;
     for (var i = 0u; i < samples; i = i + 1u) {
         uv = uv - delta;
-        color = color + textureSampleLevel(occlusion, linear_sampler, uv, 0.0).rgb * (fall * weight);
+        let texel = textureSampleLevel(occlusion, linear_sampler, uv, 0.0).rgb;
+        color = color + texel * (fall * weight);
         fall = fall * decay;
     }
     return vec4<f32>(color * (frame.shafts.w * frame.sun_screen.z), 1.0);

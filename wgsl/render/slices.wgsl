@@ -25,8 +25,9 @@ const CORNERS = array<vec2<f32>, 6>(
 
 struct Sprite {
     @builtin(position) position: vec4<f32>,
-    @location(0) corner: vec2<f32>,           // sprite units, r^2 <= 1 inside the disc
-    @location(1) @interpolate(flat) color: vec4<f32>,  // eye: shaded rgb, a; light: attenuation rgb, depth
+    @location(0) corner: vec2<f32>,  // sprite units, r^2 <= 1 inside the disc
+    // eye: shaded rgb, a; light: attenuation rgb, depth
+    @location(1) @interpolate(flat) color: vec4<f32>,
 }
 
 // Opacity factor of a particle by age: 1 until fade_start of its life, then linear to 0.
@@ -36,57 +37,70 @@ fn age_fade(p: Particle) -> f32 {
     return clamp((1.0 - age) / max(1.0 - start, 1e-6), 0.0, 1.0);
 }
 
-@vertex
-fn vs_eye(@builtin(vertex_index) vi: u32) -> Sprite {
+// Vertex vi of the sprites: its particle (sorted entry vi / 6), its corner (sprite units) and
+// its world position (m) on the disc facing along right x up.
+struct Corner {
+    particle: Particle,
+    corner: vec2<f32>,
+    world: vec3<f32>,
+}
+
+fn sprite_corner(vi: u32, right: vec3<f32>, up: vec3<f32>) -> Corner {
     let p = particles[order[vi / 6u]];
     let corner = CORNERS[vi % 6u];
-    let radius = frame.sprite.x;
-    let world = p.position + (frame.camera_right.xyz * corner.x + frame.camera_up.xyz * corner.y) * radius;
+    let world = p.position + (right * corner.x + up * corner.y) * frame.sprite.x;
+    return Corner(p, corner, world);
+}
+
+// The disc's falloff at a fragment: 1 - r^2 inside (r in sprite units), fragments outside
+// discarded.
+fn disc_weight(corner: vec2<f32>) -> f32 {
+    let r2 = dot(corner, corner);
+    if (r2 >= 1.0) {
+        discard;
+    }
+    return 1.0 - r2;
+}
+
+@vertex
+fn vs_eye(@builtin(vertex_index) vi: u32) -> Sprite {
+    let c = sprite_corner(vi, frame.camera_right.xyz, frame.camera_up.xyz);
+    let p = c.particle;
     // Lit once per particle at its centre: the light buffer (smoke nearer the sun, drawn in
     // the slices before this one) and the opaque shadow map.
     let uvz = light_uvz(frame, p.position);
-    let transmitted = max(1.0 - light_buffer_at(frame, light_buffer, linear_sampler, uvz.xy).rgb, vec3<f32>(0.0));
+    let held = light_buffer_at(frame, light_buffer, linear_sampler, uvz.xy).rgb;
+    let transmitted = max(1.0 - held, vec3<f32>(0.0));
     let vis = shadow_visibility(frame, shadow_map, shadow_sampler, p.position, 1);
     let ambient = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, 0.5) * frame.sky_horizon.w;
     let light = transmitted * (frame.light_color.w * vis) + ambient;
     let alpha = frame.smoke_color.w * age_fade(p);
     var out: Sprite;
-    out.position = frame.view_proj * vec4<f32>(world, 1.0);
-    out.corner = corner;
+    out.position = frame.view_proj * vec4<f32>(c.world, 1.0);
+    out.corner = c.corner;
     out.color = vec4<f32>(frame.smoke_color.rgb * light, alpha);
     return out;
 }
 
 @fragment
 fn fs_eye(v: Sprite) -> @location(0) vec4<f32> {
-    let r2 = dot(v.corner, v.corner);
-    if (r2 >= 1.0) {
-        discard;
-    }
-    let a = v.color.a * (1.0 - r2);
+    let a = v.color.a * disc_weight(v.corner);
     return vec4<f32>(v.color.rgb * a, a);
 }
 
 @vertex
 fn vs_light(@builtin(vertex_index) vi: u32) -> Sprite {
-    let p = particles[order[vi / 6u]];
-    let corner = CORNERS[vi % 6u];
-    let radius = frame.sprite.x;
-    let world = p.position + (frame.light_right.xyz * corner.x + frame.light_up.xyz * corner.y) * radius;
-    let clip = frame.light_view_proj * vec4<f32>(world, 1.0);
-    let depth = light_uvz(frame, p.position).z;
+    let c = sprite_corner(vi, frame.light_right.xyz, frame.light_up.xyz);
+    let depth = light_uvz(frame, c.particle.position).z;
+    let opacity = frame.color_attenuation.w * age_fade(c.particle);
     var out: Sprite;
-    out.position = clip;
-    out.corner = corner;
-    out.color = vec4<f32>(frame.color_attenuation.rgb * (frame.color_attenuation.w * age_fade(p)), depth);
+    out.position = frame.light_view_proj * vec4<f32>(c.world, 1.0);
+    out.corner = c.corner;
+    out.color = vec4<f32>(frame.color_attenuation.rgb * opacity, depth);
     return out;
 }
 
 @fragment
 fn fs_light(v: Sprite) -> @location(0) vec4<f32> {
-    let r2 = dot(v.corner, v.corner);
-    if (r2 >= 1.0) {
-        discard;
-    }
-    return vec4<f32>(v.color.rgb * (1.0 - r2), v.color.a);
+    return vec4<f32>(v.color.rgb * disc_weight(v.corner), v.color.a);
 }
