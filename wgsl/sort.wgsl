@@ -65,28 +65,30 @@ struct Group {
     v: array<u32, GROUP>,
 }
 
-// Position of element m of group g for a round whose first distance is 2^dist_log2 (>= 4):
-// base + low + m * d0 with d0 = 2^(dist_log2 - 2). In a flip round the upper half uses the
-// mirrored low offset, which keeps the group closed under the mirror compares.
-fn group_pos(g: u32, m: u32, dist_log2: u32, flip: bool) -> u32 {
-    let d0_log2 = dist_log2 - 2u;
+// Position of element m of group g of 2^size_log2 elements (8 or 16, a literal at every call)
+// for a round whose first distance is 2^dist_log2 (>= half the group): base + low + m * d0
+// with d0 = 2^(dist_log2 + 1 - size_log2). In a flip round the upper half uses the mirrored
+// low offset, which keeps the group closed under the mirror compares.
+fn group_pos(g: u32, m: u32, dist_log2: u32, flip: bool, size_log2: u32) -> u32 {
+    let d0_log2 = dist_log2 + 1u - size_log2;
     let low = g & ((1u << d0_log2) - 1u);
     let base = (g >> d0_log2) << (dist_log2 + 1u);
-    let off = select(low, (1u << d0_log2) - 1u - low, flip && m >= 4u);
+    let off = select(low, (1u << d0_log2) - 1u - low, flip && m >= (1u << (size_log2 - 1u)));
     return base + off + (m << d0_log2);
 }
 
-// Branch free: invocations run as SIMD lanes on CPU drivers.
+// Keys (a, b) with values (va, vb) in ascending key order: (key, key, value, value). Branch
+// free: invocations run as SIMD lanes on CPU drivers.
+fn ordered(a: u32, b: u32, va: u32, vb: u32) -> vec4<u32> {
+    return select(vec4<u32>(a, b, va, vb), vec4<u32>(b, a, vb, va), a > b);
+}
+
 fn cmp(grp: ptr<function, Group>, lo: u32, hi: u32) {
-    let a = (*grp).k[lo];
-    let b = (*grp).k[hi];
-    let va = (*grp).v[lo];
-    let vb = (*grp).v[hi];
-    let swap = a > b;
-    (*grp).k[lo] = select(a, b, swap);
-    (*grp).k[hi] = select(b, a, swap);
-    (*grp).v[lo] = select(va, vb, swap);
-    (*grp).v[hi] = select(vb, va, swap);
+    let r = ordered((*grp).k[lo], (*grp).k[hi], (*grp).v[lo], (*grp).v[hi]);
+    (*grp).k[lo] = r.x;
+    (*grp).k[hi] = r.y;
+    (*grp).v[lo] = r.z;
+    (*grp).v[hi] = r.w;
 }
 
 // The first `steps` (1..3) steps of a round: distances 4, 2, 1 in group elements; a flip
@@ -116,7 +118,7 @@ fn sort_group(grp: ptr<function, Group>) {
 // Global memory, at positions base + pos; past n: virtual +inf, never stored.
 fn load_global(grp: ptr<function, Group>, base: u32, g: u32, dist_log2: u32, flip: bool, n: u32) {
     for (var m = 0u; m < GROUP; m++) {
-        let i = base + group_pos(g, m, dist_log2, flip);
+        let i = base + group_pos(g, m, dist_log2, flip, 3u);
         if (i < n) {
             (*grp).k[m] = keys[i];
             (*grp).v[m] = values[i];
@@ -128,7 +130,7 @@ fn load_global(grp: ptr<function, Group>, base: u32, g: u32, dist_log2: u32, fli
 
 fn store_global(grp: ptr<function, Group>, base: u32, g: u32, dist_log2: u32, flip: bool, n: u32) {
     for (var m = 0u; m < GROUP; m++) {
-        let i = base + group_pos(g, m, dist_log2, flip);
+        let i = base + group_pos(g, m, dist_log2, flip, 3u);
         if (i < n) {
             keys[i] = (*grp).k[m];
             values[i] = (*grp).v[m];
@@ -139,7 +141,7 @@ fn store_global(grp: ptr<function, Group>, base: u32, g: u32, dist_log2: u32, fl
 // Workgroup memory holds the whole block, padding included, so no bounds here.
 fn load_shared(grp: ptr<function, Group>, g: u32, dist_log2: u32, flip: bool) {
     for (var m = 0u; m < GROUP; m++) {
-        let i = group_pos(g, m, dist_log2, flip);
+        let i = group_pos(g, m, dist_log2, flip, 3u);
         (*grp).k[m] = wkeys[i];
         (*grp).v[m] = wvalues[i];
     }
@@ -147,7 +149,7 @@ fn load_shared(grp: ptr<function, Group>, g: u32, dist_log2: u32, flip: bool) {
 
 fn store_shared(grp: ptr<function, Group>, g: u32, dist_log2: u32, flip: bool) {
     for (var m = 0u; m < GROUP; m++) {
-        let i = group_pos(g, m, dist_log2, flip);
+        let i = group_pos(g, m, dist_log2, flip, 3u);
         wkeys[i] = (*grp).k[m];
         wvalues[i] = (*grp).v[m];
     }
@@ -306,34 +308,22 @@ struct Group16 {
     v: array<u32, 16>,
 }
 
-fn group16_pos(g: u32, m: u32, dist_log2: u32, flip: bool) -> u32 {
-    let d0_log2 = dist_log2 - 3u;
-    let low = g & ((1u << d0_log2) - 1u);
-    let base = (g >> d0_log2) << (dist_log2 + 1u);
-    let off = select(low, (1u << d0_log2) - 1u - low, flip && m >= 8u);
-    return base + off + (m << d0_log2);
-}
-
 fn cmp16(grp: ptr<function, Group16>, lo: u32, hi: u32) {
-    let a = (*grp).k[lo];
-    let b = (*grp).k[hi];
-    let va = (*grp).v[lo];
-    let vb = (*grp).v[hi];
-    let swap = a > b;
-    (*grp).k[lo] = select(a, b, swap);
-    (*grp).k[hi] = select(b, a, swap);
-    (*grp).v[lo] = select(va, vb, swap);
-    (*grp).v[hi] = select(vb, va, swap);
+    let r = ordered((*grp).k[lo], (*grp).k[hi], (*grp).v[lo], (*grp).v[hi]);
+    (*grp).k[lo] = r.x;
+    (*grp).k[hi] = r.y;
+    (*grp).v[lo] = r.z;
+    (*grp).v[hi] = r.w;
 }
 
 fn sort_particle_wide(g: u32, n: u32) {
     let flip = step.dist_log2 + 1u == step.stage_log2;
-    if (group16_pos(g, 0u, step.dist_log2, flip) >= n) {
+    if (group_pos(g, 0u, step.dist_log2, flip, 4u) >= n) {
         return;
     }
     var grp: Group16;
     for (var m = 0u; m < 16u; m++) {
-        let i = group16_pos(g, m, step.dist_log2, flip);
+        let i = group_pos(g, m, step.dist_log2, flip, 4u);
         if (i < n) {
             grp.k[m] = keys[i];
             grp.v[m] = values[i];
@@ -364,7 +354,7 @@ fn sort_particle_wide(g: u32, n: u32) {
         cmp16(&grp, m, m + 1u);
     }
     for (var m = 0u; m < 16u; m++) {
-        let i = group16_pos(g, m, step.dist_log2, flip);
+        let i = group_pos(g, m, step.dist_log2, flip, 4u);
         if (i < n) {
             keys[i] = grp.k[m];
             values[i] = grp.v[m];
@@ -380,7 +370,7 @@ fn sort_particle(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let flip = step.dist_log2 + 1u == step.stage_log2;
-    if (group_pos(gid.x, 0u, step.dist_log2, flip) >= n) {
+    if (group_pos(gid.x, 0u, step.dist_log2, flip, 3u) >= n) {
         return;
     }
     var grp: Group;
