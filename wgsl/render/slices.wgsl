@@ -75,11 +75,8 @@ fn vs_eye(@builtin(vertex_index) vi: u32) -> Sprite {
     let ambient = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, 0.5) * frame.sky_horizon.w;
     let light = transmitted * (frame.light_color.w * vis) + ambient;
     let alpha = frame.smoke_color.w * age_fade(p);
-    var out: Sprite;
-    out.position = frame.view_proj * vec4<f32>(c.world, 1.0);
-    out.corner = c.corner;
-    out.color = vec4<f32>(frame.smoke_color.rgb * light, alpha);
-    return out;
+    return Sprite(frame.view_proj * vec4<f32>(c.world, 1.0), c.corner,
+                  vec4<f32>(frame.smoke_color.rgb * light, alpha));
 }
 
 @fragment
@@ -93,11 +90,8 @@ fn vs_light(@builtin(vertex_index) vi: u32) -> Sprite {
     let c = sprite_corner(vi, frame.light_right.xyz, frame.light_up.xyz);
     let depth = light_uvz(frame, c.particle.position).z;
     let opacity = frame.color_attenuation.w * age_fade(c.particle);
-    var out: Sprite;
-    out.position = frame.light_view_proj * vec4<f32>(c.world, 1.0);
-    out.corner = c.corner;
-    out.color = vec4<f32>(frame.color_attenuation.rgb * opacity, depth);
-    return out;
+    return Sprite(frame.light_view_proj * vec4<f32>(c.world, 1.0), c.corner,
+                  vec4<f32>(frame.color_attenuation.rgb * opacity, depth));
 }
 
 @fragment
