@@ -5,6 +5,7 @@ import pytest
 import sph_reference as ref
 
 from pywgsmoke import SimParams, Simulation
+from pywgsmoke.groups import group_ranges
 from pywgsmoke.layout import (
     DISPATCH_ARGS_DTYPE,
     PARTICLE_DTYPE,
@@ -44,24 +45,6 @@ def group_lists(sim) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     listed = sim.read_buffer("groups", np.uint32)
     return (np.sort(listed[:int(c["groups"])]), np.sort(listed[n - int(c["four_groups"]):n]),
             np.sort(listed[n:n + int(c["wide_groups"])]))
-
-
-def group_ranges(starts: np.ndarray, dims_x: int, wide_cell: int) -> list[tuple[int, int]]:
-    """wgsl/group_range.wgsl in numpy: the distinct ranges the density groups are cut from."""
-    ranges = []
-    for key in range(len(starts) - 1):
-        lo, hi = int(starts[key]), int(starts[key + 1])
-        x = key % dims_x
-        if hi - lo >= wide_cell or (x | 1) >= dims_x:
-            ranges.append((lo, hi))
-            continue
-        c0 = key - (x & 1)
-        other = c0 + 1 if x % 2 == 0 else c0
-        if int(starts[other + 1]) - int(starts[other]) >= wide_cell:
-            ranges.append((lo, hi))
-        else:
-            ranges.append((int(starts[c0]), int(starts[c0 + 2])))
-    return sorted(set(ranges))
 
 
 def block(sim, n=400, seed=1, speed=0.05):
@@ -215,7 +198,9 @@ def test_counting_and_bitonic_builds_agree(device):
     cells = list(zip(a[3][:-1], a[3][1:]))
     wide = [s for lo, hi in cells if hi - lo >= wide_cell
             for s in range(lo, hi, 2 * GROUP_SIZE)]
-    ranges = group_ranges(a[3], sim.params.grid_dims[0], wide_cell)
+    firsts, ends, _ = group_ranges(np.arange(len(a[3]) - 1), a[3], sim.params.grid_dims[0],
+                                   wide_cell)
+    ranges = sorted(set(zip(firsts.tolist(), ends.tolist())))
     narrow = sorted((s, hi) for lo, hi in ranges for s in range(lo, hi, 2 * GROUP_SIZE)
                     if s not in set(wide))
     # The narrow ones in two lists: more than GROUP_SIZE particles to the group's end, or not.

@@ -178,32 +178,17 @@ def _row_ranges(lo3, hi3, cells, params, starts, dy, dz):
     return np.where(ok, first, 0), np.where(ok, end, 0)
 
 
-def _group_ends(key: np.ndarray, starts: np.ndarray, dims_x: int, wide_cell: int):
-    """Per sorted particle, the end of the range its density group is cut from
-    (wgsl/group_range.wgsl: its cell and the x-neighbour of its pair, or the cell alone) and
-    that range's start."""
-    lo, hi = starts[key], starts[key + 1]
-    x = key % dims_x
-    even = (x & 1) == 0
-    partner = np.where(even, key + 1, key - 1)
-    has_pair = (x | 1) < dims_x
-    partner = np.where(has_pair, partner, key)
-    plo, phi = starts[partner], starts[partner + 1]
-    pair = has_pair & (hi - lo < wide_cell) & (phi - plo < wide_cell)
-    return np.where(pair, np.minimum(lo, plo), lo), np.where(pair, np.maximum(hi, phi), hi), \
-        hi - lo >= wide_cell
-
-
 def density_lane_pairs(pos: np.ndarray, params) -> tuple[int, int]:
     """(lane-pairs the density passes evaluate, of which lanes holding a particle): every
     candidate of a group's rows against its lanes: 8 for a group of more than four and for a
     wide group, 4 for the others (the FOUR_LANES pipeline)."""
+    from pywgsmoke.groups import group_ranges
     from pywgsmoke.sim import Simulation
 
     cells, key, spos, starts = _grid(pos, params)
     n = len(pos)
-    range_lo, range_hi, wide = _group_ends(key, starts, int(params.grid_dims[0]),
-                                          Simulation.wide_cell)
+    range_lo, range_hi, wide = group_ranges(key, starts, int(params.grid_dims[0]),
+                                            Simulation.wide_cell)
     firsts = np.flatnonzero((np.arange(n) - range_lo) % 8 == 0)
     size = np.minimum(range_hi[firsts] - firsts, 8)
     lanes = np.where((size > 4) | wide[firsts], 8, 4)
