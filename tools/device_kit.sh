@@ -47,9 +47,15 @@ fetch() {
 
 run() {
   : "${OUT:?run: OUT (the folder that comes back) is not set}"
+  export PYTHONPATH=/tmp/site${PYTHONPATH:+:$PYTHONPATH} RENDERCANVAS_FORCE_OFFSCREEN=1
+  local icd=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
+  if [ -z "${VK_DRIVER_FILES:-}" ] && [ -e "$icd" ]; then
+    export VK_DRIVER_FILES=$icd
+  fi
   local log="$OUT/device_setup.log"
   (
-    echo "== $(date -u +%FT%TZ) $(uname -m) $("$PYTHON" --version 2>&1)"
+    echo "== $(date -u +%FT%TZ) $(uname -m) $("$PYTHON" --version 2>&1)" \
+         "VK_DRIVER_FILES=${VK_DRIVER_FILES:-}"
     nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader || true
     if ! ldconfig -p | grep -q 'libvulkan\.so\.1'; then
       echo "no Vulkan loader: unpacking .gl"
@@ -57,23 +63,13 @@ run() {
       ldconfig
     fi
     ldconfig -p | grep 'libvulkan\.so\.1' || { echo "still no libvulkan.so.1"; exit 1; }
-    local icd=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
-    if [ -z "${VK_DRIVER_FILES:-}" ] && [ -e "$icd" ]; then
-      export VK_DRIVER_FILES=$icd
-      echo "VK_DRIVER_FILES=$icd"
-    fi
     "$PYTHON" -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --upgrade \
       --target /tmp/site .whl/*.whl || exit 1
-    export PYTHONPATH=/tmp/site${PYTHONPATH:+:$PYTHONPATH}
-    export RENDERCANVAS_FORCE_OFFSCREEN=1
     "$PYTHON" -m pywgsmoke info || exit 1
   ) > "$log" 2>&1
   local status=$?
   cat "$log"
   [ $status -eq 0 ] || { echo "device_kit: set-up failed (see above)" >&2; exit 1; }
-  export PYTHONPATH=/tmp/site${PYTHONPATH:+:$PYTHONPATH} RENDERCANVAS_FORCE_OFFSCREEN=1
-  local icd=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
-  [ -z "${VK_DRIVER_FILES:-}" ] && [ -e "$icd" ] && export VK_DRIVER_FILES=$icd
   local adapter
   adapter=$("$PYTHON" -c "from pywgsmoke import gpu; d = gpu.get_device(); \
 print(gpu.device_adapter_info(d).get('device', ''))" 2>/dev/null)
