@@ -82,7 +82,7 @@ _KERNELS = {
     "grid_scatter": ("grid_counting.wgsl", (
         _B_UNIFORMS, _B_KEYS, _B_CELLS, _B_SLOT_CELL, _B_UNORDERED)),
     "group_dispatch_args": ("grid.wgsl", (
-        _B_COUNTERS, _B_GROUP_ARGS_OUT, _B_WIDE_ARGS_OUT, _B_FOUR_ARGS_OUT)),
+        _B_COUNTERS, _B_ARGS_OUT, _B_GROUP_ARGS_OUT, _B_WIDE_ARGS_OUT, _B_FOUR_ARGS_OUT)),
     "simulate_particle_density": ("sph_density.wgsl", (
         _B_UNIFORMS, _B_SORTED, _B_CELLS, _B_NEIGHBOURS, _B_GROUPS,
         _B_GROUP_ARGS, _B_LIST_REFS, _B_COUNTERS, _B_DENSE_GROUPS)),
@@ -572,7 +572,8 @@ class Simulation:
                 total, offset, self.buffers["counters"], counters_offset("grid"), 4)
             rec.copy_buffer_to_buffer(
                 total, offset, self.buffers["cell_starts"], 4 * self.params.num_cells, 4)
-            self._dispatch(rec, "grid_dispatch_args", (1, 1, 1))
+            # DispatchArgs over the grid's particles: written by group_dispatch_args (a
+            # dispatch costs 0.03-0.05 ms on lavapipe whatever it does).
             return
         rec.close()
         self.sorter.encode(
@@ -590,7 +591,9 @@ class Simulation:
             self._dispatch(rec, "grid_particle_find_start", indirect=True)
             rec.copy_buffer_to_buffer(
                 self.buffers["grid_values"], 0, self.buffers["unordered"], 0, 4 * self.capacity)
-        self._dispatch(rec, "grid_order_copy", indirect=True)
+        # Over the slots in use (at least the particles in the grid; it stops at
+        # Counters.grid), so that the counting build needs no dispatch of its own for `args`.
+        self._dispatch(rec, "grid_order_copy", indirect="pool_args")
         self._dispatch(rec, "group_dispatch_args", (1, 1, 1))
 
     def _simulate_particle_density(self, rec):

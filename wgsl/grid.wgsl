@@ -134,9 +134,12 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
     sorted4[2u * place + 1u] = vec4<f32>(pool[slot].velocity, 0.0);
 }
 
-// One invocation: the indirect dispatch sizes over the three lists of density groups.
+// One invocation: the indirect dispatch sizes over the three lists of density groups, and
+// over the particles in the grid (for the force passes; the same as grid_dispatch_args wrote
+// in the bitonic build, the counting build's only).
 @compute @workgroup_size(1)
 fn group_dispatch_args() {
+    args_out = dispatch_over(atomicLoad(&counters.grid));
     group_args_out = dispatch_over(atomicLoad(&counters.groups));
     wide_args_out = dispatch_over(atomicLoad(&counters.wide_groups));
     four_args_out = dispatch_over(atomicLoad(&counters.four_groups));
