@@ -17,7 +17,6 @@ import time
 import numpy as np
 
 _STAGE_OF = {
-    "grid_dispatch_args": "grid_particle_divide",
     "grid_count_divide": "grid_particle_divide",
     "scan": "sort_grid",
     "grid_scatter": "grid_particle_find_start",

@@ -71,8 +71,7 @@ _KERNELS = {
     "emit_particle": ("emit.wgsl", (_B_UNIFORMS, _B_POOL, _B_DEAD, _B_COUNTERS, _B_EMIT_POINTS)),
     "grid_particle_divide": (
         "grid.wgsl", (_B_UNIFORMS, _B_POOL, _B_RELEASED, _B_KEYS, _B_VALUES, _B_COUNTERS)),
-    "grid_dispatch_args": ("grid.wgsl", (_B_COUNTERS, _B_ARGS_OUT)),
-    "grid_particle_find_start": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_ARGS)),
+    "grid_particle_find_start": ("grid.wgsl", (_B_KEYS, _B_CELLS, _B_COUNTERS)),
     "grid_order_copy": ("grid.wgsl", (
         _B_UNIFORMS, _B_POOL, _B_SORTED, _B_KEYS, _B_VALUES, _B_CELLS, _B_COUNTERS,
         _B_UNORDERED, _B_GROUPS)),
@@ -561,7 +560,6 @@ class Simulation:
             return
         rec.clear_buffer(self.buffers["counters"], counters_offset("grid"), 4)
         self._dispatch(rec, "grid_particle_divide", indirect="pool_args")
-        self._dispatch(rec, "grid_dispatch_args", (1, 1, 1))
 
     def _sort_grid(self, rec):
         if self.params.grid_sort == "counting":
@@ -572,8 +570,6 @@ class Simulation:
                 total, offset, self.buffers["counters"], counters_offset("grid"), 4)
             rec.copy_buffer_to_buffer(
                 total, offset, self.buffers["cell_starts"], 4 * self.params.num_cells, 4)
-            # DispatchArgs over the grid's particles: written by group_dispatch_args (a
-            # dispatch costs 0.03-0.05 ms on lavapipe whatever it does).
             return
         rec.close()
         self.sorter.encode(
@@ -588,11 +584,13 @@ class Simulation:
             self._dispatch(rec, "grid_scatter", indirect="pool_args")
         else:
             rec.clear_buffer(self.buffers["cell_starts"])
-            self._dispatch(rec, "grid_particle_find_start", indirect=True)
+            self._dispatch(rec, "grid_particle_find_start", indirect="pool_args")
             rec.copy_buffer_to_buffer(
                 self.buffers["grid_values"], 0, self.buffers["unordered"], 0, 4 * self.capacity)
-        # Over the slots in use (at least the particles in the grid; it stops at
-        # Counters.grid), so that the counting build needs no dispatch of its own for `args`.
+        # The grid build's passes run over the slots in use (at least the particles in the
+        # grid) and stop at Counters.grid: DispatchArgs over the grid's particles, for the
+        # force passes, come with the groups' (a dispatch of its own costs 0.03-0.05 ms on
+        # lavapipe whatever it does).
         self._dispatch(rec, "grid_order_copy", indirect="pool_args")
         self._dispatch(rec, "group_dispatch_args", (1, 1, 1))
 

@@ -118,10 +118,9 @@ def test_find_start_ranges_and_sorted_copy(device):
     q.write_buffer(sim.buffers["pool"], 0, pool.tobytes())
     q.write_buffer(sim.buffers["grid_keys"], 0, keys.tobytes())
     q.write_buffer(sim.buffers["grid_values"], 0, values.tobytes())
-    args = np.array([(1, 1, 1, n)], DISPATCH_ARGS_DTYPE)
-    q.write_buffer(sim.buffers["args"], 0, args.tobytes())
-    # Slots [0, n) in use: the order copy runs over them (and stops at Counters.grid).
-    q.write_buffer(sim.buffers["pool_args"], 0, args.tobytes())
+    # Slots [0, n) in use: the stage runs over them (and stops at Counters.grid).
+    pool_args = np.array([(1, 1, 1, n)], DISPATCH_ARGS_DTYPE)
+    q.write_buffer(sim.buffers["pool_args"], 0, pool_args.tobytes())
     q.write_buffer(sim.buffers["counters"], counters_offset("grid"), np.uint32(n).tobytes())
     sim.run_stages(["grid_particle_find_start"])
 
@@ -191,7 +190,7 @@ def test_counting_and_bitonic_builds_agree(device):
     np.testing.assert_array_equal(a[4], b[4])
     for cell in np.unique(a[2]):
         assert (np.diff(a[4][a[2] == cell].astype(np.int64)) > 0).all()
-    # DispatchArgs over the grid's particles (the counting build's from group_dispatch_args).
+    # DispatchArgs over the grid's particles (from group_dispatch_args, in both builds).
     assert a[5] == b[5] == (-(-600 // SIM_WORKGROUP), 1, 1, 600)
     np.testing.assert_array_equal(a[6], b[6])
     # Density groups: every GROUP_SIZE-th place of each cell, every 2 GROUP_SIZE-th of a cell

@@ -5,7 +5,6 @@
 #include "grid_bindings.wgsl"
 #include "group_range.wgsl"
 
-@group(0) @binding(8) var<storage, read> args: DispatchArgs;
 @group(0) @binding(11) var<storage, read_write> args_out: DispatchArgs;
 // The density groups by the sorted index where each starts (sph_density.wgsl reads them; see
 // grid_order_copy), in three lists of one buffer of capacity + capacity / 4 entries (u.capacity
@@ -41,12 +40,6 @@ fn grid_particle_divide(@builtin(global_invocation_id) gid: vec3<u32>,
     grid_values[at] = slot;
 }
 
-// One invocation: the indirect dispatch size over the particles now in the grid.
-@compute @workgroup_size(1)
-fn grid_dispatch_args() {
-    args_out = dispatch_over(atomicLoad(&counters.grid));
-}
-
 // Is sorted GridList entry i the first of its cell?
 fn first_of_cell(i: u32) -> bool {
     return i == 0u || grid_keys[i - 1u] != grid_keys[i];
@@ -60,7 +53,7 @@ fn first_of_cell(i: u32) -> bool {
 fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
                             @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_index(gid, nwg);
-    let n = args.count;
+    let n = atomicLoad(&counters.grid);
     if (i >= n) {
         return;
     }
@@ -135,8 +128,8 @@ fn grid_order_copy(@builtin(global_invocation_id) gid: vec3<u32>,
 }
 
 // One invocation: the indirect dispatch sizes over the three lists of density groups, and
-// over the particles in the grid (for the force passes; the same as grid_dispatch_args wrote
-// in the bitonic build, the counting build's only).
+// over the particles in the grid (the force passes'; the grid build's passes run over the
+// slots in use and stop at Counters.grid, so no dispatch of its own is needed for these).
 @compute @workgroup_size(1)
 fn group_dispatch_args() {
     args_out = dispatch_over(atomicLoad(&counters.grid));
