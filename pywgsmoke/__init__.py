@@ -16,7 +16,7 @@ def __getattr__(name):
 
         return getattr(sim, name)
     if name in ("SimParams",):
-        from . import params
+        from .sim import params
 
         return getattr(params, name)
     raise AttributeError(f"module 'pywgsmoke' has no attribute {name!r}")

@@ -15,10 +15,10 @@ from pathlib import Path
 
 #: bench subcommand -> module with add_arguments(parser) and main(args) -> int
 BENCHES = {
-    "sort": "pywgsmoke.bench_sort",
-    "sim": "pywgsmoke.bench_sim",
-    "render": "pywgsmoke.bench_render",
-    "growth": "pywgsmoke.bench_growth",
+    "sort": "pywgsmoke.bench.sort",
+    "sim": "pywgsmoke.bench.sim",
+    "render": "pywgsmoke.bench.render",
+    "growth": "pywgsmoke.bench.growth",
 }
 
 
@@ -58,7 +58,7 @@ def cmd_info(args) -> int:
         state = "yes" if feature in device.features else "no (wall-clock timing instead)"
         print(f"  {feature}: {state}")
     if getattr(args, "memory", None):
-        from . import memory
+        from .sim import memory
 
         memory.print_report(args.memory, device)
     return 0

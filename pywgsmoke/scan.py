@@ -60,6 +60,11 @@ class PrefixScan:
                 1: outs[k], 2: self.scanned[k], 3: self._uniforms[k]})
             self._passes.append((add, group, -(-self.sizes[k] // BLOCK)))
 
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the scan's own GPU buffers (the levels' totals and uniforms)."""
+        return sum(b.size for b in (*self.raw, *self.scanned, *self._uniforms))
+
     def scanned_inputs(self) -> list:
         return self.raw[:-1]
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import tomllib
 
-from .params import SimParams
+from .sim.params import SimParams
 
 # section -> TOML key -> (target object, field name). Sections mirror how people think of a
 # scene; the targets are the validated dataclasses that the simulation and renderer take.
@@ -55,6 +55,8 @@ HELP = {
     "simulation.air_drag": "1/s, drag toward still air (0: none, the seed's model)",
     "simulation.seed": "random seed of the emission",
     "simulation.grid_sort": '"counting" or "bitonic"',
+    "simulation.sph_path": '"auto" (lanes on a CPU adapter, else plain), "plain" or "lanes"',
+    "simulation.wide_cell": "lane path: particles a cell takes to be searched in wide groups",
     "emitter.position": "disc centre, m",
     "emitter.radius": "disc radius, m",
     "emitter.rate": "particles/s (0: off)",
@@ -81,7 +83,7 @@ class SceneConfig:
 
 
 def _section_map() -> dict[str, dict[str, tuple[str, str]]]:
-    from .camera import OrbitCamera
+    from .render.camera import OrbitCamera
     from .render.params import RenderParams
 
     taken = set(_EMITTER.values()) | {"wind", "spheres"}
@@ -102,9 +104,9 @@ class SceneError(ValueError):
 
 
 def _build(values: dict[str, dict], source: str) -> SceneConfig:
-    from .camera import OrbitCamera
+    from .render.camera import OrbitCamera
     from .render.params import RenderParams
-    from .scene import Scene
+    from .render.scene import Scene
 
     def make(sim_kw, scene_kw, cam_kw, render_kw):
         sim = SimParams(**sim_kw)
@@ -253,7 +255,7 @@ def dump(config: SceneConfig | None = None) -> str:
 def replace_sim(config: SceneConfig, **changes) -> SceneConfig:
     """A copy with simulation fields changed (the scene's box and spheres follow)."""
     sim = config.sim.replace(**changes)
-    from .scene import Scene
+    from .render.scene import Scene
 
     keep = {f.name: getattr(config.scene, f.name) for f in fields(Scene)
             if f.name not in ("box_min", "box_max", "spheres")}

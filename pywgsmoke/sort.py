@@ -338,6 +338,12 @@ class BitonicSorter:
         self._prepare_groups: dict[tuple[int, int], tuple] = {}
         self._word_uniforms: dict[int, object] = {}
 
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the sorter's own GPU buffers (plan, state, indirect arguments)."""
+        return (self._slots.size + self._state.size + self._indirect.size
+                + sum(b.size for b in self._word_uniforms.values()))
+
     # -- validation ---------------------------------------------------------------------------
 
     def _check_buffer(self, name: str, buf) -> None:

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from pywgsmoke.params import SimParams
+from pywgsmoke.sim.params import SimParams
 
 
 def pair_table(pos: np.ndarray, h: float):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pyglm import glm
 
-from pywgsmoke.camera import PITCH_LIMIT, OrbitCamera
+from pywgsmoke.render.camera import PITCH_LIMIT, OrbitCamera
 
 
 def test_position_is_distance_from_target_and_forward_points_at_it():

@@ -28,7 +28,7 @@ def test_info_lists_the_chosen_adapter(device):
 
 
 def test_info_memory_reports_bytes_per_particle_and_cell(device):
-    from pywgsmoke.memory import simulation_bytes
+    from pywgsmoke.sim.memory import simulation_bytes
 
     report = simulation_bytes(4000, device)
     # Every buffer counted once, and the split into per-particle and per-cell figures adds up.

@@ -2,8 +2,8 @@
 
 import pytest
 
-from pywgsmoke import layout
 from pywgsmoke.gpu import load_source
+from pywgsmoke.sim import layout
 
 STRUCTS = [
     ("Particle", layout.PARTICLE_DTYPE),
@@ -16,7 +16,7 @@ STRUCTS = [
 
 @pytest.mark.parametrize("name,dtype", STRUCTS, ids=[s[0] for s in STRUCTS])
 def test_dtype_matches_wgsl(name, dtype):
-    code = load_source("common.wgsl").code
+    code = load_source("sim/common.wgsl").code
     wgsl_size, wgsl_fields = layout.wgsl_struct_layout(code, name)
     np_size, np_fields = layout.dtype_layout(dtype)
     assert list(wgsl_fields) == list(np_fields), "field names or order differ"
@@ -36,18 +36,18 @@ def test_layout_rules_catch_a_misaligned_vec3():
 
 
 def test_wgsl_constants_match_python():
-    code = load_source("common.wgsl").code
+    code = load_source("sim/common.wgsl").code
     assert f"SIM_WORKGROUP: u32 = {layout.SIM_WORKGROUP}u" in code
     # The switches sim.py passes as pipeline constants are declared there.
     for name in ("OPEN_TOP", "CLAMP_PRESSURE", "NEIGHBOUR_LIST", "SPHERE_COUNT"):
         assert f"override {name}:" in code
-    sph = load_source("sph.wgsl").code
+    sph = load_source("sim/sph/lanes/search.wgsl").code
     assert f"NEIGHBOUR_ENTRIES: u32 = {layout.NEIGHBOUR_ENTRIES}u" in sph
     assert f"LIST_OVERFLOW: u32 = {layout.LIST_OVERFLOW:#x}u" in sph
     assert f"LIST_WINDOW: u32 = {layout.LIST_WINDOW}u" in sph
     assert f"EIGHT_LANE_ENTRIES: u32 = {layout.EIGHT_LANE_ENTRIES}u" in sph
     assert f"GROUP_SIZE: u32 = {layout.GROUP_SIZE}u" in code
-    from pywgsmoke.params import MAX_SPHERES
+    from pywgsmoke.sim.params import MAX_SPHERES
     assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in code
     assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code
     from pywgsmoke.scan import BLOCK
@@ -62,7 +62,7 @@ def test_particle_is_three_vec4s_for_the_vec4_views():
     offsets = {name: d.fields[name][1] for name in d.names}
     assert offsets == {"position": 0, "density": 12, "velocity": 16, "pressure": 28,
                        "force": 32, "lifetime": 44}
-    code = load_source("particle.wgsl").code
+    code = load_source("sim/particle.wgsl").code
     size, fields = layout.wgsl_struct_layout(code, "Particle")
     assert size == 48 and {k: v[0] for k, v in fields.items()} == offsets
     sd = layout.SORTED_DTYPE

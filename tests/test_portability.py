@@ -7,8 +7,9 @@ import re
 import numpy as np
 import pytest
 
-from pywgsmoke import gpu, layout
+from pywgsmoke import gpu
 from pywgsmoke.gpu import WEBGPU_DEFAULT_LIMITS
+from pywgsmoke.sim import layout
 
 
 def wgsl_files():

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from pyglm import glm
 
-from pywgsmoke.camera import OrbitCamera
 from pywgsmoke.render import ParticleSet, Renderer, RenderParams
+from pywgsmoke.render.camera import OrbitCamera
 from pywgsmoke.render.frame import world_to_pixel
 from pywgsmoke.render.readback import read_texture
-from pywgsmoke.scene import Scene
+from pywgsmoke.render.scene import Scene
 
 SIZE = (256, 144)
 HIGH_SUN = (0.6, 1.0, 0.0)  # toward +X and up: shadows fall toward -X
@@ -400,7 +400,7 @@ def test_renders_a_running_simulation(device):
     # The contract with pywgsmoke.sim: device, particle_buffer, capacity, params.lifetime and
     # params.smoothing_radius; the box and spheres come from the SimParams.
     sim_module = pytest.importorskip("pywgsmoke.sim")
-    from pywgsmoke.params import SimParams
+    from pywgsmoke.sim.params import SimParams
 
     sim = sim_module.Simulation(SimParams(max_particles=4096), device)
     for _ in range(120):

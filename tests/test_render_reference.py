@@ -12,8 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from pywgsmoke.render import references
+import references
 
 OUTPUT = Path(__file__).resolve().parent / "output"
 STATES = references.states()

@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 from pyglm import glm
 
-from pywgsmoke import gpu, layout
+from pywgsmoke import gpu
 from pywgsmoke.render import ParticleSet, Renderer, RenderParams
 from pywgsmoke.render.frame import FRAME_DTYPE, half_angle, light_matrices, sun_screen
-from pywgsmoke.scene import Scene
+from pywgsmoke.render.scene import Scene
+from pywgsmoke.sim import layout
 
 
 def test_frame_struct_matches_numpy():
@@ -93,7 +94,7 @@ def test_light_frustum_contains_the_box():
 
 
 def test_sun_screen_position_and_visibility():
-    from pywgsmoke.camera import OrbitCamera
+    from pywgsmoke.render.camera import OrbitCamera
 
     cam = OrbitCamera(target=(0, 0, 0), yaw=0.0, pitch=0.0)  # looking along -Z
     vp = cam.view_projection(16 / 9)
@@ -136,7 +137,7 @@ def test_bad_scene_is_value_error(change):
 def test_scene_default_and_from_sim_params():
     scene = Scene.default()
     assert scene.box_min == (-0.6, 0.0, -0.6) and scene.box_max == (0.6, 1.5, 0.6)
-    from pywgsmoke.params import SimParams
+    from pywgsmoke.sim.params import SimParams
 
     sim = SimParams()
     # The renderer's default scene is the simulation's default box and spheres.
@@ -171,7 +172,7 @@ def test_gpu_sort_and_slice_args(device, n_alive, slices):
     life[alive] = rng.uniform(0.5, 10.0, n_alive)
     life[np.setdiff1d(np.arange(capacity), alive)[:2]] = -1.0  # negative: dead too
     source = ParticleSet(device, pos, life)
-    from pywgsmoke.camera import OrbitCamera
+    from pywgsmoke.render.camera import OrbitCamera
 
     renderer = Renderer(device, (32, 18), None, RenderParams(slices=slices))
     renderer.render(source, OrbitCamera())

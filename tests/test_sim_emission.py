@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pywgsmoke import SimParams, Simulation, gpu
-from pywgsmoke.emitter import EmissionClock, disc_basis, disc_lattice
+from pywgsmoke.sim.emitter import EmissionClock, disc_basis, disc_lattice
 
 
 def emitter_params(**kw):

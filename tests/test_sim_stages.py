@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 import sph_reference as ref
+from groups import group_ranges
 
 from pywgsmoke import SimParams, Simulation
-from pywgsmoke.groups import group_ranges
-from pywgsmoke.layout import (
+from pywgsmoke.sim.layout import (
     DISPATCH_ARGS_DTYPE,
     PARTICLE_DTYPE,
     SIM_WORKGROUP,
@@ -17,15 +17,12 @@ from pywgsmoke.layout import (
 QUIET = dict(emit_rate=0.0, spheres=())  # no emission, no obstacles
 
 
-def make(device, wide_cell=None, **kw):
-    """A Simulation; ``wide_cell`` overrides Simulation.wide_cell (cells of that many particles
-    or more get the wide density groups; a huge value turns them off)."""
-    params = SimParams(**{"max_particles": 1024, **QUIET, **kw})
-    sim = Simulation(params, device=device)
-    if wide_cell is not None:
-        sim.wide_cell = wide_cell
-        sim.set_params(params)
-    return sim
+def make(device, **kw):
+    """A Simulation on the lane path unless ``sph_path`` says otherwise (``wide_cell``: cells
+    of that many particles or more get the wide density groups; a huge value turns them
+    off)."""
+    params = SimParams(**{"max_particles": 1024, "sph_path": "lanes", **QUIET, **kw})
+    return Simulation(params, device=device)
 
 
 NO_WIDE = 1 << 30
@@ -195,9 +192,9 @@ def test_counting_and_bitonic_builds_agree(device):
     np.testing.assert_array_equal(a[6], b[6])
     # Density groups: every GROUP_SIZE-th place of each cell, every 2 GROUP_SIZE-th of a cell
     # of wide_cell or more (the wide groups), from both builds.
-    from pywgsmoke.layout import GROUP_SIZE
+    from pywgsmoke.sim.layout import GROUP_SIZE
 
-    wide_cell = Simulation.wide_cell
+    wide_cell = sim.params.wide_cell
     cells = list(zip(a[3][:-1], a[3][1:]))
     wide = [s for lo, hi in cells if hi - lo >= wide_cell
             for s in range(lo, hi, 2 * GROUP_SIZE)]
@@ -466,7 +463,7 @@ def test_neighbour_list_gives_the_grid_search_sums_exactly(device):
 
 def decode_neighbour_list(sim, n):
     """Per sorted particle: its listed neighbours in list order, or None for LIST_OVERFLOW."""
-    from pywgsmoke.layout import (
+    from pywgsmoke.sim.layout import (
         EIGHT_LANE_ENTRIES,
         LIST_OVERFLOW,
         LIST_WINDOW,
@@ -524,7 +521,7 @@ def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
 
 @pytest.mark.parametrize("cells_per_h, spacing", [(1, (0.121, 0.058)), (2, (0.061, 0.04))])
 def test_particles_alone_in_their_groups_keep_their_lists(device, cells_per_h, spacing):
-    from pywgsmoke.layout import LIST_SLOTS
+    from pywgsmoke.sim.layout import LIST_SLOTS
 
     # A lattice coarser than two cells in x (a group range is a pair of x-neighbour cells) and
     # a little coarser than a cell in y and z: nearly every particle is alone in its group
@@ -560,7 +557,7 @@ def test_particles_alone_in_their_groups_keep_their_lists(device, cells_per_h, s
 
 
 def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
-    from pywgsmoke.layout import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
+    from pywgsmoke.sim.layout import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
 
     n = 600
     sim = make(device, clamp_pressure=False, max_particles=n)
@@ -591,7 +588,7 @@ def test_dense_groups_beside_listed_particles(device):
     # A clump whose lists overflow beside a block whose lists fit: each particle's force comes
     # from exactly one of the two force passes, and both give the sums of the grid search (the
     # same step without a list) to the bit.
-    from pywgsmoke.layout import LIST_OVERFLOW
+    from pywgsmoke.sim.layout import LIST_OVERFLOW
 
     rng = np.random.default_rng(8)
     clump = (np.array([0.2, 0.9, 0.1]) + (rng.random((300, 3)) - 0.5) * 0.05)
@@ -644,20 +641,10 @@ def test_wide_groups_give_the_narrow_sums(device):
 
 
 @pytest.mark.parametrize("bad", [7, 0, -1, 2.5, True, 1 << 31])
-def test_wide_cell_below_eight_is_refused_before_anything_changes(device, bad):
+def test_wide_cell_below_eight_is_refused(device, bad):
     # The wide groups' list has room for n / 4: cells of fewer than eight could overflow it.
-    sim = make(device)
-    kernels, params = sim._kernels, sim.params
-    sim.wide_cell = bad
     with pytest.raises(ValueError, match=f"wide_cell={bad!r}"):
-        sim.set_params(params.replace(viscosity=0.02))
-    assert sim._kernels is kernels and sim.params is params
-
-    class Narrow(Simulation):
-        wide_cell = bad
-
-    with pytest.raises(ValueError, match="wide_cell"):
-        Narrow(params, device=device)
+        SimParams(wide_cell=bad)
 
 
 def test_neighbour_list_can_be_switched_live(device):

@@ -42,14 +42,26 @@ def load_tree(name: str, root: Path):
     return module
 
 
+def _module(pkg: str, *names: str):
+    """The first of the modules ``names`` that package ``pkg`` has (the layout moved: an older
+    tree has pywgsmoke.params and pywgsmoke.bench_sim, a newer one pywgsmoke.sim.params and
+    pywgsmoke.bench.sim)."""
+    for name in names:
+        try:
+            return import_module(f"{pkg}.{name}")
+        except ModuleNotFoundError:
+            continue
+    raise ModuleNotFoundError(f"{pkg} has none of {names}")
+
+
 def build(pkg: str, args, state):
     """A Simulation of package ``pkg`` on the chosen scene, after a few steps."""
     gpu = import_module(pkg + ".gpu")
-    sim_mod = import_module(pkg + ".sim")
-    params_mod = import_module(pkg + ".params")
+    sim_mod = _module(pkg, "sim.simulation", "sim")
+    params_mod = _module(pkg, "sim.params", "params")
     device = gpu.get_device()
     if state is None:
-        params, pos, _ = import_module(pkg + ".bench_sim").scenario(args.particles)
+        params, pos, _ = _module(pkg, "bench.sim", "bench_sim").scenario(args.particles)
         vel, life = np.zeros_like(pos), np.full(len(pos), 1e6, np.float32)
     else:
         pos, vel, life = state["position"], state["velocity"], state["lifetime"]

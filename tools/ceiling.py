@@ -22,6 +22,7 @@ import argparse
 import json
 import statistics
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -70,6 +71,9 @@ fn copy(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
 }
 """
 
+
+# The test helpers (tests/groups.py, tests/references.py) are imported from tests/.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 def _time(device, record, repeats: int = 7) -> float:
     """Median GPU ms of the passes ``record(encoder, timer)`` records."""
@@ -182,13 +186,13 @@ def density_lane_pairs(pos: np.ndarray, params) -> tuple[int, int]:
     """(lane-pairs the density passes evaluate, of which lanes holding a particle): every
     candidate of a group's rows against its lanes: 8 for a group of more than four and for a
     wide group, 4 for the others (the FOUR_LANES pipeline)."""
-    from pywgsmoke.groups import group_ranges
-    from pywgsmoke.sim import Simulation
+    from groups import group_ranges
+
 
     cells, key, spos, starts = _grid(pos, params)
     n = len(pos)
     range_lo, range_hi, wide = group_ranges(key, starts, int(params.grid_dims[0]),
-                                            Simulation.wide_cell)
+                                            params.wide_cell)
     firsts = np.flatnonzero((np.arange(n) - range_lo) % 8 == 0)
     size = np.minimum(range_hi[firsts] - firsts, 8)
     lanes = np.where((size > 4) | wide[firsts], 8, 4)
@@ -229,7 +233,8 @@ def main(argv=None) -> int:
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
 
-    from pywgsmoke import bench_sim, gpu
+    from pywgsmoke import gpu
+    from pywgsmoke.bench import sim as bench_sim
 
     device = gpu.get_device()
     gflops = fma_gflops(device)

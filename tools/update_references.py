@@ -10,7 +10,10 @@ from __future__ import annotations
 import os
 import sys
 import tempfile
+from pathlib import Path
 
+# The test helpers (tests/groups.py, tests/references.py) are imported from tests/.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 def main(argv: list[str]) -> int:
     if not os.environ.get("XDG_RUNTIME_DIR"):
@@ -18,9 +21,9 @@ def main(argv: list[str]) -> int:
         os.chmod(path, 0o700)
         os.environ["XDG_RUNTIME_DIR"] = path
     import imageio.v3 as iio
+    import references
 
     from pywgsmoke import gpu
-    from pywgsmoke.render import references
 
     device = gpu.get_device()
     if not references.is_lavapipe(device):

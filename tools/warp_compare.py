@@ -31,7 +31,7 @@ def warp_stepper(n: int, dt: float):
         from warp.examples.core import example_sph as ex
     except ImportError:
         raise SystemExit("tools/warp_compare.py needs Warp: pip install warp-lang") from None
-    from pywgsmoke import bench_sim
+    from pywgsmoke.bench import sim as bench_sim
 
     wp.config.quiet = True
     wp.init()
@@ -65,7 +65,8 @@ def warp_stepper(n: int, dt: float):
 
 def ours_stepper(n: int, dt: float):
     """pywgsmoke's simulation on the same cube: (one step to the GPU's end, the adapter)."""
-    from pywgsmoke import bench_sim, gpu
+    from pywgsmoke import gpu
+    from pywgsmoke.bench import sim as bench_sim
 
     device = gpu.get_device()
     sim, _, _ = bench_sim.cube_simulation(n, device)

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from pyglm import glm
 
-from ..scene import MAX_SPHERES
+from .scene import MAX_SPHERES
 
 _V4 = ("<f4", (4,))
 _M4 = ("<f4", (16,))  # column-major, as glm's to_bytes() writes it

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import gpu
-from ..layout import PARTICLE_DTYPE
+from ..sim.layout import PARTICLE_DTYPE
 
 
 @dataclass(frozen=True)

@@ -77,7 +77,7 @@ class Renderer:
 
     def __init__(self, device, size, scene=None, params: RenderParams | None = None, *,
                  fast_encode: bool = True):
-        from ..scene import Scene
+        from .scene import Scene
 
         if params is None:
             params = RenderParams()

@@ -4,7 +4,7 @@
 // particles the sun's light meets first). slice_args then turns the sorted count N into one
 // indirect draw per slice: slice s draws sorted entries [s N / S, (s + 1) N / S), so every
 // particle is drawn whatever N mod S is (the last slices take the remainder in turns).
-#include "particle.wgsl"
+#include "sim/particle.wgsl"
 #include "sort_keys.wgsl"
 #include "render/frame.wgsl"
 

@@ -5,7 +5,7 @@
 //
 // Eye buffer: premultiplied (rgb a, a). Light buffer: rgb = 1 - transmitted light, blended
 // (one, one-minus-src); alpha = nearest smoke depth from the sun (light NDC), blended by min.
-#include "particle.wgsl"
+#include "sim/particle.wgsl"
 #include "render/frame.wgsl"
 #include "render/lighting.wgsl"
 

@@ -2,7 +2,7 @@
 // the SPH kernels of Müller et al. 2003. Each struct here has a numpy twin in
 // pywgsmoke/layout.py; tests/test_layout.py checks their sizes and offsets against each other.
 
-#include "particle.wgsl"
+#include "sim/particle.wgsl"
 
 // The simulation's atomic counters (the seed's DeadList and GridList counters; the SortList
 // and its counter belong to the renderer), in one buffer so a single binding serves every
@@ -92,6 +92,9 @@ override WIDE_CELL: u32 = 10u;
 // The density pipeline for groups of at most GROUP_SIZE particles (sph_density.wgsl): one vec4
 // of lanes, the second vec4's arithmetic and list stores compiled out.
 override FOUR_LANES: bool = false;
+// grid_order_copy lists the density groups of the lane path (sim/sph/lanes); the plain path
+// has none.
+override DENSITY_GROUPS: bool = true;
 
 const INVALID: u32 = 0xffffffffu;
 
@@ -134,6 +137,13 @@ fn grad_spiky(dir: vec3<f32>, r: f32, h: f32, coef: f32) -> vec3<f32> {
 
 fn lap_visc(r: f32, h: f32, coef: f32) -> f32 {
     return coef * max(h - r, 0.0);      // coef = 45 / (pi h^6)
+}
+
+// The pressure of eq. 6 from a density (kg/m^3), in Pa: k (rho - rho0), clamped at 0 when
+// CLAMP_PRESSURE is set (docs/physics.md). Reads the module's `u` like the helpers below.
+fn pressure_of(rho: f32) -> f32 {
+    let p = u.stiffness * (rho - u.rest_density);
+    return select(p, max(p, 0.0), CLAMP_PRESSURE);
 }
 
 // The grid helpers below read the module's `u: SimUniforms`, which every simulation shader

@@ -1,13 +1,7 @@
-// What the SPH passes share (sph_density.wgsl, sph.wgsl): the uniforms, the StartIndexList,
-// the search of the rows of cells around a point or a box, and the neighbour list's layout.
-// Neighbours are searched in the 27 cells around a particle's cell (cell edge = h): the rows of
-// cells within reach, each cut to what a sphere of radius h can touch.
-#include "common.wgsl"
-
-@group(0) @binding(0) var<uniform> u: SimUniforms;
-// StartIndexList: where each cell starts in the sorted order (num_cells + 1 entries; grid.wgsl).
-@group(0) @binding(6) var<storage, read> starts: array<u32>;
-#include "group_range.wgsl"
+// What the lane path's passes share (lanes/density.wgsl, lanes/force.wgsl) beyond the plain
+// search (sim/sph/search.wgsl): the density groups' members and the neighbour list's layout.
+#include "sim/sph/search.wgsl"
+#include "sim/grid/groups.wgsl"
 
 // The neighbour list the density pass writes and the force pass reads (when NEIGHBOUR_LIST is
 // set), kept per density group in the LIST_SLOTS vec4 a particle from the group's first
@@ -43,27 +37,6 @@ const LIST_WINDOW: u32 = 16u;
 // the 6 x 5 or more vec4 of its members' room; the last a spare as above.
 const EIGHT_LANE_ENTRIES: u32 = 15u;
 const LIST_OVERFLOW: u32 = 0xffffffffu;
-
-// The sorted range of the particles in row (y, z) of the grid that can lie within h of a
-// point of the box [lo3, hi3] (world m): empty when the row's y-z extent is h or more away,
-// otherwise only the cells the box grown by h cuts in x. StartIndexList is dense (see
-// grid.wgsl), so the cells x0..x1 are the range starts[x0] .. starts[x1 + 1]. For a box that is
-// a point this is exactly the search of one particle; a bigger box gives a superset, in the
-// same order.
-fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
-    let lo = u.domain_min.yz + vec2<f32>(f32(y), f32(z)) * u.cell_size;
-    let gap = max(max(lo - hi3.yz, lo3.yz - (lo + u.cell_size)), vec2<f32>(0.0));
-    let d2 = dot(gap, gap);
-    if (d2 >= u.h2) {
-        return vec2<u32>(0u, 0u);
-    }
-    let w = sqrt(u.h2 - d2);
-    let last = i32(u.grid_dims.x) - 1;
-    let x0 = clamp(i32(floor((lo3.x - w - u.domain_min.x) / u.cell_size)), 0, last);
-    let x1 = clamp(i32(floor((hi3.x + w - u.domain_min.x) / u.cell_size)), 0, last);
-    let base = u.grid_dims.x * (u32(y) + u.grid_dims.y * u32(z));
-    return vec2<u32>(starts[base + u32(x0)], starts[base + u32(x1) + 1u]);
-}
 
 // Four lanes of a density group (grid.wgsl: grid_order_copy): the particles from sorted index
 // `first` up to `end` (the group's end), at most GROUP_SIZE, one per vec4 lane. Lanes past

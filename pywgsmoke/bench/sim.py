@@ -53,7 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def scenario(n: int, seed: int = 0, grid_sort: str = "counting"):
     """SimParams and the initial positions of the benchmark cube (world m)."""
-    from .params import SimParams
+    from ..sim.params import SimParams
 
     base = SimParams()
     side = (n * base.particle_mass / base.rest_density) ** (1.0 / 3.0)
@@ -83,7 +83,7 @@ def mean_neighbours(pos: np.ndarray, h: float, side: float, sample: int = 400) -
 
 def cube_simulation(n: int, device, grid_sort: str = "counting"):
     """(a Simulation holding the benchmark cube at rest, its positions, the cube's side m)."""
-    from .sim import Simulation
+    from ..sim import Simulation
 
     params, pos, side = scenario(n, grid_sort=grid_sort)
     sim = Simulation(params, device=device)
@@ -92,7 +92,7 @@ def cube_simulation(n: int, device, grid_sort: str = "counting"):
 
 
 def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting") -> dict:
-    from . import gpu
+    from .. import gpu
 
     if n < 1:
         raise ValueError(f"--particles={n}: must be >= 1")

@@ -18,6 +18,8 @@ MAX_SPHERES = 64
 MAX_CELLS = 1 << 24
 #: Grid build methods (SimParams.grid_sort).
 GRID_SORTS = ("counting", "bitonic")
+#: SPH paths (SimParams.sph_path; pywgsmoke.sim.sph).
+SPH_PATHS = ("auto", "plain", "lanes")
 #: Largest accepted time step, s. Above 0.01 s the seed's parameters oscillate and blow apart.
 MAX_DT = 0.1
 
@@ -105,6 +107,16 @@ class SimParams:
     a scatter) or "bitonic" (the seed's sort of the GridList). Same result; see
     docs/benchmarks.md for which is faster."""
 
+    sph_path: str = "auto"
+    """How the SPH passes run: "plain" (a particle an invocation, the GPU's way), "lanes" (up
+    to eight particles of a cell in one invocation's vec4 lanes, with a neighbour list: what
+    CPU adapters such as lavapipe run fastest) or "auto" (lanes on a CPU adapter, plain on
+    any other). The same sums either way; see docs/physics.md."""
+    wide_cell: int = 10
+    """Lane path: cells of at least this many particles (8 or more) are searched in wide
+    groups of eight without a neighbour list. The same sums either way; only the speed
+    changes (docs/benchmarks.md)."""
+
     def __post_init__(self):
         # Normalise sequences to tuples of floats so params are hashable and printable.
         for name in ("gravity", "domain_min", "domain_max", "wind", "emitter_position",
@@ -133,6 +145,11 @@ class SimParams:
         _int_range("cells_per_h", self.cells_per_h, 1, 3)
         if self.grid_sort not in GRID_SORTS:
             raise ValueError(f"grid_sort={self.grid_sort!r}: allowed {', '.join(GRID_SORTS)}")
+        if self.sph_path not in SPH_PATHS:
+            raise ValueError(f"sph_path={self.sph_path!r}: allowed {', '.join(SPH_PATHS)}")
+        # The wide groups' list has room for n / 4 (a cell of s >= 8 particles has
+        # ceil(s / 8) <= s / 4 groups).
+        _int_range("wide_cell", self.wide_cell, 8, (1 << 31) - 1)
         if self.emit_spacing is not None:
             _positive("emit_spacing", self.emit_spacing)
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:

@@ -4,27 +4,27 @@
 // own density only, so it is written with it (a pass of its own cost 0.5 ms at 50k on
 // llvmpipe for two stores a particle). The pass also writes the neighbour list that the force
 // pass reads (sph_search.wgsl).
-#include "sph_search.wgsl"
+#include "sim/sph/lanes/search.wgsl"
 
 // ParticlePoolSorted. The candidate loop reads only `position`, a vec3 (on llvmpipe a load
 // costs a bounds check per component and SIMD lane, used or not); the pass writes `density`
 // and `pressure` of its own particles, which no invocation reads here.
 @group(0) @binding(2) var<storage, read_write> sorted: array<SortedParticle>;
 // Per sorted particle, its reference into the neighbour list (sph_search.wgsl).
-@group(0) @binding(24) var<storage, read_write> list_refs: array<vec2<u32>>;
-@group(0) @binding(19) var<storage, read_write> neighbours: array<vec4<u32>>;
+@group(0) @binding(18) var<storage, read_write> list_refs: array<vec2<u32>>;
+@group(0) @binding(17) var<storage, read_write> neighbours: array<vec4<u32>>;
 // The density groups (grid.wgsl: grid_order_copy): the sorted index of each group's first
 // particle, in three lists; group_args.count of them in the list of this pipeline's kind
 // (FOUR_LANES: the groups of at most GROUP_SIZE, from u.capacity - 1 down; else the bigger
 // ones, from 0 up).
-@group(0) @binding(21) var<storage, read> groups: array<u32>;
-@group(0) @binding(22) var<storage, read> group_args: DispatchArgs;
+@group(0) @binding(19) var<storage, read> groups: array<u32>;
+@group(0) @binding(20) var<storage, read> group_args: DispatchArgs;
 // The groups whose list does not fit, by their first sorted index, Counters.dense_groups of
 // them: the force pass searches the grid for those (sph.wgsl: simulate_particle_groups).
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read_write> dense_groups: array<u32>;
 // The wide groups (grid.wgsl), from u.capacity on in `groups`, wide_args.count of them.
-@group(0) @binding(32) var<storage, read> wide_args: DispatchArgs;
+@group(0) @binding(23) var<storage, read> wide_args: DispatchArgs;
 
 // What candidate q (world m) adds to the density sums of four lanes at (px, py, pz): (h^2 -
 // r^2)^3 where r < h, else 0; and r^2. Written out as w_poly6(dot(d, d), h2, 1) is for one

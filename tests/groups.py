@@ -14,7 +14,7 @@ def group_ranges(keys, starts, dims_x: int, wide_cell: int):
     """(first, end, wide) of the range each cell in ``keys`` is cut into groups from.
 
     ``starts`` is the StartIndexList (num_cells + 1 entries, sorted indices), ``dims_x`` the
-    grid's cells along x, ``wide_cell`` Simulation.wide_cell. A cell of ``wide_cell`` or more
+    grid's cells along x, ``wide_cell`` SimParams.wide_cell. A cell of ``wide_cell`` or more
     particles is its own range (``wide``); otherwise its range covers it and its x-neighbour
     of the pair (2m, 2m + 1) of its row when that one is not so full either, else the cell
     alone.

@@ -3,29 +3,15 @@
 from __future__ import annotations
 
 
-def _buffers_of(obj) -> list:
-    import wgpu
-
-    found = []
-    for value in vars(obj).values():
-        if isinstance(value, wgpu.GPUBuffer):
-            found.append(value)
-        elif isinstance(value, dict):
-            found += [v for v in value.values() if isinstance(v, wgpu.GPUBuffer)]
-    return found
-
-
 def simulation_bytes(n: int, device, params=None) -> dict:
     """Bytes per buffer of a Simulation with ``n`` particles (default scene otherwise), and
     the per-particle and per-cell figures derived from them."""
     from .params import SimParams
-    from .sim import Simulation
+    from .simulation import Simulation
 
     params = (params or SimParams()).replace(max_particles=n)
     sim = Simulation(params, device=device)
-    sizes = {name: buf.size for name, buf in sim.buffers.items()}
-    sizes["sorter (plan, state, indirect args)"] = sum(b.size for b in _buffers_of(sim.sorter))
-    sizes["scan levels"] = sum(b.size for b in _buffers_of(sim._scan))
+    sizes = sim.buffer_sizes()
     cells = params.num_cells
     cell_names = ("cell_counts", "cell_starts")
     per_cell = sum(sizes[k] for k in cell_names) / cells
@@ -35,14 +21,15 @@ def simulation_bytes(n: int, device, params=None) -> dict:
                 if k in fixed_names or k.startswith("sorter") or k.endswith("args"))
     per_particle = (sum(sizes.values()) - fixed) / n
     return {"particles": n, "cells": cells, "buffers": sizes, "total": sum(sizes.values()),
-            "per_particle": per_particle, "per_cell": per_cell}
+            "per_particle": per_particle, "per_cell": per_cell, "sph_path": sim.sph_path}
 
 
 def print_report(n: int, device) -> None:
     if n < 1:
         raise ValueError(f"--memory={n}: must be >= 1")
     report = simulation_bytes(n, device)
-    print(f"GPU memory for {n} particles (default domain, {report['cells']} grid cells):")
+    print(f"GPU memory for {n} particles (default domain, {report['cells']} grid cells, "
+          f"{report['sph_path']} SPH path):")
     for name, size in sorted(report["buffers"].items(), key=lambda kv: -kv[1]):
         print(f"  {name:38s} {size / 2**20:10.3f} MiB")
     print(f"  {'total':38s} {report['total'] / 2**20:10.3f} MiB")

@@ -11,13 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..camera import OrbitCamera
-from ..scene import Scene
-from .params import RenderParams
-from .particles import ParticleSet
+from pywgsmoke.render.camera import OrbitCamera
+from pywgsmoke.render.params import RenderParams
+from pywgsmoke.render.particles import ParticleSet
+from pywgsmoke.render.scene import Scene
 
 SIZE = (256, 144)
-REFERENCE_DIR = Path(__file__).resolve().parents[2] / "tests" / "reference"
+REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
 
 #: Comparison: a pixel differs when any channel is off by more than ATOL (of 255); a
 #: comparison fails when more than MAX_FRACTION of the pixels differ.
@@ -64,7 +64,7 @@ def states() -> dict[str, RenderState]:
 
 def render_state(device, state: RenderState) -> np.ndarray:
     """The H x W x 4 uint8 image of a state."""
-    from .renderer import Renderer
+    from pywgsmoke.render.renderer import Renderer
 
     renderer = Renderer(device, SIZE, state.scene, state.params)
     return renderer.render(state.make_source(device), state.camera)
@@ -86,7 +86,7 @@ def compare_images(actual: np.ndarray, expected: np.ndarray, atol: int = ATOL,
 
 
 def is_lavapipe(device) -> bool:
-    from .. import gpu
+    from pywgsmoke import gpu
 
     info = gpu.device_adapter_info(device)
     text = " ".join(str(info.get(k, "")) for k in ("device", "description", "vendor")).lower()

@@ -14,8 +14,8 @@ import time
 
 import numpy as np
 
-from . import gpu
-from .sort import BitonicSorter, max_capacity
+from .. import gpu
+from ..sort import BitonicSorter, max_capacity
 
 DEFAULT_SIZES = (65536, 262144, 1048576)
 QUICK_SIZES = (65536,)

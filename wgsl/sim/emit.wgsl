@@ -2,7 +2,7 @@
 // Two dispatches: emit_reserve (one invocation) takes min(requested, free) slots off the top
 // of DeadList, so the counter can never underflow however many are requested; emit_particle
 // then writes one particle per reserved slot.
-#include "common.wgsl"
+#include "sim/common.wgsl"
 
 @group(0) @binding(0) var<uniform> u: SimUniforms;
 @group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
@@ -12,7 +12,7 @@
 @group(0) @binding(10) var<storage, read> emit_points: array<vec4<f32>>;
 // The dispatch over the slots in use, [0, Counters.high_water), one invocation a slot (the
 // grid build's divide and scatter).
-@group(0) @binding(28) var<storage, read_write> pool_args: DispatchArgs;
+@group(0) @binding(16) var<storage, read_write> pool_args: DispatchArgs;
 
 @compute @workgroup_size(1)
 fn emit_reserve() {

@@ -174,11 +174,11 @@ def device_adapter_info(device) -> dict:
 
 def shader_dir() -> Path:
     """Where the .wgsl files are: the checkout's top-level wgsl/, or the installed copy."""
-    here = Path(__file__).resolve().parent
-    for candidate in (here.parent / "wgsl", here / "wgsl"):
-        if (candidate / "common.wgsl").is_file():
+    package = Path(__file__).resolve().parent.parent
+    for candidate in (package.parent / "wgsl", package / "wgsl"):
+        if (candidate / "sim" / "common.wgsl").is_file():
             return candidate
-    raise FileNotFoundError(f"WGSL shader folder not found next to {here}")
+    raise FileNotFoundError(f"WGSL shader folder not found next to {package}")
 
 
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')

@@ -5,13 +5,13 @@
 // dispatches): each invocation counts the marks of a run of words, the workgroup scans the
 // counts, each pushes its run's slots from its offset and clears the words it read, so the
 // marks are all zero again for the next step.
-#include "common.wgsl"
+#include "sim/common.wgsl"
 
 // common.wgsl's helpers name the uniforms; this pass uses none of them (not in its layout).
 @group(0) @binding(0) var<uniform> u: SimUniforms;
 @group(0) @binding(3) var<storage, read_write> dead_list: array<u32>;
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
-@group(0) @binding(16) var<storage, read_write> released: array<u32>;
+@group(0) @binding(15) var<storage, read_write> released: array<u32>;
 
 const RETURN_THREADS: u32 = 256u;
 

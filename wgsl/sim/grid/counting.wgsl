@@ -4,15 +4,15 @@
 // (scan.wgsl), then a scatter to start + rank. The rest (ordering within cells, the
 // StartIndexList, the copy into ParticlePoolSorted) is grid.wgsl's, shared with the bitonic
 // build. O(n + cells) instead of O(n log^2 n).
-#include "grid_bindings.wgsl"
+#include "sim/grid/bindings.wgsl"
 
 @group(0) @binding(12) var<storage, read_write> cell_counts: array<atomic<u32>>;
 // Per ParticlePool slot: its cell (INVALID when not in the grid) and its rank inside the cell,
 // one vec2 (one store and one load instead of two of each).
-@group(0) @binding(14) var<storage, read_write> slot_cell: array<vec2<u32>>;
+@group(0) @binding(13) var<storage, read_write> slot_cell: array<vec2<u32>>;
 // The GridList values in the order the atomics ran (grid.wgsl: grid_order_copy orders each
 // cell from these).
-@group(0) @binding(15) var<storage, read_write> unordered: array<u32>;
+@group(0) @binding(14) var<storage, read_write> unordered: array<u32>;
 
 @compute @workgroup_size(SIM_WORKGROUP)
 fn grid_count_divide(@builtin(global_invocation_id) gid: vec3<u32>,

@@ -1,7 +1,7 @@
 // The buffers both grid builds (grid.wgsl: the seed's bitonic path; grid_counting.wgsl) write,
 // at the binding numbers every simulation shader uses (pywgsmoke/sim.py).
-#include "common.wgsl"
-#include "release.wgsl"
+#include "sim/common.wgsl"
+#include "sim/release.wgsl"
 
 @group(0) @binding(0) var<uniform> u: SimUniforms;
 @group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
@@ -13,7 +13,7 @@
 @group(0) @binding(6) var<storage, read_write> starts: array<u32>;
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 // A bit per slot: set when released this step (release.wgsl).
-@group(0) @binding(16) var<storage, read_write> released: array<atomic<u32>>;
+@group(0) @binding(15) var<storage, read_write> released: array<atomic<u32>>;
 
 // The cell of the particle in `slot` this step, or INVALID when it is not in the grid: a free
 // slot is not; a particle outside the grid (or not a number) is not either and goes back to

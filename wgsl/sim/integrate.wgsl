@@ -5,8 +5,8 @@
 // particle a second time and stored the force only to load it again (on llvmpipe every load
 // and store is a loop over the SIMD lanes; the pass was 10 % of the 50k step). The including
 // file declares `u`.
-#include "common.wgsl"
-#include "release.wgsl"
+#include "sim/common.wgsl"
+#include "sim/release.wgsl"
 
 // ParticlePool as three vec4 a slot (position|density, velocity|pressure, force|lifetime;
 // tests/test_layout.py checks the layout): three stores instead of one per field.
@@ -16,7 +16,7 @@
 // Sphere obstacles: centre xyz and radius w, world m; the first SPHERE_COUNT are in use.
 @group(0) @binding(9) var<uniform> spheres: array<vec4<f32>, MAX_SPHERES>;
 // A bit per slot: set when released this step (release.wgsl).
-@group(0) @binding(16) var<storage, read_write> released: array<atomic<u32>>;
+@group(0) @binding(15) var<storage, read_write> released: array<atomic<u32>>;
 
 // Particles are put back this far (m) inside a wall, so that the next grid_particle_divide
 // sees them inside the half-open domain.

@@ -67,10 +67,10 @@ def _parse(args) -> tuple[int, tuple[int, int], list[int], int]:
 def measure(device, particles: int, size, slices: int, frames: int,
             fast_encode: bool = True, eye_scale: float | None = None) -> dict:
     """One setting: {'gpu_ms': {pass: median ms}, 'gpu_total_ms', 'encode_ms', ...}."""
-    from . import gpu
-    from .camera import OrbitCamera
-    from .render import FrameTimer, ParticleSet, Renderer, RenderParams
-    from .render.graph import OUTPUT_FORMAT
+    from .. import gpu
+    from ..render import FrameTimer, ParticleSet, Renderer, RenderParams
+    from ..render.camera import OrbitCamera
+    from ..render.graph import OUTPUT_FORMAT
 
     params = RenderParams(slices=slices)
     if eye_scale is not None:
@@ -116,7 +116,7 @@ def measure(device, particles: int, size, slices: int, frames: int,
 
 
 def main(args) -> int:
-    from . import gpu
+    from .. import gpu
 
     particles, size, slice_counts, frames = _parse(args)
     device = gpu.get_device()

@@ -35,9 +35,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(time_scale: float, dt: float, device=None, report=None) -> dict:
-    from . import gpu
-    from .params import SimParams
-    from .sim import Simulation
+    from .. import gpu
+    from ..sim import Simulation
+    from ..sim.params import SimParams
 
     device = device or gpu.get_device()
     final = SEED_TABLE[-1]

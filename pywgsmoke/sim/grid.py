@@ -1,0 +1,94 @@
+"""The uniform grid, rebuilt every step (the seed's stages 2-4): two builds, one result.
+
+- :class:`CountingGrid` (the default): an atomic count per cell that also hands each particle
+  its rank in the cell, an exclusive prefix sum over the cells (the StartIndexList), a scatter
+  to start + rank. O(n + cells).
+- :class:`BitonicGrid`: the seed's way: each particle's cell appended to the GridList, the
+  GridList sorted by cell (``sort.BitonicSorter``), the start of each cell found.
+
+Both end in ``grid_order_copy``, which orders each cell by slot and copies the particles into
+ParticlePoolSorted in that order, so the GridList, StartIndexList and ParticlePoolSorted come
+out identical whichever build ran, every run; then ``group_dispatch_args`` sizes the SPH
+passes' indirect dispatches. The passes over particles run over the slots in use
+(``pool_args``, Counters.high_water) and stop at Counters.grid.
+"""
+
+from __future__ import annotations
+
+from .layout import counters_offset
+
+#: Kernels both builds use.
+_SHARED = ("grid_order_copy", "group_dispatch_args")
+
+
+class _Grid:
+    kernels: tuple[str, ...] = ()
+
+    def __init__(self, sim):
+        self.sim = sim
+
+    def build(self, rec) -> None:
+        """The whole build: divide, sort, find_start."""
+        self.divide(rec)
+        self.sort(rec)
+        self.find_start(rec)
+
+    def _finish(self, rec) -> None:
+        k = self.sim.kernels
+        k.dispatch(rec, "grid_order_copy", indirect="pool_args")
+        k.dispatch(rec, "group_dispatch_args", (1, 1, 1))
+
+
+class CountingGrid(_Grid):
+    """Counting-sort build (wgsl/sim/grid/counting.wgsl, scan.wgsl)."""
+
+    kernels = ("grid_count_divide", "grid_scatter", *_SHARED)
+
+    def divide(self, rec) -> None:
+        rec.clear_buffer(self.sim.buffers["cell_counts"])
+        self.sim.kernels.dispatch(rec, "grid_count_divide", indirect="pool_args")
+
+    def sort(self, rec) -> None:
+        sim = self.sim
+        sim.scan.encode(rec)
+        # The scan is the StartIndexList already; its total is the last entry and the count
+        # of particles in the grid.
+        total, offset = sim.scan.total
+        rec.copy_buffer_to_buffer(total, offset, sim.buffers["counters"],
+                                  counters_offset("grid"), 4)
+        rec.copy_buffer_to_buffer(total, offset, sim.buffers["cell_starts"],
+                                  4 * sim.params.num_cells, 4)
+
+    def find_start(self, rec) -> None:
+        # The prefix sum is the StartIndexList; the scatter writes the GridList (its values
+        # where grid_order_copy reads them).
+        self.sim.kernels.dispatch(rec, "grid_scatter", indirect="pool_args")
+        self._finish(rec)
+
+
+class BitonicGrid(_Grid):
+    """The seed's build (wgsl/sim/grid/bitonic.wgsl around sort.wgsl)."""
+
+    kernels = ("grid_particle_divide", "grid_particle_find_start", *_SHARED)
+
+    def divide(self, rec) -> None:
+        rec.clear_buffer(self.sim.buffers["counters"], counters_offset("grid"), 4)
+        self.sim.kernels.dispatch(rec, "grid_particle_divide", indirect="pool_args")
+
+    def sort(self, rec) -> None:
+        sim = self.sim
+        rec.close()
+        sim.sorter.encode(rec.encoder, sim.buffers["grid_keys"], sim.buffers["grid_values"],
+                          (sim.buffers["counters"], counters_offset("grid")), timer=rec.timer)
+
+    def find_start(self, rec) -> None:
+        sim = self.sim
+        rec.clear_buffer(sim.buffers["cell_starts"])
+        sim.kernels.dispatch(rec, "grid_particle_find_start", indirect="pool_args")
+        # grid_order_copy orders each cell from the values in `unordered`.
+        rec.copy_buffer_to_buffer(sim.buffers["grid_values"], 0, sim.buffers["unordered"], 0,
+                                  4 * sim.capacity)
+        self._finish(rec)
+
+
+GRIDS = {"counting": CountingGrid, "bitonic": BitonicGrid}

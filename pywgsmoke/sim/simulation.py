@@ -1,0 +1,482 @@
+"""Simulation: SPH smoke on GPU-resident buffers, one command encoder a step.
+
+One :meth:`Simulation.step` records, in order::
+
+    emit -> grid.build -> sph.density -> sph.force_and_integrate -> return_released
+
+- ``emit`` (the seed's emit_particle): free slots from the DeadList filled with new particles.
+- ``grid.build`` (grid_particle_divide, the sort, grid_particle_find_start): the uniform grid
+  and ParticlePoolSorted, by a counting sort or the seed's bitonic sort (:mod:`.grid`).
+- ``sph.density`` (simulate_particle_density and _pressure), ``sph.force_and_integrate``
+  (simulate_particle_force and simulate_particle): the plain path or the lane path
+  (:mod:`.sph`).
+- ``return_released``: the slots released during the step back to the DeadList.
+
+No CPU readback inside a step: the particle count after emission and culling lives only on the
+GPU (the seed's atomic counters), and the passes after the grid build run as indirect
+dispatches sized from it.
+
+Coordinates are world space in metres (+y up), time in seconds, SI units throughout.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import wgpu
+
+from .. import gpu
+from ..scan import PrefixScan
+from .emitter import EmissionClock, EmissionStep, disc_lattice
+from .grid import GRIDS
+from .kernels import KernelSet, dispatch_size
+from .layout import (
+    COUNTERS_DTYPE,
+    DISPATCH_ARGS_DTYPE,
+    LIST_SLOTS,
+    PARTICLE_DTYPE,
+    SIM_UNIFORMS_DTYPE,
+    SORTED_DTYPE,
+    SPHERE_DTYPE,
+    counters_offset,
+)
+from .params import MAX_DT, MAX_SPHERES, SimParams
+from .sph import PATHS, resolve_path
+from .uniforms import parameter_block, step_block
+
+#: The seed's stages, in its order (bench sim reports its passes under these names; tests run
+#: them one by one with :meth:`Simulation.run_stages`). The seed's simulate_particle_pressure
+#: is done by the density pass and its simulate_particle_force by the pass that integrates
+#: (simulate_particle).
+STAGES = (
+    "emit_particle",
+    "grid_particle_divide",
+    "sort_grid",
+    "grid_particle_find_start",
+    "simulate_particle_density",
+    "simulate_particle",
+)
+
+
+@dataclass
+class ParticleState:
+    """The living particles read back from the GPU (float32, world space, SI units).
+
+    ``index`` is each particle's ParticlePool slot (stable from emission to death). ``force``
+    (internal f^p + f^v, N/m^3), ``density`` (kg/m^3) and ``pressure`` (Pa) are the values the
+    last step computed from the positions it started with.
+    """
+
+    index: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    force: np.ndarray
+    density: np.ndarray
+    pressure: np.ndarray
+    lifetime: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+
+def released_words(capacity: int) -> int:
+    """u32 words of the release marks, a bit per ParticlePool slot."""
+    return -(-capacity // 32)
+
+
+class Simulation:
+    """SPH smoke on the GPU (Müller et al. 2003 with the seed's parameters).
+
+    ``device=None`` uses the project's adapter choice (:func:`pywgsmoke.gpu.get_device`).
+    Buffers stay on the GPU: ``particle_buffer`` (ParticlePool, ``layout.PARTICLE_DTYPE`` per
+    slot, a slot is alive iff its lifetime > 0) is what the renderer reads.
+    ``sph_path`` is the SPH path in use ("plain" or "lanes", from ``params.sph_path``).
+    """
+
+    def __init__(self, params: SimParams | None = None, device=None):
+        self.params = params if params is not None else SimParams()
+        if not isinstance(self.params, SimParams):
+            raise ValueError(f"params={params!r}: must be a SimParams")
+        self.device = device if device is not None else gpu.get_device()
+        self.capacity = self.params.max_particles
+        self._check_device_limits()
+        self._uniform_base = None  # (params, their SimUniforms part); see _uniforms
+        self._make_buffers()
+        self._make_stages()
+        self._clock = EmissionClock(
+            self.params.emit_rate, len(self._emit_points), self.capacity
+        )
+        self.time = 0.0
+        self.steps = 0
+        self.reset()
+
+    # ----------------------------------------------------------------------------------------
+    # Set-up
+
+    def _check_device_limits(self) -> None:
+        limits = self.device.limits
+        binding = limits["max-storage-buffer-binding-size"]
+        max_buffer = limits["max-buffer-size"]
+        limit = min(binding, max_buffer)
+        pool_bytes = self.capacity * PARTICLE_DTYPE.itemsize
+        if pool_bytes > limit:
+            raise ValueError(
+                f"max_particles={self.capacity}: needs {pool_bytes} bytes per particle buffer, "
+                f"the device allows {limit} (at most {limit // PARTICLE_DTYPE.itemsize} particles)"
+            )
+        cell_bytes = 4 * (self.params.num_cells + 1)
+        if cell_bytes > limit:
+            raise ValueError(
+                f"grid of {self.params.num_cells} cells needs {cell_bytes} bytes, the device "
+                f"allows {limit}: enlarge smoothing_radius or shrink the domain"
+            )
+
+    def _make_buffers(self) -> None:
+        """The buffers whose size follows the capacity alone."""
+        dev, n = self.device, self.capacity
+        self.buffers = {
+            "uniforms": dev.create_buffer(
+                label="SimUniforms", size=SIM_UNIFORMS_DTYPE.itemsize,
+                usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST),
+            "pool": gpu.storage_buffer(dev, n * PARTICLE_DTYPE.itemsize, label="ParticlePool",
+                                       extra_usage=wgpu.BufferUsage.VERTEX),
+            "sorted": gpu.storage_buffer(dev, n * SORTED_DTYPE.itemsize,
+                                         label="ParticlePoolSorted"),
+            "dead_list": gpu.storage_buffer(dev, 4 * n, label="DeadList"),
+            "grid_keys": gpu.storage_buffer(dev, 4 * n, label="GridList.keys"),
+            "grid_values": gpu.storage_buffer(dev, 4 * n, label="GridList.values"),
+            "counters": gpu.storage_buffer(dev, COUNTERS_DTYPE.itemsize, label="Counters"),
+            # Indirect dispatches over the grid's particles and over the slots in use
+            # (Counters.high_water; emit_reserve and _write_state keep it).
+            "args": _args_buffer(dev, "DispatchArgs"),
+            "pool_args": _args_buffer(dev, "PoolArgs"),
+            # Per slot (cell, rank in the cell) of the counting build, and the GridList
+            # values before each cell is ordered (sim/grid/counting.wgsl, order_copy.wgsl).
+            "slot_cell": gpu.storage_buffer(dev, 8 * n, label="GridCount.slot_cell"),
+            "unordered": gpu.storage_buffer(dev, 4 * n, label="GridList.unordered"),
+            # A bit per slot, set when the slot is released during a step (release.wgsl;
+            # dead.wgsl clears them when it returns the slots).
+            "released": gpu.storage_buffer(dev, 4 * released_words(n), label="Released"),
+        }
+        self.particle_buffer = self.buffers["pool"]
+        self.counters_buffer = self.buffers["counters"]
+
+    def _make_scene_buffers(self) -> None:
+        """The buffers whose size follows the parameters: grid cells, spheres, emitter, and
+        the lane path's groups and neighbour list."""
+        dev, p = self.device, self.params
+        self._emit_points = disc_lattice(p.emitter_radius, p.lattice_spacing)
+        points4 = np.zeros((len(self._emit_points), 4), np.float32)
+        points4[:, :2] = self._emit_points
+        # A uniform buffer of MAX_SPHERES: every invocation reads the same sphere at a time,
+        # and a uniform load is one load where a storage load is one per SIMD lane on
+        # llvmpipe.
+        spheres = np.zeros(MAX_SPHERES, SPHERE_DTYPE)
+        for i, (center, radius) in enumerate(p.spheres):
+            spheres[i] = (center, radius)
+        b = self.buffers
+        b["cell_counts"] = gpu.storage_buffer(dev, 4 * p.num_cells, label="GridCount.cell_counts")
+        # The StartIndexList: num_cells + 1 starts (the counting build's prefix sum and its
+        # total), so that cell c holds starts[c] .. starts[c + 1].
+        b["cell_starts"] = gpu.storage_buffer(dev, 4 * (p.num_cells + 1), label="StartIndexList")
+        self.scan = PrefixScan(dev, p.num_cells, b["cell_counts"], b["cell_starts"])
+        b["spheres"] = dev.create_buffer_with_data(
+            label="Spheres", data=spheres.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
+        b["emit_points"] = gpu.upload(dev, points4, label="EmitterLattice")
+        self._make_lane_buffers(self.sph_path == "lanes")
+
+    def _make_lane_buffers(self, lanes: bool) -> None:
+        """The lane path's density groups and neighbour list; 16-byte stand-ins for the plain
+        path (grid_order_copy binds the group lists whichever path runs)."""
+        dev, n, b = self.device, self.capacity, self.buffers
+        limits = dev.limits
+        list_bytes = 16 * LIST_SLOTS * n
+        fits = list_bytes <= min(
+            limits["max-storage-buffer-binding-size"], limits["max-buffer-size"])
+        #: The force pass reads a neighbour list written by the density pass, when the list
+        #: fits the device's buffer limit (LIST_SLOTS vec4 a particle); otherwise it
+        #: searches the grid again. Same sums either way.
+        self.neighbour_list = lanes and self.params.neighbour_list and fits
+
+        def size(nbytes: int) -> int:
+            return nbytes if lanes else 16
+
+        b["neighbours"] = gpu.storage_buffer(
+            dev, list_bytes if self.neighbour_list else 16, label="Neighbours")
+        # Density groups (up to 2 GROUP_SIZE particles of a cell or a pair of cells;
+        # order_copy.wgsl) in three lists: n entries for the groups of more than GROUP_SIZE
+        # from the front and the others from the back, then n / 4 for the wide groups (enough
+        # for cells of wide_cell >= 2 GROUP_SIZE particles).
+        b["groups"] = gpu.storage_buffer(dev, size(4 * (n + -(-n // 4))), label="DensityGroups")
+        # Per sorted particle, its reference into the neighbour list (the density pass
+        # writes it, the force pass reads it; layout.LIST_SLOTS).
+        b["list_refs"] = gpu.storage_buffer(dev, size(8 * n), label="NeighbourListRefs")
+        # The density groups whose list did not fit, and the dispatches over them.
+        b["dense_groups"] = gpu.storage_buffer(dev, size(4 * n), label="DenseGroups")
+        for name, label in (("dense_args", "DenseGroups.args"),
+                            ("wide_args", "DensityGroups.wide_args"),
+                            ("group_args", "DensityGroups.args"),
+                            ("four_args", "DensityGroups.four_args")):
+            b[name] = _args_buffer(dev, label)
+
+    def _make_stages(self) -> None:
+        """The grid build, the SPH path and every kernel's pipeline and bind group, for the
+        current parameters (made again when they change)."""
+        p = self.params
+        adapter_type = gpu.device_adapter_info(self.device).get("adapter_type")
+        self.sph_path = resolve_path(p.sph_path, adapter_type)
+        self._make_scene_buffers()
+        self.grid = GRIDS[p.grid_sort](self)
+        self.sph = PATHS[self.sph_path](self)
+        # The switches of common.wgsl, as pipeline constants.
+        constants = {"OPEN_TOP": p.open_top, "CLAMP_PRESSURE": p.clamp_pressure,
+                     "NEIGHBOUR_LIST": self.neighbour_list, "SPHERE_COUNT": len(p.spheres),
+                     "WIDE_CELL": p.wide_cell, "DENSITY_GROUPS": self.sph.density_groups}
+        names = ("emit_reserve", "emit_particle", *self.grid.kernels, *self.sph.kernels,
+                 "dead_return")
+        self.kernels = KernelSet(self.device, self.buffers, names, constants)
+
+    @property
+    def sorter(self):
+        """The bitonic sorter of the GridList (made on first use: the counting build needs
+        none)."""
+        if getattr(self, "_sorter", None) is None:
+            from ..sort import BitonicSorter
+
+            self._sorter = BitonicSorter(self.device, self.capacity)
+        return self._sorter
+
+    def buffer_sizes(self) -> dict[str, int]:
+        """Bytes of every GPU buffer the simulation holds, by name (``buffers``, then the
+        prefix scan's levels and, when made, the sorter's)."""
+        sizes = {name: buf.size for name, buf in self.buffers.items()}
+        sizes["scan levels"] = self.scan.nbytes
+        if getattr(self, "_sorter", None) is not None:
+            sizes["sorter (plan, state, indirect args)"] = self._sorter.nbytes
+        return sizes
+
+    def _uniforms(self, dt: float, emission: EmissionStep) -> np.ndarray:
+        """SimUniforms for one step (the parameters' part made once per set of parameters)."""
+        p = self.params
+        if self._uniform_base is None or self._uniform_base[0] is not p:
+            self._uniform_base = (p, parameter_block(p, self.capacity, len(self._emit_points)))
+        return step_block(self._uniform_base[1], dt, emission)
+
+    def set_params(self, params: SimParams) -> None:
+        """Change parameters live (a parameter panel, a scripted scene); the particles stay.
+
+        Everything may change but ``max_particles`` (make a new Simulation for that). A new
+        domain or smoothing radius rebuilds the grid; particles outside the new domain
+        return to the DeadList at the next step.
+        """
+        if not isinstance(params, SimParams):
+            raise ValueError(f"params={params!r}: must be a SimParams")
+        if params.max_particles != self.capacity:
+            raise ValueError(
+                f"max_particles={params.max_particles}: a running simulation keeps its "
+                f"capacity {self.capacity}; create a new Simulation instead")
+        old = self.params
+        self.params = params
+        try:
+            self._check_device_limits()
+        except ValueError:
+            self.params = old
+            raise
+        self._make_stages()
+        since, serial = self._clock.since_layer, self._clock.serial
+        self._clock = EmissionClock(params.emit_rate, len(self._emit_points), self.capacity)
+        self._clock.since_layer = min(since, self._clock.interval)
+        self._clock.serial = serial
+
+    # ----------------------------------------------------------------------------------------
+    # State
+
+    def reset(self) -> None:
+        """Empty pool: every slot dead, emission clock back to zero."""
+        self._write_state(0, None, None, None)
+
+    def set_particles(self, position, velocity, lifetime) -> None:
+        """Replace the pool: particle i goes to slot i, every other slot is dead.
+
+        ``position`` and ``velocity`` are (n, 3) (world m, m/s), ``lifetime`` (n,) seconds > 0;
+        n <= max_particles. Resets the emission clock.
+        """
+        pos = _as_array("position", position, (None, 3))
+        n = len(pos)
+        vel = _as_array("velocity", velocity, (n, 3))
+        life = _as_array("lifetime", lifetime, (n,))
+        if n > self.capacity:
+            raise ValueError(f"set_particles: {n} particles, max_particles is {self.capacity}")
+        if n and not (life > 0).all():
+            bad = life[~(life > 0)][0]
+            raise ValueError(f"lifetime contains {bad}: every lifetime must be > 0 s")
+        self._write_state(n, pos, vel, life)
+
+    def _write_state(self, n, pos, vel, life) -> None:
+        pool = np.zeros(self.capacity, PARTICLE_DTYPE)
+        if n:
+            pool["position"][:n], pool["velocity"][:n], pool["lifetime"][:n] = pos, vel, life
+        # DeadList is a stack whose top is handed out first: put the lowest free slot on top.
+        dead = np.arange(self.capacity - 1, n - 1, -1, dtype=np.uint32)
+        dead_list = np.zeros(self.capacity, np.uint32)
+        dead_list[: len(dead)] = dead
+        counters = np.zeros((), COUNTERS_DTYPE)
+        counters["dead"] = len(dead)
+        counters["high_water"] = n
+        pool_args = np.array([(*dispatch_size(n), n)], DISPATCH_ARGS_DTYPE)
+        q = self.device.queue
+        q.write_buffer(self.buffers["pool_args"], 0, pool_args.tobytes())
+        q.write_buffer(self.buffers["released"], 0, bytes(self.buffers["released"].size))
+        q.write_buffer(self.buffers["pool"], 0, pool.tobytes())
+        q.write_buffer(self.buffers["dead_list"], 0, dead_list.tobytes())
+        q.write_buffer(self.buffers["counters"], 0, counters.tobytes())
+        self._clock.reset()
+        self.time = 0.0
+        self.steps = 0
+
+    def read_particles(self) -> ParticleState:
+        """The living particles (waits for the GPU; for tests, export and diagnostics)."""
+        pool = gpu.download(self.device, self.buffers["pool"], PARTICLE_DTYPE, self.capacity)
+        alive = np.flatnonzero(pool["lifetime"] > 0).astype(np.uint32)
+        rec = pool[alive]
+        return ParticleState(
+            index=alive,
+            position=rec["position"].copy(),
+            velocity=rec["velocity"].copy(),
+            force=rec["force"].copy(),
+            density=rec["density"].copy(),
+            pressure=rec["pressure"].copy(),
+            lifetime=rec["lifetime"].copy(),
+        )
+
+    def read_counters(self) -> np.ndarray:
+        """The Counters record (dead, grid, ... ; waits for the GPU)."""
+        return gpu.download(self.device, self.buffers["counters"], COUNTERS_DTYPE, 1)[0]
+
+    def read_buffer(self, name: str, dtype, count: int | None = None) -> np.ndarray:
+        """Any internal buffer by name (see ``buffers``), for tests and diagnostics."""
+        return gpu.download(self.device, self.buffers[name], dtype, count)
+
+    @property
+    def dead_count(self) -> int:
+        """Free slots (the DeadList counter)."""
+        return int(self.read_counters()["dead"])
+
+    @property
+    def alive_count(self) -> int:
+        """Living particles: capacity minus the DeadList counter."""
+        return self.capacity - self.dead_count
+
+    # ----------------------------------------------------------------------------------------
+    # The step
+
+    def step(self, dt: float | None = None, timer: gpu.PassTimer | None = None) -> None:
+        """Advance one frame of ``dt`` seconds (default ``params.dt``): every stage, one
+        submission, no readback. ``timer`` (a PassTimer after ``begin()``) times each pass."""
+        self._submit(dt, timer, True, self._record_step)
+
+    def _record_step(self, rec) -> None:
+        self.emit(rec)
+        self.grid.build(rec)
+        self.sph.density(rec)
+        self.sph.force_and_integrate(rec)
+        self.return_released(rec)
+
+    def advance(self, seconds: float, timer: gpu.PassTimer | None = None) -> int:
+        """Advance ``seconds`` of simulated time in equal substeps no larger than
+        ``params.dt``; returns the number of steps taken (for frames of a given rate)."""
+        if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) \
+                or not math.isfinite(seconds) or seconds < 0:
+            raise ValueError(f"seconds={seconds!r}: must be a finite number >= 0")
+        if seconds == 0:
+            return 0
+        count = max(1, math.ceil(seconds / self.params.dt - 1e-9))
+        for _ in range(count):
+            self.step(seconds / count, timer)
+        return count
+
+    def run_stages(self, stages, dt: float | None = None,
+                   timer: gpu.PassTimer | None = None) -> None:
+        """Record and submit some of the seed's stages (a subsequence of STAGES, in order) as
+        one step, then return the released slots: tests run single stages on prepared
+        buffers."""
+        unknown = [s for s in stages if s not in STAGES]
+        if unknown:
+            raise ValueError(f"unknown stage(s) {unknown}; stages are {list(STAGES)}")
+        methods = {
+            "emit_particle": self.emit,
+            "grid_particle_divide": self.grid.divide,
+            "sort_grid": self.grid.sort,
+            "grid_particle_find_start": self.grid.find_start,
+            "simulate_particle_density": self.sph.density,
+            "simulate_particle": self.sph.force_and_integrate,
+        }
+
+        def record(rec):
+            for stage in stages:
+                methods[stage](rec)
+            self.return_released(rec)
+
+        self._submit(dt, timer, "emit_particle" in stages, record)
+
+    def _submit(self, dt, timer, emitting: bool, record) -> None:
+        dt = self._check_dt(dt)
+        self._emission = self._clock.advance(dt) if emitting else EmissionStep(
+            0, self._clock.serial, 0.0, math.inf)
+        self.device.queue.write_buffer(
+            self.buffers["uniforms"], 0, self._uniforms(dt, self._emission).tobytes())
+        encoder = self.device.create_command_encoder(label="simulation step")
+        rec = gpu.PassRecorder(encoder, timer)
+        # The lists this step fills start empty (Counters, from `groups` on).
+        rec.clear_buffer(self.buffers["counters"], counters_offset("groups"), 16)
+        record(rec)
+        rec.close()
+        if timer is not None:
+            timer.resolve(encoder)
+        self.device.queue.submit([encoder.finish()])
+        self.time += dt
+        self.steps += 1
+
+    def _check_dt(self, dt) -> float:
+        if dt is None:
+            return self.params.dt
+        if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt) \
+                or not 0 < dt <= MAX_DT:
+            raise ValueError(f"dt={dt!r}: allowed range (0, {MAX_DT}] s")
+        return float(dt)
+
+    def emit(self, rec) -> None:
+        """The seed's emit_particle: this step's new particles into free slots (two
+        dispatches: emit_reserve takes the slots, so DeadList never underflows)."""
+        count = self._emission.count
+        if count == 0:
+            return
+        self.kernels.dispatch(rec, "emit_reserve", (1, 1, 1))
+        self.kernels.dispatch(rec, "emit_particle", dispatch_size(count))
+
+    def return_released(self, rec) -> None:
+        """The slots released by this step's stages back to DeadList, in slot order."""
+        self.kernels.dispatch(rec, "dead_return", (1, 1, 1))
+
+
+def _args_buffer(device, label: str):
+    """Indirect dispatch arguments written on the GPU (DispatchArgs)."""
+    return gpu.storage_buffer(device, DISPATCH_ARGS_DTYPE.itemsize, label=label,
+                              extra_usage=wgpu.BufferUsage.INDIRECT)
+
+
+def _as_array(name: str, value, shape) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be an array of numbers") from None
+    expected = tuple(len(arr) if s is None and arr.ndim else s for s in shape)
+    if arr.ndim != len(shape) or arr.shape != expected:
+        want = "x".join("n" if s is None else str(s) for s in shape)
+        raise ValueError(f"{name}: shape {arr.shape}, expected ({want})"
+                         + (f" with n={expected[0]}" if shape[0] is not None else ""))
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name}: contains NaN or inf")
+    return arr.astype(np.float32)
