@@ -42,8 +42,8 @@ class SmokeApp:
 
     def __init__(self, canvas, config, device=None, clock=time.perf_counter, gui=None):
         from . import gpu
+        from .gpu import FrameTimer
         from .render.renderer import Renderer
-        from .render.timing import FrameTimer
         from .sim import Simulation
 
         self.canvas = canvas

@@ -52,11 +52,11 @@ class PrefixScan:
         ins = [input_buf, *self.scanned_inputs()]
         outs = [output_buf, *self.scanned]
         for k, s in enumerate(self.sizes):
-            group = gpu.bind_group(device, blocks, 0, {
+            group = gpu.bind_group(device, blocks, {
                 0: ins[k], 1: outs[k], 2: self.raw[k], 3: self._uniforms[k]})
             self._passes.append((blocks, group, -(-s // BLOCK)))
         for k in range(len(self.sizes) - 2, -1, -1):
-            group = gpu.bind_group(device, add, 0, {
+            group = gpu.bind_group(device, add, {
                 1: outs[k], 2: self.scanned[k], 3: self._uniforms[k]})
             self._passes.append((add, group, -(-self.sizes[k] // BLOCK)))
 

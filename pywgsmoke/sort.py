@@ -240,7 +240,6 @@ def _layout_entry(binding: int, kind: str, dynamic: bool = False) -> dict:
 
 
 _layout_cache: dict[int, tuple] = {}
-_sorter_pipelines: dict[tuple, object] = {}
 
 
 def _layouts(device) -> tuple:
@@ -278,17 +277,7 @@ def _layouts(device) -> tuple:
 
 
 def _pipeline(device, entry: str, layout, constants: dict | None = None):
-    key = (id(device), entry, tuple(sorted((constants or {}).items())))
-    cached = _sorter_pipelines.get(key)
-    if cached is None or cached[0] is not device:
-        stage = {"module": gpu.shader_module(device, SHADER), "entry_point": entry}
-        if constants:
-            stage["constants"] = {k: float(v) for k, v in constants.items()}
-        pipeline = device.create_compute_pipeline(label=entry, layout=layout, compute=stage)
-        # The device is kept with its pipeline, so a recycled id() cannot match.
-        cached = (device, pipeline)
-        _sorter_pipelines[key] = cached
-    return cached[1]
+    return gpu.compute_pipeline(device, SHADER, entry, constants, layout=layout)
 
 
 def _is_int(value) -> bool:

@@ -8,12 +8,18 @@ import pytest
 from pywgsmoke import gpu
 
 
-def test_expected_adapter(device):
+def test_chosen_adapter_is_the_best_ranked_or_the_expected_one(device):
+    chosen = gpu.choose_adapter()
+    name = gpu.describe_adapter(chosen)
     expected = os.environ.get("PYWGSMOKE_EXPECT_ADAPTER")
-    name = gpu.describe_adapter(gpu.choose_adapter())
     if expected:
         assert expected.lower() in name.lower(), f"adapter is {name}, expected {expected}"
-    assert name
+    else:
+        # Hardware before software, a native backend before GL (gpu.device._rank).
+        ranks = [gpu.device._rank(a) for a in gpu.enumerate_adapters()]
+        assert gpu.device._rank(chosen) == max(ranks)
+    info = chosen.info
+    assert info.get("adapter_type", "?") in name and info.get("backend_type", "?") in name
 
 
 def test_unknown_adapter_name_is_a_clear_error():
@@ -46,15 +52,13 @@ def test_wgsl_error_names_file_and_line(device, tmp_path, monkeypatch):
     (tmp_path / "common.wgsl").write_text("const X: u32 = 1u;\n")
     bad = '#include "common.wgsl"\n\nfn f() -> f32 {\n  return 1.0\n}\n'
     (tmp_path / "bad.wgsl").write_text(bad)
-    monkeypatch.setattr(gpu, "shader_dir", lambda: tmp_path)
+    monkeypatch.setattr(gpu.shaders, "shader_dir", lambda: tmp_path)
     with pytest.raises(gpu.ShaderError) as info:
         gpu.shader_module(device, "bad.wgsl")
     assert "bad.wgsl:5" in str(info.value)  # the '}' after the missing ';'
 
 
 def test_pass_timer_reports_each_pass(device):
-    import wgpu
-
     timer = gpu.PassTimer(device)
     buf = gpu.upload(device, np.arange(1024, dtype=np.uint32))
     pipeline = device.create_compute_pipeline(
@@ -68,7 +72,7 @@ def test_pass_timer_reports_each_pass(device):
             "entry_point": "main",
         },
     )
-    bg = gpu.bind_group(device, pipeline, 0, {0: buf})
+    bg = gpu.bind_group(device, pipeline, {0: buf})
     timer.begin()
     enc = device.create_command_encoder()
     for name in ("one", "two", "one"):
@@ -80,11 +84,10 @@ def test_pass_timer_reports_each_pass(device):
     timer.resolve(enc)
     device.queue.submit([enc.finish()])
     times = timer.read()
-    if timer.gpu:
-        assert set(times) == {"one", "two"}
-    else:
-        assert set(times) == {"total"}
+    # Timestamps where the adapter has them (lavapipe does), else the submission's wall clock.
+    assert timer.gpu == ("timestamp-query" in device.features)
+    assert set(times) == ({"one", "two"} if timer.gpu else {"total"})
     assert all(np.isfinite(v) and v >= 0 for v in times.values())
+    assert sum(times.values()) > 0
     out = gpu.download(device, buf, np.uint32)
     np.testing.assert_array_equal(out, np.arange(1024, dtype=np.uint32) * 8)
-    assert wgpu  # imported for the API under test

@@ -334,7 +334,7 @@ def test_wgsl_float_keys_match_numpy(device, tmp_path):
     x = bits.view(np.float32)
     xbuf = gpu.upload(device, x)
     ybuf = gpu.storage_buffer(device, 4 * x.size)
-    group = gpu.bind_group(device, pipeline, 0, {0: (xbuf, 0, 4 * x.size), 1: ybuf})
+    group = gpu.bind_group(device, pipeline, {0: (xbuf, 0, 4 * x.size), 1: ybuf})
     encoder = device.create_command_encoder()
     cpass = encoder.begin_compute_pass()
     cpass.set_pipeline(pipeline)

@@ -98,7 +98,7 @@ def fma_gflops(device, invocations: int = 64 * 2048, iterations: int = 512) -> f
     from pywgsmoke import gpu
 
     out = gpu.storage_buffer(device, 16 * invocations)
-    group = gpu.bind_group(device, pipeline, 0, {0: out})
+    group = gpu.bind_group(device, pipeline, {0: out})
 
     def record(enc, timer):
         p = timer.compute_pass(enc, "fma")
@@ -123,7 +123,7 @@ def copy_gbps(device, mib: int) -> tuple[float, float]:
     module = device.create_shader_module(code=COPY_SHADER)
     pipeline = device.create_compute_pipeline(layout="auto", compute={
         "module": module, "entry_point": "copy"})
-    group = gpu.bind_group(device, pipeline, 0, {0: src, 1: dst})
+    group = gpu.bind_group(device, pipeline, {0: src, 1: dst})
     groups = dispatch_size(size // 16)
 
     def shader(enc, timer):

@@ -4,9 +4,9 @@
 docs/rendering.md for the method, the blend modes and the coordinate spaces.
 """
 
+from ..gpu import FrameTimer
 from .params import RenderParams
 from .particles import ParticleSet
 from .renderer import Renderer
-from .timing import FrameTimer
 
 __all__ = ["FrameTimer", "ParticleSet", "RenderParams", "Renderer"]

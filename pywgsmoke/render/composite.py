@@ -8,12 +8,8 @@ per target format, made on first use.
 
 from __future__ import annotations
 
-from .. import gpu
-from .graph import HDR_FORMAT, bind, color_target, fullscreen_pipeline
-from .timing import begin_render_pass
-
-SHADER = "render/composite.wgsl"
-
+from .fullscreen import FullscreenPass
+from .graph import HDR_FORMAT, color_target
 
 #: Renderer.view names: what the target shows. "final" is the frame; the others show one of the
 #: graph's textures (diagnostics): the shadow map, the light buffer (transmitted light), the
@@ -21,17 +17,14 @@ SHADER = "render/composite.wgsl"
 VIEWS = ("final", "shadow_map", "light_buffer", "occlusion")
 
 
-class CompositePass:
+class CompositePass(FullscreenPass):
+    SHADER = "render/composite.wgsl"
+
     def __init__(self, device, graph, exposure: float):
-        self.device = device
-        self.graph = graph
+        super().__init__(device, graph)
         self.exposure = float(exposure)
-        self.module = gpu.shader_module(device, SHADER)
-        self.composite_pipeline = fullscreen_pipeline(
-            device, self.module, "fs_composite", [color_target(HDR_FORMAT)]
-        )
+        self.composite_pipeline = self.pipeline("fs_composite", [color_target(HDR_FORMAT)])
         self._tonemap: dict[str, tuple] = {}
-        self._generation = -1
         self._target_descs: dict[int, tuple] = {}
 
     def set_exposure(self, exposure: float) -> None:
@@ -41,7 +34,7 @@ class CompositePass:
 
     def _rebind(self) -> None:
         g = self.graph
-        self.composite_group = bind(self.device, self.composite_pipeline, {
+        self.composite_group = self.bind(self.composite_pipeline, {
             0: g.uniforms, 1: g.scene_color[1], 2: g.eye_buffer[1], 3: g.shafts[1],
             4: g.linear_sampler,
         })
@@ -51,17 +44,16 @@ class CompositePass:
         }]}
         self._tonemap.clear()
         self._target_descs.clear()
-        self._generation = g.generation
 
     def _tonemap_for(self, fmt: str) -> tuple:
         hit = self._tonemap.get(fmt)
         if hit is None:
             srgb = 1.0 if str(fmt).endswith("srgb") else 0.0
-            pipeline = fullscreen_pipeline(
-                self.device, self.module, "fs_tonemap", [color_target(fmt)],
+            pipeline = self.pipeline(
+                "fs_tonemap", [color_target(fmt)],
                 constants={"TARGET_IS_SRGB": srgb, "EXPOSURE": self.exposure},
             )
-            group = bind(self.device, pipeline, {5: self.graph.hdr[1]})
+            group = self.bind(pipeline, {5: self.graph.hdr[1]})
             hit = (pipeline, group)
             self._tonemap[fmt] = hit
         return hit
@@ -79,11 +71,9 @@ class CompositePass:
                 invert = 1.0 if view == "light_buffer" else 0.0
                 entry, constants = "fs_view_color", {"VIEW_INVERT": invert}
                 resources = {7: texture[1]}
-            pipeline = fullscreen_pipeline(
-                self.device, self.module, entry, [color_target(fmt)],
-                constants={"TARGET_IS_SRGB": srgb, **constants},
-            )
-            hit = (pipeline, bind(self.device, pipeline, resources))
+            pipeline = self.pipeline(entry, [color_target(fmt)],
+                                     constants={"TARGET_IS_SRGB": srgb, **constants})
+            hit = (pipeline, self.bind(pipeline, resources))
             self._tonemap[key] = hit
         return hit
 
@@ -91,14 +81,10 @@ class CompositePass:
                view: str = "final") -> None:
         """Composite and tone-map into ``target_view``; or, for another ``view`` (VIEWS),
         show that texture there instead."""
-        if self._generation != self.graph.generation:
-            self._rebind()
+        self.refresh()
         if view == "final":
-            rp = begin_render_pass(encoder, timer, "composite", self.composite_desc)
-            rp.set_pipeline(self.composite_pipeline)
-            rp.set_bind_group(0, self.composite_group)
-            rp.draw(3)
-            rp.end()
+            self.draw(encoder, timer, "composite", self.composite_desc, self.composite_pipeline,
+                      self.composite_group)
             pipeline, group = self._tonemap_for(target_format)
         else:
             pipeline, group = self._view_for(target_format, view)
@@ -114,8 +100,4 @@ class CompositePass:
             }]}
             cached = (target_view, desc)
             self._target_descs[id(target_view)] = cached
-        rp = begin_render_pass(encoder, timer, "tonemap", cached[1])
-        rp.set_pipeline(pipeline)
-        rp.set_bind_group(0, group)
-        rp.draw(3)
-        rp.end()
+        self.draw(encoder, timer, "tonemap", cached[1], pipeline, group)

@@ -8,34 +8,30 @@ the finished light buffer (the smoke's shadow).
 
 from __future__ import annotations
 
-from .. import gpu
-from .graph import DEPTH_FORMAT, HDR_FORMAT, bind, color_target, fullscreen_pipeline
-from .timing import begin_render_pass
-
-SHADER = "render/scene.wgsl"
+from .fullscreen import FullscreenPass
+from .graph import DEPTH_FORMAT, HDR_FORMAT, color_target
 
 
-class OpaqueScenePass:
+class OpaqueScenePass(FullscreenPass):
+    SHADER = "render/scene.wgsl"
+
     def __init__(self, device, graph, spheres: int = 0):
-        self.device = device
-        self.graph = graph
+        super().__init__(device, graph)
         self.set_spheres(spheres)
 
     def set_spheres(self, spheres: int) -> None:
         """The scene's sphere count, a pipeline constant of the ray caster (trace.wgsl)."""
-        module = gpu.shader_module(self.device, SHADER)
         constants = {"SCENE_SPHERES": spheres}
         depth = {"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "always"}
-        self.depth_pipeline = fullscreen_pipeline(
-            self.device, module, "fs_depth", [], depth, constants=constants)
-        self.color_pipeline = fullscreen_pipeline(
-            self.device, module, "fs_color", [color_target(HDR_FORMAT)], constants=constants)
-        self.depth_group = bind(self.device, self.depth_pipeline, {0: self.graph.uniforms})
-        self._generation = -1
+        self.depth_pipeline = self.pipeline("fs_depth", [], depth, constants=constants)
+        self.color_pipeline = self.pipeline("fs_color", [color_target(HDR_FORMAT)],
+                                            constants=constants)
+        self.invalidate()
 
     def _rebind(self) -> None:
         g = self.graph
-        self.color_group = bind(self.device, self.color_pipeline, {
+        self.depth_group = self.bind(self.depth_pipeline, {0: g.uniforms})
+        self.color_group = self.bind(self.color_pipeline, {
             0: g.uniforms,
             1: g.shadow_map[1],
             2: g.shadow_sampler,
@@ -59,22 +55,13 @@ class OpaqueScenePass:
                 "clear_value": (0.0, 0.0, 0.0, 1.0),
             }],
         }
-        self._generation = g.generation
 
     def encode_depth(self, encoder, timer=None) -> None:
-        if self._generation != self.graph.generation:
-            self._rebind()
-        rp = begin_render_pass(encoder, timer, "scene_depth", self.depth_desc)
-        rp.set_pipeline(self.depth_pipeline)
-        rp.set_bind_group(0, self.depth_group)
-        rp.draw(3)
-        rp.end()
+        self.refresh()
+        self.draw(encoder, timer, "scene_depth", self.depth_desc, self.depth_pipeline,
+                  self.depth_group)
 
     def encode_color(self, encoder, timer=None) -> None:
-        if self._generation != self.graph.generation:
-            self._rebind()
-        rp = begin_render_pass(encoder, timer, "scene_color", self.color_desc)
-        rp.set_pipeline(self.color_pipeline)
-        rp.set_bind_group(0, self.color_group)
-        rp.draw(3)
-        rp.end()
+        self.refresh()
+        self.draw(encoder, timer, "scene_color", self.color_desc, self.color_pipeline,
+                  self.color_group)

@@ -197,7 +197,7 @@ class Renderer:
         ``target``: a GPUTexture or GPUTextureView (a window's); the renderer follows its size.
         Without one the frame goes to the renderer's own texture and comes back as an
         H x W x 4 uint8 numpy array (sRGB, row 0 at the top).
-        ``timer``: an optional :class:`pywgsmoke.render.timing.FrameTimer` (benchmarks).
+        ``timer``: an optional :class:`pywgsmoke.gpu.FrameTimer` (benchmarks).
         """
         if target is None:
             view, fmt = self.graph.output[1], OUTPUT_FORMAT

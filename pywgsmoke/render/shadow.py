@@ -6,40 +6,38 @@ the depth written is the light NDC depth of the nearest opaque hit, 1 where ther
 
 from __future__ import annotations
 
-from .. import gpu
-from .graph import DEPTH_FORMAT, bind, fullscreen_pipeline
-from .timing import begin_render_pass
-
-SHADER = "render/shadow.wgsl"
+from .fullscreen import FullscreenPass
+from .graph import DEPTH_FORMAT
 
 
-class ShadowMapPass:
+class ShadowMapPass(FullscreenPass):
+    SHADER = "render/shadow.wgsl"
+
     def __init__(self, device, graph, spheres: int = 0):
-        self.device = device
-        self.graph = graph
+        super().__init__(device, graph)
         self.set_spheres(spheres)
+
+    def set_spheres(self, spheres: int) -> None:
+        """The scene's sphere count, a pipeline constant of the ray caster (trace.wgsl)."""
+        depth = {"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "always"}
+        self.shadow_pipeline = self.pipeline("fs_shadow", [], depth,
+                                             constants={"SCENE_SPHERES": spheres}, label="shadow")
+        self.invalidate()
+
+    def _rebind(self) -> None:
+        g = self.graph
+        self.bind_group = self.bind(self.shadow_pipeline, {0: g.uniforms})
         self.desc = {
             "label": "shadow map",
             "color_attachments": [],
             "depth_stencil_attachment": {
-                "view": graph.shadow_map[1],
+                "view": g.shadow_map[1],
                 "depth_clear_value": 1.0,
                 "depth_load_op": "clear",
                 "depth_store_op": "store",
             },
         }
 
-    def set_spheres(self, spheres: int) -> None:
-        """The scene's sphere count, a pipeline constant of the ray caster (trace.wgsl)."""
-        module = gpu.shader_module(self.device, SHADER)
-        depth = {"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "always"}
-        self.pipeline = fullscreen_pipeline(self.device, module, "fs_shadow", [], depth,
-                                            constants={"SCENE_SPHERES": spheres}, label="shadow")
-        self.bind_group = bind(self.device, self.pipeline, {0: self.graph.uniforms})
-
     def encode(self, encoder, timer=None) -> None:
-        rp = begin_render_pass(encoder, timer, "shadow_map", self.desc)
-        rp.set_pipeline(self.pipeline)
-        rp.set_bind_group(0, self.bind_group)
-        rp.draw(3)
-        rp.end()
+        self.refresh()
+        self.draw(encoder, timer, "shadow_map", self.desc, self.shadow_pipeline, self.bind_group)

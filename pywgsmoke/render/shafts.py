@@ -8,37 +8,30 @@ radial blur toward the sun's screen position (``Frame.sun_screen``, uv +Y down) 
 
 from __future__ import annotations
 
-from .. import gpu
-from .graph import HDR_FORMAT, bind, color_target, fullscreen_pipeline
-from .timing import begin_render_pass
-
-SHADER = "render/shafts.wgsl"
+from .fullscreen import FullscreenPass
+from .graph import HDR_FORMAT, color_target
 
 
-class SunShaftsPass:
+class SunShaftsPass(FullscreenPass):
+    SHADER = "render/shafts.wgsl"
+
     def __init__(self, device, graph, samples: int = 64):
-        self.device = device
-        self.graph = graph
-        self.module = gpu.shader_module(device, SHADER)
-        self.occlusion_pipeline = fullscreen_pipeline(
-            device, self.module, "fs_occlusion", [color_target(HDR_FORMAT)]
-        )
+        super().__init__(device, graph)
+        self.occlusion_pipeline = self.pipeline("fs_occlusion", [color_target(HDR_FORMAT)])
         self.set_samples(samples)
 
     def set_samples(self, samples: int) -> None:
         """The blur's sample count (RenderParams.shaft_samples), a pipeline constant."""
-        self.blur_pipeline = fullscreen_pipeline(
-            self.device, self.module, "fs_blur", [color_target(HDR_FORMAT)],
-            constants={"SHAFT_SAMPLES": samples}
-        )
-        self._generation = -1
+        self.blur_pipeline = self.pipeline("fs_blur", [color_target(HDR_FORMAT)],
+                                           constants={"SHAFT_SAMPLES": samples})
+        self.invalidate()
 
     def _rebind(self) -> None:
         g = self.graph
-        self.occlusion_group = bind(self.device, self.occlusion_pipeline, {
+        self.occlusion_group = self.bind(self.occlusion_pipeline, {
             0: g.uniforms, 1: g.scene_depth[1], 2: g.eye_buffer[1], 3: g.linear_sampler,
         })
-        self.blur_group = bind(self.device, self.blur_pipeline, {
+        self.blur_group = self.bind(self.blur_pipeline, {
             0: g.uniforms, 3: g.linear_sampler, 4: g.occlusion[1],
         })
 
@@ -50,17 +43,10 @@ class SunShaftsPass:
 
         self.occlusion_desc = target(g.occlusion[1], "shaft occlusion")
         self.blur_desc = target(g.shafts[1], "shaft blur")
-        self._generation = g.generation
 
     def encode(self, encoder, timer=None) -> None:
-        if self._generation != self.graph.generation:
-            self._rebind()
-        for name, desc, pipeline, group in (
-            ("shaft_occlusion", self.occlusion_desc, self.occlusion_pipeline, self.occlusion_group),
-            ("shaft_blur", self.blur_desc, self.blur_pipeline, self.blur_group),
-        ):
-            rp = begin_render_pass(encoder, timer, name, desc)
-            rp.set_pipeline(pipeline)
-            rp.set_bind_group(0, group)
-            rp.draw(3)
-            rp.end()
+        self.refresh()
+        self.draw(encoder, timer, "shaft_occlusion", self.occlusion_desc,
+                  self.occlusion_pipeline, self.occlusion_group)
+        self.draw(encoder, timer, "shaft_blur", self.blur_desc, self.blur_pipeline,
+                  self.blur_group)

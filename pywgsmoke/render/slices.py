@@ -20,8 +20,7 @@ from __future__ import annotations
 
 from .. import gpu
 from . import fastpass
-from .graph import DEPTH_FORMAT, HDR_FORMAT, bind, cached_pipeline, color_target
-from .timing import begin_render_pass
+from .graph import DEPTH_FORMAT, HDR_FORMAT, color_target
 
 SHADER = "render/slices.wgsl"
 
@@ -44,14 +43,8 @@ BLEND_LIGHT = {
 
 
 def _sprite_pipeline(device, module, vs: str, fs: str, blend: dict, depth: dict | None):
-    return cached_pipeline(
-        device, (id(module), vs, fs, repr(blend), repr(depth)),
-        lambda: _make_sprite_pipeline(device, module, vs, fs, blend, depth),
-    )
-
-
-def _make_sprite_pipeline(device, module, vs: str, fs: str, blend: dict, depth: dict | None):
-    return device.create_render_pipeline(
+    return gpu.render_pipeline(
+        device, (SHADER, vs, fs, repr(blend), repr(depth)),
         label=f"{vs}/{fs}",
         layout="auto",
         vertex={"module": module, "entry_point": vs, "buffers": []},
@@ -98,11 +91,11 @@ class SlicePass:
             4: g.linear_sampler, 5: g.shadow_map[1], 6: g.shadow_sampler,
         }
         self.eye_groups = {
-            True: bind(d, self.eye_front_to_back, resources),
-            False: bind(d, self.eye_back_to_front, resources),
+            True: gpu.bind_group(d, self.eye_front_to_back, resources),
+            False: gpu.bind_group(d, self.eye_back_to_front, resources),
         }
-        self.light_group = bind(d, self.light_pipeline, {0: g.uniforms, 1: particle_buffer,
-                                                         2: order_buffer})
+        self.light_group = gpu.bind_group(
+            d, self.light_pipeline, {0: g.uniforms, 1: particle_buffer, 2: order_buffer})
 
         def eye(load: str) -> dict:
             return {
@@ -145,14 +138,14 @@ class SlicePass:
         light_clear, light_next = self.light_descs
         # The light buffer is cleared before the first eye pass reads it (slice 0 is lit by
         # the unattenuated sun, not by the previous frame's smoke).
-        begin_render_pass(encoder, timer, "slices_light_clear", light_clear).end()
+        gpu.begin_render_pass(encoder, timer, "slices_light_clear", light_clear).end()
         for s in range(sort.slices):
-            rp = begin_render_pass(encoder, timer, "slices_eye", eye_next if s else eye_first)
+            rp = gpu.begin_render_pass(encoder, timer, "slices_eye", eye_next if s else eye_first)
             rp.set_pipeline(eye_pipeline)
             rp.set_bind_group(0, eye_group)
             rp.draw_indirect(args, 16 * s)
             rp.end()
-            rp = begin_render_pass(encoder, timer, "slices_light", light_next)
+            rp = gpu.begin_render_pass(encoder, timer, "slices_light", light_next)
             rp.set_pipeline(light_pipeline)
             rp.set_bind_group(0, light_group)
             rp.draw_indirect(args, 16 * s)

@@ -13,8 +13,6 @@ import wgpu
 
 from .. import gpu
 from ..sort import BitonicSorter
-from .graph import bind
-from .timing import begin_compute_pass
 
 SHADER = "render/half_keys.wgsl"
 _BU = wgpu.BufferUsage
@@ -43,7 +41,7 @@ class HalfVectorSort:
         self.sorter = BitonicSorter(device, max(self.capacity, 1))
         self.keys_pipeline = gpu.compute_pipeline(device, SHADER, "build_keys")
         self.args_pipeline = gpu.compute_pipeline(device, SHADER, "slice_args")
-        self.args_group = bind(device, self.args_pipeline, {
+        self.args_group = gpu.bind_group(device, self.args_pipeline, {
             0: graph.uniforms, 5: self.counter, 6: self.draw_args,
         })
         self._keys_group = None
@@ -51,7 +49,7 @@ class HalfVectorSort:
         self.workgroups = -(-self.capacity // 256)
 
     def _bind_particles(self, particle_buffer) -> None:
-        self._keys_group = bind(self.device, self.keys_pipeline, {
+        self._keys_group = gpu.bind_group(self.device, self.keys_pipeline, {
             0: self.graph.uniforms,
             1: particle_buffer,
             2: self.keys,
@@ -63,15 +61,11 @@ class HalfVectorSort:
     def encode(self, encoder, particle_buffer, timer=None) -> None:
         if particle_buffer is not self._keys_buffer:
             self._bind_particles(particle_buffer)
-        encoder.clear_buffer(self.counter, 0, 16)
-        cp = begin_compute_pass(encoder, timer, "sort_keys")
-        cp.set_pipeline(self.keys_pipeline)
-        cp.set_bind_group(0, self._keys_group)
-        cp.dispatch_workgroups(self.workgroups)
-        cp.end()
+        rec = gpu.PassRecorder(encoder, timer)
+        rec.clear_buffer(self.counter, 0, 16)
+        rec.dispatch("sort_keys", self.keys_pipeline, self._keys_group, (self.workgroups, 1, 1))
+        rec.close()
         self.sorter.encode(encoder, self.keys, self.values, (self.counter, 0), timer=timer)
-        cp = begin_compute_pass(encoder, timer, "slice_args")
-        cp.set_pipeline(self.args_pipeline)
-        cp.set_bind_group(0, self.args_group)
-        cp.dispatch_workgroups(-(-self.slices // 64))
-        cp.end()
+        rec.dispatch("slice_args", self.args_pipeline, self.args_group,
+                     (-(-self.slices // 64), 1, 1))
+        rec.close()

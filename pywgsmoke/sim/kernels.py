@@ -92,7 +92,7 @@ class KernelSet:
             kernel = KERNELS[name]
             pipeline = gpu.compute_pipeline(device, kernel.file, kernel.entry or name,
                                             {**constants, **kernel.constants})
-            group = gpu.bind_group(device, pipeline, 0,
+            group = gpu.bind_group(device, pipeline,
                                    entries(kernel.variables, buffers, kernel.rebind))
             self._made[name] = (pipeline, group)
 
