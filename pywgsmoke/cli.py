@@ -245,10 +245,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="benchmarks (not tests): sort, sim, render")
     bench_sub = bench.add_subparsers(dest="bench", required=True)
     for name, module_name in BENCHES.items():
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError:
-            continue
+        # The bench modules import nothing heavy at module level (wgpu is loaded when a bench
+        # runs), so listing them costs no GPU set-up; a failing import is a bug and shows.
+        module = importlib.import_module(module_name)
         p = bench_sub.add_parser(name, help=(module.__doc__ or "").strip().splitlines()[0])
         module.add_arguments(p)
         p.set_defaults(func=cmd_bench)

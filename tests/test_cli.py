@@ -104,3 +104,20 @@ def test_bench_growth_bad_input(args, match):
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and match in lines[0], r.stderr
+
+
+def test_help_loads_no_gpu_code_and_lists_every_bench():
+    # The argument parser imports the bench modules for their options; none may load wgpu
+    # (a slow import, and a broken GPU stack must not hide a subcommand).
+    code = ("import sys\n"
+            "from pywgsmoke import cli\n"
+            "parser = cli.build_parser()\n"
+            "bench = [a for a in parser._subparsers._group_actions[0].choices['bench']._actions\n"
+            "         if a.dest == 'bench'][0]\n"
+            "print(sorted(bench.choices))\n"
+            "print('wgpu' in sys.modules)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    names, loaded = r.stdout.splitlines()
+    assert names == str(sorted(cli.BENCHES)), names
+    assert loaded == "False"

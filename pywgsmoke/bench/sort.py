@@ -14,9 +14,6 @@ import time
 
 import numpy as np
 
-from .. import gpu
-from ..sort import BitonicSorter, max_capacity
-
 DEFAULT_SIZES = (65536, 262144, 1048576)
 QUICK_SIZES = (65536,)
 
@@ -38,6 +35,9 @@ def default_args(quick: bool = True) -> argparse.Namespace:
 
 def _time_gpu(device, n: int, repeats: int, seed: int) -> tuple[list[float], str, bool]:
     """Milliseconds per sort of n random pairs, the timing method, and whether it sorted."""
+    from .. import gpu
+    from ..sort import BitonicSorter
+
     keys = np.random.default_rng(seed).integers(0, 2**32, n, dtype=np.uint64).astype(np.uint32)
     values = np.arange(n, dtype=np.uint32)
     src_k, src_v = gpu.upload(device, keys), gpu.upload(device, values)
@@ -91,6 +91,9 @@ def run(device, sizes, repeats: int) -> list[dict]:
 
 
 def main(args) -> int:
+    from .. import gpu
+    from ..sort import max_capacity
+
     sizes = list(args.n or DEFAULT_SIZES)
     device = gpu.get_device()
     limit = max_capacity(device)
