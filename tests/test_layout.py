@@ -24,8 +24,8 @@ def test_dtype_matches_wgsl(name, dtype):
     assert wgsl_size == np_size
 
 
-def test_particle_is_twelve_floats():
-    assert layout.PARTICLE_DTYPE.itemsize == 12 * 4
+def test_particle_is_sixteen_words():
+    assert layout.PARTICLE_DTYPE.itemsize == 16 * 4
 
 
 def test_layout_rules_catch_a_misaligned_vec3():
@@ -54,17 +54,19 @@ def test_wgsl_constants_match_python():
     assert f"SCAN_BLOCK: u32 = {BLOCK}u" in load_source("scan.wgsl").code
 
 
-def test_particle_is_three_vec4s_for_the_vec4_views():
+def test_particle_is_four_vec4s_for_the_vec4_views():
     # integrate.wgsl writes ParticlePool as (position, density), (velocity, pressure),
-    # (force, lifetime); sph.wgsl reads ParticlePoolSorted as its first two (SortedVec4s).
+    # (force, lifetime), (temperature, smoke, age, material); the SPH passes read
+    # ParticlePoolSorted as its first two (SortedVec4s).
     d = layout.PARTICLE_DTYPE
-    assert d.itemsize == 48
+    assert d.itemsize == 64
     offsets = {name: d.fields[name][1] for name in d.names}
     assert offsets == {"position": 0, "density": 12, "velocity": 16, "pressure": 28,
-                       "force": 32, "lifetime": 44}
+                       "force": 32, "lifetime": 44, "temperature": 48, "smoke": 52, "age": 56,
+                       "material": 60}
     code = load_source("sim/particle.wgsl").code
     size, fields = layout.wgsl_struct_layout(code, "Particle")
-    assert size == 48 and {k: v[0] for k, v in fields.items()} == offsets
+    assert size == 64 and {k: v[0] for k, v in fields.items()} == offsets
     sd = layout.SORTED_DTYPE
     sorted_offsets = {name: sd.fields[name][1] for name in sd.names}
     assert sorted_offsets == {k: offsets[k] for k in ("position", "density", "velocity",

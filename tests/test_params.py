@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from pywgsmoke import SimParams, Simulation
+from pywgsmoke.sim.layout import PARTICLE_DTYPE
 
 
 def test_defaults_are_the_seeds_values():
@@ -71,7 +72,7 @@ def test_too_many_cells():
 
 def test_more_particles_than_the_device_allows(device):
     limit = device.limits["max-storage-buffer-binding-size"]
-    too_many = limit // 48 + 1
+    too_many = limit // PARTICLE_DTYPE.itemsize + 1
     with pytest.raises(ValueError, match=f"max_particles={too_many}"):
         Simulation(SimParams(max_particles=too_many), device=device)
 

@@ -46,6 +46,8 @@ class ParticleSet:
         pool = np.zeros(max(capacity, 1), PARTICLE_DTYPE)
         pool["position"][:n] = positions
         pool["lifetime"][:n] = lifetimes
+        pool["smoke"][:n] = 1.0
+        pool["age"][:n] = np.maximum(lifetime - lifetimes, 0.0)
         pool["density"][:n] = 0.59
         self.particles = pool[:capacity]
         self.particle_buffer = gpu.upload(device, pool, label="particle set")

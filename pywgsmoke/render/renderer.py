@@ -15,6 +15,7 @@ import math
 import numpy as np
 import wgpu
 
+from ..sim.layout import PARTICLE_DTYPE
 from .composite import VIEWS, CompositePass
 from .frame import FrameState
 from .graph import OUTPUT_FORMAT, RenderGraph, check_size
@@ -39,8 +40,10 @@ def _check_source(device, source) -> tuple[int, float, float]:
     buf = source.particle_buffer
     if not isinstance(buf, wgpu.GPUBuffer) or not buf.usage & wgpu.BufferUsage.STORAGE:
         raise ValueError("particle source .particle_buffer must be a GPUBuffer with STORAGE usage")
-    if buf.size < 48 * int(capacity):
-        raise ValueError(f"particle buffer holds {buf.size} bytes, below capacity={capacity} x 48")
+    record = PARTICLE_DTYPE.itemsize
+    if buf.size < record * int(capacity):
+        raise ValueError(f"particle buffer holds {buf.size} bytes, below capacity={capacity} x "
+                         f"{record}")
     lifetime = float(source.params.lifetime)
     radius = float(source.params.smoothing_radius)
     if not (math.isfinite(lifetime) and lifetime > 0):

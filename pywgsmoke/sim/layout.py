@@ -33,9 +33,13 @@ PARTICLE_DTYPE = np.dtype(
         ("pressure", "<f4"),
         ("force", *_V3),
         ("lifetime", "<f4"),
+        ("temperature", "<f4"),
+        ("smoke", "<f4"),
+        ("age", "<f4"),
+        ("material", "<u4"),
     ]
 )
-assert PARTICLE_DTYPE.itemsize == 48
+assert PARTICLE_DTYPE.itemsize == 64
 
 # ParticlePoolSorted's record (SortedParticle in wgsl/particle.wgsl): a particle in grid order
 # as the SPH passes use it; its force and lifetime stay in ParticlePool.

@@ -66,7 +66,10 @@ class ParticleState:
 
     ``index`` is each particle's ParticlePool slot (stable from emission to death). ``force``
     (internal f^p + f^v, N/m^3), ``density`` (kg/m^3) and ``pressure`` (Pa) are the values the
-    last step computed from the positions it started with.
+    last step computed from the positions it started with; ``lifetime`` is what is left (s),
+    ``temperature`` the excess over the ambient air (K), ``smoke`` the visible amount (1 at
+    emission, thinning as it dissipates), ``age`` the time since emission (s) and
+    ``material`` the emitter's material index.
     """
 
     index: np.ndarray
@@ -76,6 +79,10 @@ class ParticleState:
     density: np.ndarray
     pressure: np.ndarray
     lifetime: np.ndarray
+    temperature: np.ndarray
+    smoke: np.ndarray
+    age: np.ndarray
+    material: np.ndarray
 
     def __len__(self) -> int:
         return len(self.index)
@@ -316,6 +323,7 @@ class Simulation:
 
     def _write_state(self, n, pos, vel, life) -> None:
         pool = np.zeros(self.capacity, PARTICLE_DTYPE)
+        pool["smoke"] = 1.0
         if n:
             pool["position"][:n], pool["velocity"][:n], pool["lifetime"][:n] = pos, vel, life
         # DeadList is a stack whose top is handed out first: put the lowest free slot on top.
@@ -349,6 +357,10 @@ class Simulation:
             density=rec["density"].copy(),
             pressure=rec["pressure"].copy(),
             lifetime=rec["lifetime"].copy(),
+            temperature=rec["temperature"].copy(),
+            smoke=rec["smoke"].copy(),
+            age=rec["age"].copy(),
+            material=rec["material"].copy(),
         )
 
     def read_counters(self) -> np.ndarray:

@@ -73,5 +73,6 @@ fn emit_particle(@builtin(global_invocation_id) gid: vec3<u32>,
         + u.emitter_velocity * age + jitter;
     let lifetime = u.lifetime + (r3 * 2.0 - 1.0) * u.lifetime_jitter;
 
-    pool[slot] = Particle(position, 0.0, u.emitter_velocity, 0.0, vec3<f32>(0.0), lifetime);
+    pool[slot] = Particle(position, 0.0, u.emitter_velocity, 0.0, vec3<f32>(0.0), lifetime,
+                          0.0, 1.0, age, 0u);
 }

@@ -8,8 +8,9 @@
 #include "sim/common.wgsl"
 #include "sim/release.wgsl"
 
-// ParticlePool as three vec4 a slot (position|density, velocity|pressure, force|lifetime;
-// tests/test_layout.py checks the layout): three stores instead of one per field.
+// ParticlePool as four vec4 a slot (position|density, velocity|pressure, force|lifetime,
+// temperature|smoke|age|material; tests/test_layout.py checks the layout): four stores
+// instead of one per field.
 @group(0) @binding(1) var<storage, read_write> pool: array<vec4<f32>>;
 // The GridList values: the ParticlePool slot of each sorted particle.
 @group(0) @binding(5) var<storage, read> grid_values: array<u32>;
@@ -39,7 +40,11 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
     let density = p.density;
     var velocity = p.velocity;
     let slot = grid_values[i];
-    let lifetime = pool[3u * slot + 2u].w - u.dt;
+    let lifetime = pool[4u * slot + 2u].w - u.dt;
+    let state = pool[4u * slot + 3u];
+    let temperature = state.x;
+    let smoke = state.y;
+    let age = state.z + u.dt;
 
     var gone = !(lifetime > 0.0);
     if (!gone) {
@@ -82,7 +87,8 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
     if (gone) {
         release_slot(slot);
     }
-    pool[3u * slot] = vec4<f32>(position, density);
-    pool[3u * slot + 1u] = vec4<f32>(velocity, p.pressure);
-    pool[3u * slot + 2u] = vec4<f32>(force, select(lifetime, 0.0, gone));
+    pool[4u * slot] = vec4<f32>(position, density);
+    pool[4u * slot + 1u] = vec4<f32>(velocity, p.pressure);
+    pool[4u * slot + 2u] = vec4<f32>(force, select(lifetime, 0.0, gone));
+    pool[4u * slot + 3u] = vec4<f32>(temperature, smoke, age, state.w);
 }

@@ -8,6 +8,10 @@ struct Particle {
     pressure: f32,         // Pa (eq. 6)
     force: vec3<f32>,      // internal force density f^p + f^v, N/m^3 (eqs. 5, 8)
     lifetime: f32,         // remaining life, s; <= 0 marks a free slot
+    temperature: f32,      // excess over the ambient air, K
+    smoke: f32,            // visible amount, 1 at emission, 0..1 as it dissipates
+    age: f32,              // s since emission
+    material: u32,         // the emitter's material index (0: the scene's smoke)
 }
 
 // ParticlePoolSorted's record: what the SPH passes read and write of a particle in grid order
