@@ -49,6 +49,7 @@ def test_wgsl_constants_match_python():
     assert f"GROUP_SIZE: u32 = {layout.GROUP_SIZE}u" in code
     from pywgsmoke.sim.params import MAX_SPHERES
     assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in code
+    assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in load_source("render/frame.wgsl").code
     assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code
     from pywgsmoke.scan import BLOCK
     assert f"SCAN_BLOCK: u32 = {BLOCK}u" in load_source("scan.wgsl").code

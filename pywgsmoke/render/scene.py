@@ -13,10 +13,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-Vec3 = tuple[float, float, float]
+from ..sim.params import MAX_SPHERES
 
-#: The renderer's uniform block holds this many spheres.
-MAX_SPHERES = 16
+Vec3 = tuple[float, float, float]
 
 
 def _vec3(name: str, value, *, low: float | None = None, high: float | None = None) -> Vec3:

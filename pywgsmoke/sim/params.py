@@ -12,8 +12,10 @@ from dataclasses import asdict, dataclass, field, fields, replace
 
 Vec3 = tuple[float, float, float]
 
-#: Most spheres a scene may hold (they are tested against every particle each step).
-MAX_SPHERES = 64
+#: Most sphere obstacles a scene may hold: the simulation tests every particle against each,
+#: and the renderer's uniform block holds them all (wgsl/sim/common.wgsl and
+#: wgsl/render/frame.wgsl declare the same limit; tests/test_layout.py checks both).
+MAX_SPHERES = 16
 #: Most grid cells (StartIndexList entries, 4 bytes each).
 MAX_CELLS = 1 << 24
 #: Grid build methods (SimParams.grid_sort).

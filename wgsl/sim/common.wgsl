@@ -98,8 +98,8 @@ override DENSITY_GROUPS: bool = true;
 
 const INVALID: u32 = 0xffffffffu;
 
-// Most sphere obstacles (pywgsmoke.params.MAX_SPHERES).
-const MAX_SPHERES: u32 = 64u;
+// Most sphere obstacles (pywgsmoke.sim.params.MAX_SPHERES).
+const MAX_SPHERES: u32 = 16u;
 
 // Particles of one cell that the density pass handles together, one per vec4 lane
 // (pywgsmoke.layout.GROUP_SIZE; sph.wgsl explains why).
