@@ -12,10 +12,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
-
-import tomllib
 
 from .sim.params import SimParams
 
@@ -25,6 +24,13 @@ _EMITTER = {
     "position": "emitter_position", "radius": "emitter_radius", "rate": "emit_rate",
     "velocity": "emit_velocity", "jitter": "emit_jitter", "lifetime": "lifetime",
     "lifetime_jitter": "lifetime_jitter", "spacing": "emit_spacing",
+    "temperature": "emit_temperature", "pattern": "emit_pattern", "spread": "emit_spread",
+}
+_WIND = {
+    "force": "wind", "velocity": "wind_velocity", "gust": "gust", "gust_period": "gust_period",
+}
+_TURBULENCE = {
+    "amplitude": "turbulence", "scale": "turbulence_scale", "period": "turbulence_period",
 }
 _LIGHT = {
     "direction": "light_direction", "color": "light_color", "intensity": "sun_intensity",
@@ -52,7 +58,7 @@ HELP = {
     "simulation.open_top": "no lid: smoke leaving at the top is removed",
     "simulation.restitution": "normal velocity kept on a bounce, 0..1",
     "simulation.clamp_pressure": "p = max(k (rho - rho0), 0)",
-    "simulation.air_drag": "1/s, drag toward still air (0: none, the seed's model)",
+    "simulation.air_drag": "1/s, drag toward the air velocity (0: none, the seed's model)",
     "simulation.seed": "random seed of the emission",
     "simulation.grid_sort": '"counting" or "bitonic"',
     "simulation.sph_path": '"auto" (lanes on a CPU adapter, else plain), "plain" or "lanes"',
@@ -65,7 +71,19 @@ HELP = {
     "emitter.lifetime": "s",
     "emitter.lifetime_jitter": "s",
     "emitter.spacing": "lattice spacing, m (default: rest spacing)",
+    "simulation.cooling": "1/s, rate the smoke's heat decays toward the ambient air",
+    "simulation.thermal_expansion": "1/K, beta of the Boussinesq buoyancy -g beta T'",
+    "simulation.dissipation": "1/s, rate the visible smoke amount thins (exp(-rate age))",
+    "emitter.temperature": "K above the ambient air",
+    "emitter.pattern": '"stream" (continuous, random) or "lattice" (the seed\'s layers)',
+    "emitter.spread": "degrees, half-angle of the cone of emitted velocities",
     "wind.force": "force density, N/m^3",
+    "wind.velocity": "m/s, the air's velocity that air_drag pulls the smoke toward",
+    "wind.gust": "m/s, amplitude of horizontal gusts",
+    "wind.gust_period": "s, typical time between gusts",
+    "turbulence.amplitude": "m/s, speed of the curl-noise turbulence (0: none)",
+    "turbulence.scale": "m, size of the eddies",
+    "turbulence.period": "s, time for the turbulence to change into a new field",
     "light.direction": "toward the sun, world space",
     "light.color": "sun colour, linear RGB 0..1",
 }
@@ -86,11 +104,12 @@ def _section_map() -> dict[str, dict[str, tuple[str, str]]]:
     from .render.camera import OrbitCamera
     from .render.params import RenderParams
 
-    taken = set(_EMITTER.values()) | {"wind", "spheres"}
+    taken = set(_EMITTER.values()) | set(_WIND.values()) | set(_TURBULENCE.values()) | {"spheres"}
     sections = {
         "simulation": {f.name: ("sim", f.name) for f in fields(SimParams) if f.name not in taken},
         "emitter": {k: ("sim", v) for k, v in _EMITTER.items()},
-        "wind": {"force": ("sim", "wind")},
+        "wind": {k: ("sim", v) for k, v in _WIND.items()},
+        "turbulence": {k: ("sim", v) for k, v in _TURBULENCE.items()},
         "light": {k: ("scene", v) for k, v in _LIGHT.items()},
         "materials": {k: ("scene", v) for k, v in _MATERIALS.items()},
         "camera": {f.name: ("camera", f.name) for f in fields(OrbitCamera)},

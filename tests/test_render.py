@@ -6,6 +6,7 @@ projecting world points, and every image is first checked not to be blank.
 """
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -415,7 +416,11 @@ def test_fast_encode_draws_what_the_public_api_draws(device):
     from pywgsmoke.render import fastpass
 
     if not fastpass.available():
-        pytest.skip("wgpu-native internals not as expected: the renderer uses the public API")
+        # CI pins wgpu 0.32 and lavapipe: there the fast path must be there and be tested.
+        message = "wgpu-native internals not as expected: the renderer uses the public API"
+        if os.environ.get("PYWGSMOKE_EXPECT_ADAPTER"):
+            pytest.fail(message)
+        pytest.skip(message)
     plume = ParticleSet.column(device, 2000, (0.0, 0.1, 0.0), 0.12, 1.0, seed=9)
     images = []
     for fast in (True, False):

@@ -1,9 +1,9 @@
 """Scene files: every section's bad values and unknown keys are named; examples load."""
 
+import tomllib
 from pathlib import Path
 
 import pytest
-import tomllib
 from test_cli import run_cli
 
 from pywgsmoke import scenefile

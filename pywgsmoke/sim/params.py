@@ -22,6 +22,8 @@ MAX_CELLS = 1 << 24
 GRID_SORTS = ("counting", "bitonic")
 #: SPH paths (SimParams.sph_path; pywgsmoke.sim.sph).
 SPH_PATHS = ("auto", "plain", "lanes")
+#: Emission patterns (SimParams.emit_pattern).
+EMIT_PATTERNS = ("lattice", "stream")
 #: Largest accepted time step, s. Above 0.01 s the seed's parameters oscillate and blow apart.
 MAX_DT = 0.1
 
@@ -29,6 +31,22 @@ MAX_DT = 0.1
 def _default_spheres():
     # In the plume's way: the rising smoke wraps the lower sphere and splits on the upper one.
     return (((-0.05, 0.5, 0.03), 0.12), ((0.12, 0.95, -0.06), 0.1))
+
+
+#: The original report's model and scene (SimParams.seed_model): every field a default may
+#: differ in, at the report's value.
+SEED_MODEL = dict(
+    rest_density=0.59, particle_mass=5e-5, smoothing_radius=0.06, stiffness=4.0,
+    viscosity=0.01, buoyancy=5.0, gravity=(0.0, -9.81, 0.0), dt=0.005,
+    domain_min=(-0.6, 0.0, -0.6), domain_max=(0.6, 1.5, 0.6), open_top=False, restitution=0.3,
+    clamp_pressure=True, air_drag=0.0, wind=(0.0, 0.0, 0.0),
+    spheres=(((-0.05, 0.5, 0.03), 0.12), ((0.12, 0.95, -0.06), 0.1)),
+    emitter_position=(0.0, 0.08, 0.0), emitter_radius=0.1, emit_rate=240.0,
+    emit_velocity=(0.0, 0.5, 0.0), emit_jitter=0.1, lifetime=40.0, lifetime_jitter=5.0,
+    emit_spacing=None,
+    emit_temperature=0.0, cooling=0.0, wind_velocity=(0.0, 0.0, 0.0), gust=0.0,
+    turbulence=0.0, emit_pattern="lattice", emit_spread=0.0, dissipation=0.0,
+)
 
 
 @dataclass(frozen=True)
@@ -70,10 +88,42 @@ class SimParams:
     """True: p = max(k (rho - rho0), 0), no attraction between sparse particles (see
     docs/physics.md). False: eq. 6 as written, negative pressures included."""
     air_drag: float = 0.0
-    """Drag toward still air, 1/s: an extra acceleration -air_drag * v. 0 (the seed's model)
+    """Drag toward the local air velocity (wind_velocity, gusts and turbulence), 1/s: an extra
+    acceleration air_drag (v_air - v). 0 (the seed's model)
     is none; a few per second calms the fast rise of sparse smoke (docs/physics.md)."""
     wind: Vec3 = (0.0, 0.0, 0.0)
     """External force density added to every particle's force, N/m^3; (0, 0, 0) is none."""
+    # Beyond the seed's model: the default of each field below is the seed's (seed_model()).
+    emit_temperature: float = 0.0
+    """Temperature of emitted smoke above the ambient air, K. Hot smoke rises by Boussinesq
+    buoyancy, a = -g thermal_expansion T', beside the seed's density buoyancy."""
+    cooling: float = 0.0
+    """Rate at which smoke cools toward the ambient air, 1/s: T' decays as exp(-cooling t)."""
+    thermal_expansion: float = 1.0 / 300.0
+    """beta of the Boussinesq buoyancy, 1/K (air: about 1 / T_ambient)."""
+    wind_velocity: Vec3 = (0.0, 0.0, 0.0)
+    """The ambient air's velocity, m/s, toward which air_drag pulls the smoke."""
+    gust: float = 0.0
+    """Amplitude of the gusts added to wind_velocity, m/s: horizontal, smooth in time, the
+    same for a seed."""
+    gust_period: float = 4.0
+    """Typical time from one gust to the next, s."""
+    turbulence: float = 0.0
+    """Speed of the air's turbulence, m/s: a curl-noise field (divergence-free), evolving in
+    time, added to the air velocity air_drag pulls toward; 0 is none."""
+    turbulence_scale: float = 0.25
+    """Size of the turbulence's eddies, m."""
+    turbulence_period: float = 2.0
+    """Time in which the turbulence field changes into a new one, s."""
+    emit_pattern: str = "lattice"
+    """"lattice": whole layers of a square lattice over the emitter disc, one layer interval
+    apart (the seed's); "stream": a continuous stream, each particle at a random point of the
+    disc and a random moment of the step, at the same mean rate."""
+    emit_spread: float = 0.0
+    """Half-angle of the cone of emitted velocities around emit_velocity, degrees ("stream")."""
+    dissipation: float = 0.0
+    """Rate at which the visible smoke thins, 1/s: a particle's smoke amount is
+    exp(-dissipation age) (the renderer's opacity)."""
     spheres: tuple = field(default_factory=_default_spheres)
     """Obstacles: ((x, y, z), radius) each, world m."""
     emitter_position: Vec3 = (0.0, 0.08, 0.0)
@@ -121,8 +171,8 @@ class SimParams:
 
     def __post_init__(self):
         # Normalise sequences to tuples of floats so params are hashable and printable.
-        for name in ("gravity", "domain_min", "domain_max", "wind", "emitter_position",
-                     "emit_velocity"):
+        for name in ("gravity", "domain_min", "domain_max", "wind", "wind_velocity",
+                     "emitter_position", "emit_velocity"):
             object.__setattr__(self, name, _vec3(name, getattr(self, name)))
         object.__setattr__(self, "spheres", _spheres(self.spheres))
         self._validate()
@@ -139,6 +189,19 @@ class SimParams:
         _range("dt", self.dt, 0.0, MAX_DT, low_open=True)
         _range("restitution", self.restitution, 0.0, 1.0)
         _range("air_drag", self.air_drag, 0.0, 1000.0)
+        _range("emit_temperature", self.emit_temperature, 0.0, 5000.0)
+        _range("cooling", self.cooling, 0.0, 1000.0)
+        _range("thermal_expansion", self.thermal_expansion, 0.0, 1.0)
+        _range("gust", self.gust, 0.0, 100.0)
+        _positive("gust_period", self.gust_period)
+        _range("turbulence", self.turbulence, 0.0, 100.0)
+        _range("turbulence_scale", self.turbulence_scale, 1e-3, 1e3)
+        _positive("turbulence_period", self.turbulence_period)
+        if self.emit_pattern not in EMIT_PATTERNS:
+            raise ValueError(f"emit_pattern={self.emit_pattern!r}: allowed "
+                             f"{', '.join(EMIT_PATTERNS)}")
+        _range("emit_spread", self.emit_spread, 0.0, 90.0)
+        _range("dissipation", self.dissipation, 0.0, 1000.0)
         _range("emitter_radius", self.emitter_radius, 0.0, math.inf, low_open=True)
         _range("emit_rate", self.emit_rate, 0.0, 1e7)
         _range("emit_jitter", self.emit_jitter, 0.0, 1.0)
@@ -187,6 +250,14 @@ class SimParams:
                     f"emitter_position={self.emitter_position}: must lie inside the domain "
                     f"{self.domain_min}..{self.domain_max}"
                 )
+
+    @classmethod
+    def seed_model(cls, **overrides) -> SimParams:
+        """The original report's model and scene, with every extension beyond it off: SPH by
+        its equations 2-11 with Kelager's "steam" parameters, the closed box with two spheres,
+        the lattice emitter, no heat, air, turbulence or dissipation. ``overrides`` change
+        single fields (validated as usual)."""
+        return cls(**{**SEED_MODEL, **overrides})
 
     # ----------------------------------------------------------------------------------------
     @property

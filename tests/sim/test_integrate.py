@@ -1,0 +1,111 @@
+"""The integration (the seed's stage 8, simulate_particle, run by the force pass): buoyancy,
+wind, Euler, collisions with the spheres and the box, the write-back and the lifetime, against
+the float64 reference; then the terms beyond the seed's model."""
+
+import numpy as np
+import pytest
+import sph_reference as ref
+from simcase import PATHS, block, make
+
+from pywgsmoke import Simulation
+
+
+@pytest.mark.parametrize("path", PATHS)
+@pytest.mark.parametrize("air_drag", [0.0, 3.0])
+def test_integrate_against_reference(device, air_drag, path):
+    sim = make(device, sph_path=path, wind=(0.3, 0.0, -0.2), clamp_pressure=False,
+               air_drag=air_drag)
+    pos, vel, life = block(sim, 300, seed=5, speed=0.2)
+    sim.set_particles(pos, vel, life)
+    dt = 0.005
+    sim.step(dt=dt)
+    s = sim.read_particles()
+    order = np.argsort(s.index)
+    p = sim.params
+    rho = ref.density(pos, p)
+    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
+    x, v = ref.integrate(pos, vel, rho, force, p, dt)
+    np.testing.assert_allclose(s.velocity[order], v, rtol=0, atol=2e-4 * np.abs(v).max())
+    np.testing.assert_allclose(s.position[order], x, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(s.lifetime[order], life - dt, rtol=1e-6)
+
+
+def test_buoyancy_lifts_light_smoke_and_sinks_dense_smoke(device):
+    # Two isolated particles: rho = m W(0) < rho0 rises; with rho0 below that it sinks.
+    for rest_density, sign in ((0.59, +1), (0.2, -1)):
+        sim = make(device, rest_density=rest_density, viscosity=0.0)
+        sim.set_particles(np.array([[0.0, 0.7, 0.0]]), np.zeros((1, 3)), np.ones(1))
+        sim.step(dt=0.005)
+        s = sim.read_particles()
+        rho = 0.362658
+        expected = 5.0 * (rho - rest_density) * -9.81 / rho * 0.005
+        np.testing.assert_allclose(s.velocity[0, 1], expected, rtol=1e-3)
+        assert np.sign(s.velocity[0, 1]) == sign
+        np.testing.assert_allclose(s.velocity[0, [0, 2]], 0.0, atol=1e-7)
+
+
+def test_collisions_with_box_and_sphere(device):
+    sphere = ((0.0, 0.6, 0.0), 0.1)
+    sim = make(device, spheres=(sphere,), buoyancy=0.0, restitution=0.5)
+    dt = 0.01
+    # Far apart, so no SPH forces: each particle only moves and collides.
+    pos = np.array([
+        [0.3, 0.005, 0.3],     # falls through the floor
+        [0.595, 0.9, -0.3],    # through the +x wall
+        [-0.3, 1.3, -0.595],   # through the -z wall
+        [0.0, 0.49, 0.0],      # up into the sphere from below
+        [0.3, 1.495, 0.0],     # through the lid (closed box)
+    ], np.float32)
+    vel = np.array([[0, -1, 0], [1, 0, 0], [0, 0, -1], [0, 1.5, 0], [0, 1, 0]], np.float32)
+    sim.set_particles(pos, vel, np.ones(5))
+    sim.step(dt=dt)
+    s = sim.read_particles()
+    order = np.argsort(s.index)
+    x, v = s.position[order], s.velocity[order]
+    p = sim.params
+    rx, rv = ref.integrate(pos, vel, np.full(5, 0.362658), np.zeros((5, 3)), p, dt)
+    np.testing.assert_allclose(x, rx, atol=1e-6)
+    np.testing.assert_allclose(v, rv, atol=1e-5)
+    np.testing.assert_allclose(v[0], [0, 0.5, 0], atol=1e-5)
+    np.testing.assert_allclose(v[1], [-0.5, 0, 0], atol=1e-5)
+    np.testing.assert_allclose(v[2], [0, 0, 0.5], atol=1e-5)
+    np.testing.assert_allclose(v[3], [0, -0.75, 0], atol=1e-5)
+    np.testing.assert_allclose(v[4], [0, -0.5, 0], atol=1e-5)
+    assert np.linalg.norm(x[3] - sphere[0]) >= sphere[1]
+    assert (x >= np.asarray(p.domain_min)).all() and (x < np.asarray(p.domain_max)).all()
+
+
+def test_open_top_returns_particles_to_deadlist(device):
+    sim = make(device, open_top=True, buoyancy=0.0)
+    pos = np.array([[0.0, 1.495, 0.0], [0.2, 0.5, 0.2]], np.float32)
+    vel = np.array([[0, 1, 0], [0, 1, 0]], np.float32)
+    sim.set_particles(pos, vel, np.ones(2))
+    sim.step(dt=0.01)
+    s = sim.read_particles()
+    assert s.index.tolist() == [1]
+    assert sim.dead_count == sim.capacity - 1
+
+
+def test_switches_and_spheres_follow_set_params(device):
+    # Open top, pressure clamp and the sphere count are pipeline constants: set_params must
+    # remake the pipelines, and a step then behaves as a new Simulation with those params.
+    sphere = ((0.0, 0.6, 0.0), 0.1)
+    pos = np.array([[0.3, 1.495, 0.0], [0.0, 0.49, 0.0]], np.float32)
+    vel = np.array([[0, 1, 0], [0, 1.5, 0]], np.float32)
+    sim = make(device, buoyancy=0.0)
+    sim.set_particles(pos, vel, np.ones(2))
+    sim.step(dt=0.01)
+    closed = sim.read_particles()
+    assert len(closed) == 2 and closed.position[:, 1].max() < 1.5  # kept under the lid
+    changed = sim.params.replace(open_top=True, spheres=(sphere,))
+    sim.set_params(changed)
+    sim.set_particles(pos, vel, np.ones(2))
+    sim.step(dt=0.01)
+    s = sim.read_particles()
+    fresh = Simulation(changed, device=device)
+    fresh.set_particles(pos, vel, np.ones(2))
+    fresh.step(dt=0.01)
+    f = fresh.read_particles()
+    assert s.index.tolist() == f.index.tolist() == [1]  # the first left through the open top
+    np.testing.assert_array_equal(s.position, f.position)
+    assert np.linalg.norm(s.position[0] - sphere[0]) >= sphere[1]  # pushed out of the sphere
