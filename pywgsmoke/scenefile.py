@@ -39,7 +39,7 @@ _LIGHT = {
 }
 _MATERIALS = {
     "ground": "ground_color", "wall": "wall_color", "sphere": "sphere_color",
-    "smoke": "smoke_color",
+    "smoke": "smoke_color", "floor_tiles": "ground_tiles",
 }
 
 #: Units and meaning of every key, for --dump and error messages.
@@ -87,6 +87,65 @@ HELP = {
     "light.direction": "toward the sun, world space",
     "light.color": "sun colour, linear RGB 0..1",
 }
+
+# The light, materials, camera and render keys (pywgsmoke.render: Scene, OrbitCamera,
+# RenderParams; docs/rendering.md).
+HELP.update({
+    "light.intensity": "sun radiance scale (HDR)",
+    "light.sun_angular_radius": "degrees",
+    "light.sun_disc_intensity": "HDR radiance of the sun's disc, times its colour",
+    "light.sky_zenith": "linear RGB",
+    "light.sky_horizon": "linear RGB",
+    "light.ambient": "sky light on surfaces and smoke, fraction of the sky colour",
+    "materials.ground": "albedo, linear RGB",
+    "materials.wall": "albedo, linear RGB (the backdrop of the smoke)",
+    "materials.sphere": "albedo, linear RGB",
+    "materials.smoke": "albedo, linear RGB",
+    "materials.floor_tiles": "10 cm tiles on the box's floor (to measure shadows)",
+    "camera.target": "orbit centre, m",
+    "camera.distance": "m",
+    "camera.yaw": "degrees about +y, 0 on the +z side",
+    "camera.pitch": "degrees above the target",
+    "camera.fov": "vertical field of view, degrees",
+    "camera.near": "m",
+    "camera.far": "m",
+    "render.slices": "half-angle slices a frame, 1..512",
+    "render.sprite_size": "newborn sprite radius, smoothing radii h",
+    "render.sprite_alpha": "opacity of a newborn particle's centre, 0..1",
+    "render.shadow_alpha": "light's opacity per particle (unified_extinction = false only)",
+    "render.color_attenuation": "its colour (unified_extinction = false only)",
+    "render.fade_start": "life fraction where the end-of-life fade starts",
+    "render.fade_in": "s over which a newborn particle fades in",
+    "render.sprite_growth": "radius grows to 1 + this over a life",
+    "render.smooth_falloff": "(1 - r^2)^2 across a sprite; false: 1 - r^2",
+    "render.noise_erosion": "0..0.95, noise eating the sprites' thin parts",
+    "render.noise_scale": "noise periods across a sprite radius",
+    "render.noise_speed": "noise periods a second the wisps drift",
+    "render.smoke_amount": "opacity follows the simulation's smoke amount",
+    "render.shutter": "s of motion the sprites are stretched over (0: off)",
+    "render.soft_particles": "spherical billboards fading into surfaces",
+    "render.unified_extinction": "one extinction for the eye and the light",
+    "render.extinction_tint": "per-channel factor of the light's extinction",
+    "render.per_pixel_light": "light looked up per fragment; false: per particle",
+    "render.phase_g": "Henyey-Greenstein asymmetry, -0.95..0.95 (> 0 forward)",
+    "render.phase_back_g": "asymmetry of the second lobe",
+    "render.phase_back": "weight of the second lobe, 0..1",
+    "render.scattering_octaves": "multiple-scattering octaves, 1..4",
+    "render.ambient_occlusion": "sky light dimmed by the smoke around",
+    "render.volume_resolution": "smoke volume cells along the box's longest side",
+    "render.light_blur": "light-buffer blur after each slice, texels (0: off)",
+    "render.light_buffer_size": "texels",
+    "render.shadow_map_size": "texels",
+    "render.eye_scale": "eye buffer size, fraction of the output",
+    "render.depth_upsample": "depth-aware upsampling of the eye buffer",
+    "render.shafts": '"march" (in-scattering), "radial" (screen-space) or "off"',
+    "render.haze": "air's in-scattering strength at the box, 1/m",
+    "render.haze_g": "air's phase asymmetry",
+    "render.shaft_scale": "radial: occlusion image scale",
+    "render.shaft_samples": "steps of the march or the radial blur",
+    "render.tone_map": '"agx" or "aces"',
+    "render.exposure": "multiplies the HDR image before the tone curve",
+})
 
 
 @dataclass

@@ -31,33 +31,56 @@ class RenderState:
     scene: Scene
     params: RenderParams
     camera: OrbitCamera
-    source: str  # "plume", "cloud" or "empty"
+    source: str  # "plume", "cloud", "floor_cloud" or "empty"
 
     def make_source(self, device) -> ParticleSet:
         if self.source == "plume":
             return ParticleSet.column(device, 3000, (0.0, 0.1, 0.0), 0.12, 1.1, seed=7)
         if self.source == "cloud":
             return ParticleSet.cloud(device, 2000, (0.1, 0.9, 0.0), 0.18, seed=3)
+        if self.source == "floor_cloud":
+            # Dense smoke lying across the floor and around a sphere: where soft particles
+            # must show no step.
+            return ParticleSet.cloud(device, 2500, (0.0, 0.05, 0.0), 0.3, seed=5)
         return ParticleSet(device, np.zeros((0, 3)), capacity=64)
 
 
+#: The seed's default camera (the default camera's framing may change with the scene).
+SEED_CAMERA = dict(target=(0.0, 0.6, 0.0), distance=3.2, yaw=30.0, pitch=15.0)
+
+
 def states() -> dict[str, RenderState]:
-    """The reference frames by name."""
+    """The reference frames by name: the default look, and the seed's look (every technique
+    off, the seed's scene) of two of the same shots."""
     default = Scene.default()
     high_sun = default.with_(light_direction=(0.35, 1.0, 0.2))
+    low_sphere = default.with_(spheres=(((0.1, 0.12, 0.05), 0.12),))
+    toward_sun = OrbitCamera(yaw=245.0, pitch=-4.0, target=(0.0, 0.9, 0.0))
     return {
         s.name: s
         for s in (
-            RenderState("plume_default", default, RenderParams(slices=24), OrbitCamera(), "plume"),
+            RenderState("plume_default", default, RenderParams(), OrbitCamera(), "plume"),
             RenderState(
-                "plume_toward_sun", default, RenderParams(slices=16),
-                OrbitCamera(yaw=245.0, pitch=-4.0, target=(0.0, 0.9, 0.0)), "plume",
+                "plume_front_lit", default, RenderParams(slices=32),
+                OrbitCamera(yaw=245.0, pitch=10.0), "plume",
             ),
             RenderState(
                 "cloud_high_sun", high_sun, RenderParams(slices=32),
                 OrbitCamera(pitch=35.0, distance=3.0), "cloud",
             ),
+            RenderState(
+                "floor_cloud", low_sphere, RenderParams(slices=32),
+                OrbitCamera(pitch=25.0, distance=2.4, target=(0.0, 0.2, 0.0)), "floor_cloud",
+            ),
             RenderState("empty_scene", default, RenderParams(slices=8), OrbitCamera(), "empty"),
+            RenderState(
+                "seed_plume_default", Scene.seed(), RenderParams.seed_look(slices=24),
+                OrbitCamera(**SEED_CAMERA), "plume",
+            ),
+            RenderState(
+                "seed_plume_toward_sun", Scene.seed(), RenderParams.seed_look(slices=16),
+                toward_sun, "plume",
+            ),
         )
     }
 

@@ -180,11 +180,23 @@ def test_smoke_does_not_shadow_what_lies_between_it_and_the_sun(device):
     assert luminance(smoky, x, y, 0) == pytest.approx(luminance(clear, x, y, 0), abs=3.0)
 
 
-def _sun_camera():
-    return OrbitCamera(yaw=245.0, pitch=-4.0, target=(0.0, 0.9, 0.0))
+def _sun_camera(scene=None):
+    """A camera looking toward the sun of ``scene`` (default: the default scene's), a little
+    upward, with the sun in view."""
+    light = np.asarray((scene or Scene.default()).validated().light_direction)
+    yaw = math.degrees(math.atan2(-light[0], -light[2]))
+    pitch = -max(4.0, math.degrees(math.asin(light[1])) - 12.0)
+    return OrbitCamera(yaw=yaw, pitch=pitch, target=(0.0, 0.9, 0.0))
 
 
-def test_sun_shafts_brighten_toward_the_sun(device):
+def _sunlit_camera(scene=None):
+    """A camera with the sun of ``scene`` behind it."""
+    light = np.asarray((scene or Scene.default()).validated().light_direction)
+    yaw = math.degrees(math.atan2(light[0], light[2]))
+    return OrbitCamera(yaw=yaw, pitch=15.0)
+
+
+def test_radial_sun_shafts_brighten_toward_the_sun(device):
     scene = Scene.default()
     camera = _sun_camera()
     light = np.asarray(scene.validated().light_direction)
@@ -193,8 +205,10 @@ def test_sun_shafts_brighten_toward_the_sun(device):
     u, v, _ = world_to_pixel(camera, SIZE, tuple(np.asarray(camera.position) + light * 40.0))
     assert 10 < u < SIZE[0] - 10 and 10 < v < SIZE[1] - 10, "sun not in view"
 
+    radial = RenderParams(slices=4, shafts="radial")
+
     def shafts(sc, params=None):
-        r = Renderer(device, SIZE, sc, params or RenderParams(slices=4))
+        r = Renderer(device, SIZE, sc, params or radial)
         img = r.render(empty(device), camera)
         return img, read_texture(device, r.graph.shafts[0])[..., :3].sum(axis=2)
 
@@ -207,7 +221,7 @@ def test_sun_shafts_brighten_toward_the_sun(device):
     window = np.s_[max(sv - 12, 0): sv + 12, max(su - 12, 0): su + 12]
     assert open_shafts[window].mean() > 2.0 * hidden_shafts[window].mean()
     # ... and the shafts, switched on, brighten the final image there.
-    no_shafts, _ = shafts(scene, RenderParams(slices=4, shaft_exposure=0.0))
+    no_shafts, _ = shafts(scene, radial.with_(shaft_exposure=0.0))
     ring = [(u + 25 * math.cos(a), v + 25 * math.sin(a)) for a in np.linspace(0, 2 * np.pi, 8)]
     ring = [(x, y) for x, y in ring if 1 <= x < SIZE[0] - 1 and 1 <= y < SIZE[1] - 1]
     gain = [luminance(open_img, x, y) - luminance(no_shafts, x, y) for x, y in ring]
@@ -216,7 +230,7 @@ def test_sun_shafts_brighten_toward_the_sun(device):
 
 @pytest.mark.parametrize(
     "camera, front_to_back",
-    [(OrbitCamera(), True), (_sun_camera(), False)],
+    [(_sunlit_camera(), True), (_sun_camera(), False)],
     ids=["sun_behind_viewer", "sun_in_front"],
 )
 def test_light_in_front_of_or_behind_the_camera(device, camera, front_to_back):
@@ -299,7 +313,8 @@ def test_every_particle_is_drawn_whatever_n_mod_slices(device, n, slices):
     life = np.zeros(len(spots), np.float32)
     life[living] = 5.0
     source = ParticleSet(device, spots, life, lifetime=5.0, smoothing_radius=0.03)
-    params = RenderParams(slices=slices, sprite_alpha=1.0, shadow_alpha=0.0)
+    # The seed's look: full opacity, no light buffer (so slicing alone cannot change a pixel).
+    params = RenderParams.seed_look(slices=slices, sprite_alpha=1.0, shadow_alpha=0.0)
     scene = Scene.default().with_(spheres=())
     renderer = Renderer(device, SIZE, scene, params)
     img = renderer.render(source, camera)
@@ -426,7 +441,7 @@ def test_fast_encode_draws_what_the_public_api_draws(device):
     for fast in (True, False):
         renderer = Renderer(device, SIZE, None, RenderParams(slices=12), fast_encode=fast)
         assert renderer.slices.fast == fast
-        for camera in (OrbitCamera(), _sun_camera()):  # both blend orders
+        for camera in (_sunlit_camera(), _sun_camera()):  # both blend orders
             images.append(renderer.render(plume, camera))
         renderer.resize((128, 72))  # new views: the fast path rebuilds its descriptors
         images.append(renderer.render(plume, OrbitCamera()))
@@ -467,7 +482,7 @@ def test_no_gpu_objects_are_made_per_frame(device, monkeypatch):
     target = device.create_texture(size=(SIZE[0], SIZE[1], 1), format="rgba8unorm-srgb",
                                    usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
     view = target.create_view()
-    for camera in (OrbitCamera(), _sun_camera()):  # both eye pipelines warmed up
+    for camera in (_sunlit_camera(), _sun_camera()):  # both eye pipelines warmed up
         renderer.render(plume, camera, target=view)
     made = []
     cls = type(device)

@@ -1,9 +1,11 @@
 """CompositePass: HDR composite (RGBA16F) then tone mapping into the target.
 
-Composite: ``scene_color * (1 - eye.a) + eye.rgb + shafts * sun`` (the eye buffer is
-premultiplied). Tone mapping: exposure and the ACES filmic curve; the target may be an -srgb
-format (hardware encoding) or a plain unorm one (the shader encodes). One tone-mapping pipeline
-per target format, made on first use.
+Composite: ``scene_color * (1 - eye.a) + eye.rgb`` plus the light in the air (the
+in-scattering, or the radial shafts times the sun); the eye buffer is premultiplied, and it
+and the in-scattering are brought up from the eye buffer's size by depth-aware weights
+(RenderParams.depth_upsample) or bilinearly. Tone mapping: exposure and a tone curve (AgX, or
+the seed's ACES fit); the target may be an -srgb format (hardware encoding) or a plain unorm
+one (the shader encodes). One tone-mapping pipeline per target format, made on first use.
 """
 
 from __future__ import annotations
@@ -13,30 +15,36 @@ from .graph import HDR_FORMAT, color_target
 
 #: Renderer.view names: what the target shows. "final" is the frame; the others show one of the
 #: graph's textures (diagnostics): the shadow map, the light buffer (transmitted light), the
-#: sun shafts' occlusion image.
-VIEWS = ("final", "shadow_map", "light_buffer", "occlusion")
+#: radial sun shafts' occlusion image, the ray-marched in-scattering (eye buffer size).
+VIEWS = ("final", "shadow_map", "light_buffer", "occlusion", "inscatter")
 
 
 class CompositePass(FullscreenPass):
     SHADER = "render/composite.wgsl"
 
-    def __init__(self, device, graph, exposure: float):
+    #: RenderParams.tone_map -> the shader's TONE_MAP constant
+    TONE_MAPS = {"aces": 0, "agx": 1}
+
+    def __init__(self, device, graph, exposure: float, tone_map: str = "agx"):
         super().__init__(device, graph)
         self.exposure = float(exposure)
+        self.tone_map = tone_map
         self.composite_pipeline = self.pipeline("fs_composite", [color_target(HDR_FORMAT)])
         self._tonemap: dict[str, tuple] = {}
         self._target_descs: dict[int, tuple] = {}
 
-    def set_exposure(self, exposure: float) -> None:
-        """New exposure (a pipeline constant of the tone map): its pipelines are made again."""
+    def set_exposure(self, exposure: float, tone_map: str | None = None) -> None:
+        """New exposure and tone curve (pipeline constants of the tone map): its pipelines
+        are made again."""
         self.exposure = float(exposure)
+        self.tone_map = tone_map or self.tone_map
         self._tonemap.clear()
 
     def _rebind(self) -> None:
         g = self.graph
         self.composite_group = self.bind(self.composite_pipeline, {
             0: g.uniforms, 1: g.scene_color[1], 2: g.eye_buffer[1], 3: g.shafts[1],
-            4: g.linear_sampler,
+            4: g.linear_sampler, 8: g.scene_depth[1], 9: g.inscatter[1],
         })
         self.composite_desc = {"label": "composite", "color_attachments": [{
             "view": g.hdr[1], "load_op": "clear", "store_op": "store",
@@ -51,7 +59,8 @@ class CompositePass(FullscreenPass):
             srgb = 1.0 if str(fmt).endswith("srgb") else 0.0
             pipeline = self.pipeline(
                 "fs_tonemap", [color_target(fmt)],
-                constants={"TARGET_IS_SRGB": srgb, "EXPOSURE": self.exposure},
+                constants={"TARGET_IS_SRGB": srgb, "EXPOSURE": self.exposure,
+                           "TONE_MAP": self.TONE_MAPS[self.tone_map]},
             )
             group = self.bind(pipeline, {5: self.graph.hdr[1]})
             hit = (pipeline, group)
@@ -67,7 +76,8 @@ class CompositePass(FullscreenPass):
             if view == "shadow_map":
                 entry, constants, resources = "fs_view_depth", {}, {6: g.shadow_map[1]}
             else:
-                texture = g.light_buffer if view == "light_buffer" else g.occlusion
+                texture = {"light_buffer": g.light_buffer, "occlusion": g.occlusion,
+                           "inscatter": g.inscatter}[view]
                 invert = 1.0 if view == "light_buffer" else 0.0
                 entry, constants = "fs_view_color", {"VIEW_INVERT": invert}
                 resources = {7: texture[1]}

@@ -72,6 +72,18 @@ class FastPass:
         finally:
             libf.wgpuRenderPassEncoderRelease(raw)
 
+    def draw(self, encoder, pipeline, group, vertex_count: int) -> None:
+        """begin, set_pipeline, set_bind_group(0), draw(vertex_count), end."""
+        libf = _api.libf
+        raw = libf.wgpuCommandEncoderBeginRenderPass(encoder._internal, self._struct)
+        try:
+            libf.wgpuRenderPassEncoderSetPipeline(raw, pipeline._internal)
+            libf.wgpuRenderPassEncoderSetBindGroup(raw, 0, group._internal, 0, _api.ffi.NULL)
+            libf.wgpuRenderPassEncoderDraw(raw, vertex_count, 1, 0, 0)
+            libf.wgpuRenderPassEncoderEnd(raw)
+        finally:
+            libf.wgpuRenderPassEncoderRelease(raw)
+
     def empty(self, encoder) -> None:
         """begin and end: the pass's load/clear and store only."""
         libf = _api.libf

@@ -45,12 +45,75 @@ FRAME_DTYPE = np.dtype(
         ("shafts", *_V4),
         ("sun_screen", *_V4),
         ("counts", "<u4", (4,)),
+        ("flags", "<u4", (4,)),
+        ("camera_forward", *_V4),
+        ("eye_viewport", *_V4),
+        ("sprite_look", *_V4),
+        ("sprite_motion", *_V4),
+        ("phase", *_V4),
+        ("extinction_tint", *_V4),
+        ("volume_min", *_V4),
+        ("volume_dims", *_V4),
+        ("haze", *_V4),
         ("spheres", "<f4", (MAX_SPHERES, 4)),
     ]
 )
 
 #: Depth bias of shadow-map lookups, light NDC units (the map spans the box's depth).
 SHADOW_BIAS = 0.004
+
+#: Frame.flags.x bits: the techniques switched on (RenderParams and Scene), read by the
+#: shaders as uniform branches (loop counts are pipeline constants instead, see trace.wgsl).
+FLAG_SMOOTH_FALLOFF = 1
+FLAG_SMOKE_AMOUNT = 2
+FLAG_SOFT_PARTICLES = 4
+FLAG_UNIFIED_EXTINCTION = 8
+FLAG_PER_PIXEL_LIGHT = 16
+FLAG_AMBIENT_OCCLUSION = 32
+FLAG_DEPTH_UPSAMPLE = 64
+FLAG_GROUND_TILES = 128
+FLAG_SHAFTS_MARCH = 256
+FLAG_SHAFTS_RADIAL = 512
+
+_PARAM_FLAGS = (
+    ("smooth_falloff", FLAG_SMOOTH_FALLOFF), ("smoke_amount", FLAG_SMOKE_AMOUNT),
+    ("soft_particles", FLAG_SOFT_PARTICLES), ("unified_extinction", FLAG_UNIFIED_EXTINCTION),
+    ("per_pixel_light", FLAG_PER_PIXEL_LIGHT), ("ambient_occlusion", FLAG_AMBIENT_OCCLUSION),
+    ("depth_upsample", FLAG_DEPTH_UPSAMPLE),
+)
+
+
+def technique_flags(scene, params) -> int:
+    """Frame.flags.x for a scene and its render parameters."""
+    flags = 0
+    for name, bit in _PARAM_FLAGS:
+        if getattr(params, name):
+            flags |= bit
+    if scene.ground_tiles:
+        flags |= FLAG_GROUND_TILES
+    if params.shafts == "march":
+        flags |= FLAG_SHAFTS_MARCH
+    elif params.shafts == "radial":
+        flags |= FLAG_SHAFTS_RADIAL
+    return flags
+
+
+def sprite_radius(params, smoothing_radius: float) -> tuple[float, float]:
+    """(newborn, largest) sprite radius in m."""
+    radius = params.sprite_size * smoothing_radius
+    return radius, radius * params.sprite_growth_max
+
+
+def volume_grid(scene, params, smoothing_radius: float) -> tuple[tuple, float, tuple]:
+    """The smoke volume's cells: (origin m, cell size m, (nx, ny, nz)). It covers the box
+    plus the largest sprite radius, ``params.volume_resolution`` cells along its longest
+    side, cubic cells."""
+    _, margin = sprite_radius(params, smoothing_radius)
+    lo = [a - margin for a in scene.box_min]
+    hi = [b + margin for b in scene.box_max]
+    cell = max(b - a for a, b in zip(lo, hi)) / params.volume_resolution
+    dims = tuple(max(2, math.ceil((b - a) / cell - 1e-6)) for a, b in zip(lo, hi))
+    return tuple(lo), cell, dims
 
 
 def half_angle(view_dir, light_dir) -> tuple[glm.vec3, bool]:
@@ -85,7 +148,9 @@ def basis(forward: glm.vec3) -> tuple[glm.vec3, glm.vec3]:
 
 def light_matrices(scene, margin: float) -> tuple[glm.mat4, glm.vec3, glm.vec3]:
     """(light_view_proj, light_right, light_up): an ortho view along the sun's rays fitted to
-    the box plus ``margin`` m (sprites reach out of the box by their radius)."""
+    the box plus ``margin`` m (sprites reach out of the box by their radius). Its depth range
+    reaches on to where the box's shadow lands on the ground (at most four box diagonals
+    away), so a low sun's shadows on the floor outside the box are not cut off."""
     lo, hi = glm.vec3(*scene.box_min), glm.vec3(*scene.box_max)
     center = (lo + hi) * 0.5
     radius = glm.length(hi - lo) * 0.5 + margin
@@ -97,6 +162,11 @@ def light_matrices(scene, margin: float) -> tuple[glm.mat4, glm.vec3, glm.vec3]:
     corners = [glm.vec3(x, y, z) for x in (lo.x, hi.x) for y in (lo.y, hi.y) for z in (lo.z, hi.z)]
     pts = [view * glm.vec4(c, 1.0) for c in corners]
     xs, ys, zs = [p.x for p in pts], [p.y for p in pts], [p.z for p in pts]
+    if light.y > 1e-6:
+        # The sun's ray through each upper corner (and the margin above it) meets the ground
+        # this far beyond the corner: only the depth grows, x and y stay the corner's.
+        reach = min((hi.y - lo.y + margin) / light.y, 8.0 * radius)
+        zs.append(min(zs) - reach)
     proj = glm.orthoRH_ZO(
         min(xs) - margin, max(xs) + margin, min(ys) - margin, max(ys) + margin,
         -max(zs) - margin, -min(zs) + margin,
@@ -115,6 +185,11 @@ def sun_screen(view_proj: glm.mat4, light_dir, view_dir) -> tuple[float, float, 
     u = clip.x / clip.w * 0.5 + 0.5
     v = 0.5 - clip.y / clip.w * 0.5
     return u, v, min(1.0, facing * 4.0)
+
+
+def sun_vector(scene) -> glm.vec3:
+    """The scene's unit vector toward the sun."""
+    return glm.normalize(glm.vec3(*scene.light_direction))
 
 
 def _put(dst: np.ndarray, values, w: float = 0.0) -> None:
@@ -140,8 +215,8 @@ class FrameState:
     def set_scene(self, scene, params, smoothing_radius: float) -> None:
         """Static parts: the scene's colours, box, spheres, the light's matrices."""
         r = self.record
-        radius = params.sprite_size * smoothing_radius
-        lvp, right, up = light_matrices(scene, radius)
+        radius, largest = sprite_radius(params, smoothing_radius)
+        lvp, right, up = light_matrices(scene, largest)
         self.light_view_proj = lvp
         r["light_view_proj"] = np.frombuffer(lvp.to_bytes(), np.float32)
         r["inv_light_view_proj"] = np.frombuffer(glm.inverse(lvp).to_bytes(), np.float32)
@@ -159,10 +234,11 @@ class FrameState:
         _put(r["color_attenuation"], params.color_attenuation, params.shadow_alpha)
         _put(r["box_min"], scene.box_min)
         _put(r["box_max"], scene.box_max)
-        # Depth extent of the light frustum, m: turns a ramp of one sprite radius into NDC.
-        depth_span = 2.0 * (glm.length(glm.vec3(*scene.box_max) - glm.vec3(*scene.box_min))
-                            * 0.5 + radius)
-        r["sprite"] = (radius, 1.0, params.fade_start, radius / depth_span)
+        # Light NDC depth per m along the sun's rays: turns a ramp of one sprite radius into NDC.
+        centre = (glm.vec3(*scene.box_min) + glm.vec3(*scene.box_max)) * 0.5
+        per_m = ((lvp * glm.vec4(centre - sun_vector(scene), 1.0)).z
+                 - (lvp * glm.vec4(centre, 1.0)).z)
+        r["sprite"] = (radius, 1.0, params.fade_start, radius * per_m)
         r["shafts"] = (
             params.shaft_density, params.shaft_weight, params.shaft_decay, params.shaft_exposure
         )
@@ -172,10 +248,27 @@ class FrameState:
         # counts.x and .w are left 0: the sphere count and the shaft samples are pipeline
         # constants of their passes (trace.wgsl, shafts.wgsl).
         r["counts"][1] = params.slices
+        r["flags"] = (technique_flags(scene, params), 0, 0, 0)
+        r["sprite_look"] = (params.sprite_growth, params.fade_in, params.noise_erosion,
+                            params.noise_scale)
+        r["sprite_motion"] = (params.noise_speed, params.shutter, params.extinction,
+                              params.light_blur)
+        r["phase"] = (params.phase_g, params.phase_back_g, params.phase_back, 0.0)
+        # The part of a sprite's disc its falloff covers (integral over the unit disc / pi):
+        # the splat of a particle into the smoke volume carries the same extinction.
+        cover = 1.0 / 3.0 if params.smooth_falloff else 0.5
+        _put(r["extinction_tint"], params.extinction_tint, cover)
+        origin, cell, dims = volume_grid(scene, params, smoothing_radius)
+        _put(r["volume_min"], origin, cell)
+        r["volume_dims"] = (*dims, 0.0)
+        r["haze"] = (params.haze, params.haze_g, 0.0, 0.0)
         self.light_dir = glm.vec3(*scene.light_direction)
 
-    def set_view(self, camera, size: tuple[int, int], light_size: int) -> None:
-        """Per-frame parts: the camera's matrices, the half vector, the sun's screen position."""
+    def set_view(self, camera, size: tuple[int, int], light_size: int,
+                 eye_size: tuple[int, int] | None = None) -> None:
+        """Per-frame parts: the camera's matrices, the half vector, the sun's screen position.
+        ``size``: the output px; ``eye_size``: the eye buffer's px (default ``size``)."""
+        eye_size = eye_size or size
         camera.validate()
         width, height = size
         r = self.record
@@ -186,6 +279,8 @@ class FrameState:
         forward = camera.forward
         right, up = basis(forward)
         _put(r["camera_pos"], camera.position)
+        _put(r["camera_forward"], forward, camera.near)
+        r["eye_viewport"] = (*eye_size, camera.far, 0.0)
         _put(r["camera_right"], right)
         _put(r["camera_up"], up)
         half, front_to_back = half_angle(forward, self.light_dir)

@@ -10,6 +10,9 @@ import math
 
 import wgpu
 
+from .. import gpu
+from .frame import FRAME_DTYPE
+from .noise import noise_texture
 from .params import RenderParams
 
 HDR_FORMAT = wgpu.TextureFormat.rgba16float
@@ -39,13 +42,21 @@ class RenderGraph:
 
     - ``shadow_map``: depth32float, ``shadow_map_size``^2, light NDC depth of the opaque scene.
     - ``light_buffer``: rgba16float, ``light_buffer_size``^2, rgb = 1 - transmitted sunlight,
-      a = nearest smoke depth from the sun.
+      a = nearest smoke depth from the sun; ``light_blurred``: its twin, the target of the
+      blur between slices (RenderParams.light_blur), copied back.
     - ``scene_depth``: depth32float at ``eye_size``, eye NDC depth of the opaque scene.
     - ``eye_buffer``: rgba16float at ``eye_size`` (``eye_scale`` times the output size),
       premultiplied linear HDR smoke.
     - ``scene_color``, ``hdr``: rgba16float at the output size (linear HDR).
+    - ``inscatter``: rgba16float at ``eye_size``, sunlight scattered by the air toward the
+      eye (linear HDR).
     - ``occlusion``, ``shafts``: rgba16float at ``shaft_scale`` times the output size.
     - ``output``: rgba8unorm-srgb at the output size, for render() without a target.
+    - ``volume``: rgba16float 3D over the box (``set_volume``): r = sky visibility, g = the
+      smoke's extinction (1/m); ``volume_cells``: the u32 fixed-point sums it is made from,
+      ``volume_table``: their summed-area table per horizontal layer.
+    - ``noise``: r8unorm 3D, the sprites' tileable detail noise (:mod:`.noise`), sampled
+      with ``noise_sampler`` (repeat).
     """
 
     def __init__(self, device, size, params: RenderParams):
@@ -58,7 +69,7 @@ class RenderGraph:
                 raise ValueError(f"RenderParams.{name}={getattr(params, name)} above the device's "
                                  f"max-texture-dimension-2d {limit}")
         self.uniforms = device.create_buffer(
-            label="frame uniforms", size=1024,
+            label="frame uniforms", size=FRAME_DTYPE.itemsize,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST,
         )
         self.linear_sampler = device.create_sampler(
@@ -71,10 +82,35 @@ class RenderGraph:
         )
         n = params.shadow_map_size
         self.shadow_map = self._texture("shadow map", (n, n), DEPTH_FORMAT)
+        self.noise_sampler = device.create_sampler(
+            label="noise repeat", mag_filter="linear", min_filter="linear",
+            address_mode_u="repeat", address_mode_v="repeat", address_mode_w="repeat",
+        )
+        self.noise = noise_texture(device)
         n = params.light_buffer_size
-        self.light_buffer = self._texture("light buffer", (n, n), HDR_FORMAT)
+        self.light_buffer = self._texture("light buffer", (n, n), HDR_FORMAT, _TU.COPY_DST)
+        self.light_blurred = self._texture("light buffer blurred", (n, n), HDR_FORMAT)
+        self.volume_dims = (0, 0, 0)
+        self.set_volume((2, 2, 2))
         self.size = (0, 0)
         self.resize(size)
+
+    def set_volume(self, dims) -> bool:
+        """Make the smoke volume ``dims`` (nx, ny, nz) cells; True if anything changed."""
+        dims = tuple(int(d) for d in dims)
+        if dims == self.volume_dims:
+            return False
+        self.volume_dims = dims
+        cells = dims[0] * dims[1] * dims[2]
+        self.volume_cells = gpu.storage_buffer(self.device, 4 * cells, label="volume cells")
+        self.volume_table = gpu.storage_buffer(self.device, 4 * cells, label="volume tables")
+        tex = self.device.create_texture(
+            label="smoke volume", size=dims, dimension="3d", format=HDR_FORMAT,
+            usage=_TU.STORAGE_BINDING | _TU.TEXTURE_BINDING | _TU.COPY_SRC,
+        )
+        self.volume = (tex, tex.create_view())
+        self.generation += 1
+        return True
 
     def _texture(self, label: str, size, fmt, extra: int = 0):
         tex = self.device.create_texture(
@@ -93,6 +129,7 @@ class RenderGraph:
         self.scene_depth = self._texture("scene depth", self.eye_size, DEPTH_FORMAT)
         self.scene_color = self._texture("scene colour", size, HDR_FORMAT)
         self.eye_buffer = self._texture("eye buffer", self.eye_size, HDR_FORMAT)
+        self.inscatter = self._texture("in-scattering", self.eye_size, HDR_FORMAT)
         self.hdr = self._texture("hdr composite", size, HDR_FORMAT)
         self.output = self._texture("output", size, OUTPUT_FORMAT)
         self.shaft_size = tuple(max(1, math.ceil(s * self.params.shaft_scale)) for s in size)

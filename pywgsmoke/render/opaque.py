@@ -3,7 +3,8 @@
 Two parts: :meth:`encode_depth` writes ``graph.scene_depth`` (eye NDC depth, 1 = sky) before
 the slices, so the smoke is depth-tested against it; :meth:`encode_color` writes the linear HDR
 colour into ``graph.scene_color`` after the slices, lit by the sun through the shadow map and
-the finished light buffer (the smoke's shadow).
+the finished light buffer (the smoke's shadow) and by the sky through the smoke volume; its
+alpha is the view depth in m, for the composite's depth-aware upsampling.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ class OpaqueScenePass(FullscreenPass):
             2: g.shadow_sampler,
             3: g.light_buffer[1],
             4: g.linear_sampler,
+            5: g.volume[1],
         })
         self.depth_desc = {
             "label": "scene depth",

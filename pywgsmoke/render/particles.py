@@ -21,15 +21,23 @@ class ParticleSetParams:
     smoothing_radius: float = 0.06  # m
 
 
+#: Seconds in the air a fixed state's particles have beyond the life they spent: past the
+#: renderer's fade-in, as smoke that has been there a while.
+SETTLED_AGE = 1.0
+
+
 class ParticleSet:
     """Particles at ``positions`` (N x 3, world m) with ``lifetimes`` left (s; <= 0 = dead slot).
 
     ``capacity`` (default N) may exceed N: the extra slots are dead. ``lifetimes`` defaults to
-    the full ``lifetime`` (newborn, fully opaque).
+    the full ``lifetime`` (fully opaque). ``ages`` (s since emission) default to the life spent
+    plus ``SETTLED_AGE``; ``velocities`` (m/s, N x 3) to 0; ``smoke`` (the visible amount,
+    0..1) to 1.
     """
 
     def __init__(self, device, positions, lifetimes=None, *, capacity: int | None = None,
-                 lifetime: float = 10.0, smoothing_radius: float = 0.06):
+                 lifetime: float = 10.0, smoothing_radius: float = 0.06, ages=None,
+                 velocities=None, smoke=None):
         positions = np.asarray(positions, dtype=np.float32).reshape(-1, 3)
         n = len(positions)
         if lifetimes is None:
@@ -46,8 +54,12 @@ class ParticleSet:
         pool = np.zeros(max(capacity, 1), PARTICLE_DTYPE)
         pool["position"][:n] = positions
         pool["lifetime"][:n] = lifetimes
-        pool["smoke"][:n] = 1.0
-        pool["age"][:n] = np.maximum(lifetime - lifetimes, 0.0)
+        pool["smoke"][:n] = 1.0 if smoke is None else np.asarray(smoke, np.float32).reshape(-1)
+        if ages is None:
+            ages = np.maximum(lifetime - lifetimes, 0.0) + SETTLED_AGE
+        pool["age"][:n] = np.asarray(ages, np.float32).reshape(-1)
+        if velocities is not None:
+            pool["velocity"][:n] = np.asarray(velocities, np.float32).reshape(-1, 3)
         pool["density"][:n] = 0.59
         self.particles = pool[:capacity]
         self.particle_buffer = gpu.upload(device, pool, label="particle set")

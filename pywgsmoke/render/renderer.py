@@ -1,7 +1,9 @@
 """Renderer: wires the passes of one frame.
 
-half-vector sort -> shadow map -> scene depth -> slices (eye + light, alternating) -> scene
-colour (shadow map + light buffer) -> sun shafts -> HDR composite -> tone map into the target.
+half-vector sort -> shadow map -> smoke volume -> scene depth -> slices (eye + light,
+alternating, the light buffer optionally blurred after each) -> scene colour (shadow map,
+light buffer, smoke volume) -> in-scattering or sun shafts -> HDR composite (depth-aware
+upsampling) -> tone map into the target.
 
 Everything that can be made once is made in ``__init__`` or on the first frame of a new
 particle buffer / size (pipelines, bind groups, pass descriptors); a frame writes one uniform
@@ -17,14 +19,16 @@ import wgpu
 
 from ..sim.layout import PARTICLE_DTYPE
 from .composite import VIEWS, CompositePass
-from .frame import FrameState
+from .frame import FrameState, volume_grid
 from .graph import OUTPUT_FORMAT, RenderGraph, check_size
+from .inscatter import InScatterPass
 from .opaque import OpaqueScenePass
 from .params import RenderParams
 from .shadow import ShadowMapPass
 from .shafts import SunShaftsPass
 from .slices import SlicePass
 from .sorting import HalfVectorSort
+from .volume import SmokeVolumePass
 
 
 def _check_source(device, source) -> tuple[int, float, float]:
@@ -94,9 +98,12 @@ class Renderer:
         spheres = len(self.scene.spheres)
         self.shadow = ShadowMapPass(device, self.graph, spheres)
         self.opaque = OpaqueScenePass(device, self.graph, spheres)
-        self.slices = SlicePass(device, self.graph, self.scene.light_color, fast=fast_encode)
+        self.volume = SmokeVolumePass(device, self.graph)
+        self.slices = SlicePass(device, self.graph, self.scene.light_color, fast=fast_encode,
+                                octaves=params.scattering_octaves)
         self.shafts = SunShaftsPass(device, self.graph, params.shaft_samples)
-        self.composite = CompositePass(device, self.graph, params.exposure)
+        self.inscatter = InScatterPass(device, self.graph, params.shaft_samples)
+        self.composite = CompositePass(device, self.graph, params.exposure, params.tone_map)
         self._sorts: dict[int, HalfVectorSort] = {}
         self._scene_key = None
         self._frame_dirty = True
@@ -124,7 +131,8 @@ class Renderer:
         self._scene_key = None
 
     #: RenderParams fields that size the graph's textures: changing one needs a new Renderer.
-    SIZED = ("light_buffer_size", "shadow_map_size", "eye_scale", "shaft_scale")
+    SIZED = ("light_buffer_size", "shadow_map_size", "eye_scale", "shaft_scale",
+             "volume_resolution")
 
     def set_params(self, params: RenderParams) -> bool:
         """Change the render parameters in place (a panel's slider: no textures made again, the
@@ -140,8 +148,11 @@ class Renderer:
             self._sorts.clear()
         if params.shaft_samples != old.shaft_samples:
             self.shafts.set_samples(params.shaft_samples)
-        if params.exposure != old.exposure:
-            self.composite.set_exposure(params.exposure)
+            self.inscatter.set_steps(params.shaft_samples)
+        if params.scattering_octaves != old.scattering_octaves:
+            self.slices.set_octaves(params.scattering_octaves)
+        if (params.exposure, params.tone_map) != (old.exposure, old.tone_map):
+            self.composite.set_exposure(params.exposure, params.tone_map)
         self._frame_dirty = True
         return True
 
@@ -163,16 +174,20 @@ class Renderer:
         if self.view not in VIEWS:
             raise ValueError(f"Renderer.view={self.view!r}: one of {', '.join(VIEWS)}")
         capacity, lifetime, radius = _check_source(self.device, source)
-        # What the light's frustum (and so the shadow map) depends on besides the scene.
-        scene_key = (radius, self.params.sprite_size)
+        # What the light's frustum (and so the shadow map) and the smoke volume's cells depend
+        # on besides the scene.
+        params = self.params
+        scene_key = (radius, params.sprite_size, params.sprite_growth)
         if scene_key != self._scene_key:
             self._scene_key = scene_key
             self._frame_dirty = True
             self._shadow_valid = False
+            self.graph.set_volume(volume_grid(self.scene, params, radius)[2])
         if self._frame_dirty:
-            self.frame.set_scene(self.scene, self.params, radius)
+            self.frame.set_scene(self.scene, params, radius)
             self._frame_dirty = False
-        self.frame.set_view(camera, self.graph.size, self.params.light_buffer_size)
+        self.frame.set_view(camera, self.graph.size, params.light_buffer_size,
+                            self.graph.eye_size)
         self.frame.set_source(capacity, lifetime)
         self.last_front_to_back = self.frame.front_to_back
         self.device.queue.write_buffer(self.graph.uniforms, 0, self.frame.tobytes())
@@ -188,10 +203,17 @@ class Renderer:
         if not self._shadow_valid:
             self.shadow.encode(encoder, timer)
             self._shadow_valid = True
+        if params.ambient_occlusion or params.shafts == "march" or self.view == "inscatter":
+            self.volume.encode(encoder, source.particle_buffer, capacity, timer)
         self.opaque.encode_depth(encoder, timer)
-        self.slices.encode(encoder, source.particle_buffer, sort, self.frame.front_to_back, timer)
+        self.slices.encode(encoder, source.particle_buffer, sort, self.frame.front_to_back, timer,
+                           blur=params.light_blur > 0.0)
         self.opaque.encode_color(encoder, timer)
-        self.shafts.encode(encoder, timer)
+        # The diagnostic views of the light in the air draw it whatever the mode.
+        if params.shafts == "march" or self.view == "inscatter":
+            self.inscatter.encode(encoder, timer)
+        if params.shafts == "radial" or self.view == "occlusion":
+            self.shafts.encode(encoder, timer)
         self.composite.encode(encoder, target_view, target_format, timer, self.view)
 
     def render(self, source, camera, target=None, timer=None):

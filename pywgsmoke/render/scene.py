@@ -6,6 +6,12 @@ is drawn only where its inside faces the viewer), and it has no lid. The walls r
 but cast none: the case is open to the sun. Colours are linear RGB; ``light_color`` is the
 sun's colour, each channel 0..1 (the light buffer stores 1 - transmitted light, so it must not
 exceed 1); ``sun_intensity`` scales it to HDR radiance.
+
+The default shot is lit from behind and to the side, low (a three-quarter back light): the
+smoke's lit rim and forward-scattering glow face the camera together with its self-shadowed
+body, and the case's far walls, dark and unlit from inside, are the backdrop the white smoke
+stands against. :meth:`Scene.seed` is the seed's scene (the sun beside the viewer, light walls,
+a tiled floor), for comparisons.
 """
 
 from __future__ import annotations
@@ -41,6 +47,12 @@ def _scalar(name: str, value, low: float, high: float) -> float:
     return x
 
 
+def _switch(name: str, value) -> bool:
+    if not isinstance(value, bool):
+        raise ValueError(f"scene.{name}={value!r} must be true or false")
+    return value
+
+
 @dataclass
 class Scene:
     """Box, spheres, sun and sky. ``light_direction`` points TOWARD the sun (world, any length)."""
@@ -51,7 +63,7 @@ class Scene:
         ((-0.05, 0.5, 0.03), 0.12),
         ((0.12, 0.95, -0.06), 0.1),
     )
-    light_direction: Vec3 = (0.8, 0.36, 0.3)
+    light_direction: Vec3 = (-0.84, 0.375, -0.39)
     light_color: Vec3 = (1.0, 0.93, 0.8)
     sun_intensity: float = 1.8
     sun_angular_radius: float = 2.0  # degrees (the real sun: 0.27; larger reads better)
@@ -60,14 +72,24 @@ class Scene:
     sky_horizon: Vec3 = (0.55, 0.62, 0.74)
     ambient: float = 0.35  # sky light on surfaces and smoke, fraction of the sky colour
     ground_color: Vec3 = (0.42, 0.40, 0.37)
-    wall_color: Vec3 = (0.50, 0.52, 0.56)
+    wall_color: Vec3 = (0.13, 0.14, 0.16)
     sphere_color: Vec3 = (0.75, 0.30, 0.22)
     smoke_color: Vec3 = (0.85, 0.85, 0.88)
+    ground_tiles: bool = False  # 10 cm tiles on the box's floor: shadows are easy to measure
 
     @classmethod
     def default(cls) -> Scene:
-        """The simulation's default box and spheres with a low sun, so shadows show."""
+        """The simulation's default box and spheres with a low sun behind and beside the
+        default camera."""
         return cls()
+
+    @classmethod
+    def seed(cls, **changes) -> Scene:
+        """The seed's scene: the sun about 38 degrees off the default camera's back axis,
+        light grey walls, a tiled floor."""
+        seed = dict(light_direction=(0.8, 0.36, 0.3), wall_color=(0.50, 0.52, 0.56),
+                    ground_tiles=True)
+        return cls(**{**seed, **changes})
 
     @classmethod
     def from_sim_params(cls, params, **overrides) -> Scene:
@@ -127,4 +149,5 @@ class Scene:
             wall_color=_vec3("wall_color", self.wall_color, low=0.0, high=1.0),
             sphere_color=_vec3("sphere_color", self.sphere_color, low=0.0, high=1.0),
             smoke_color=_vec3("smoke_color", self.smoke_color, low=0.0, high=1.0),
+            ground_tiles=_switch("ground_tiles", self.ground_tiles),
         )

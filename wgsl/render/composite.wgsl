@@ -1,36 +1,98 @@
 // The last two passes. fs_composite (HDR, RGBA16F): the premultiplied eye buffer over the
-// opaque scene, plus the sun shafts tinted by the sun's colour. fs_tonemap: exposure, the ACES
-// filmic curve (Narkowicz's fit), and the sRGB encoding when the target format does not do it.
+// opaque scene, plus the light in the air: the ray-marched in-scattering, or the radial sun
+// shafts tinted by the sun's colour. The eye buffer and the in-scattering are drawn at the
+// eye buffer's size; they are brought up to the output with weights that follow the depth
+// (a joint bilateral filter on the full-size scene depth, FLAG_DEPTH_UPSAMPLE), or
+// bilinearly. fs_tonemap: exposure, a tone curve (AgX or the seed's ACES fit), and the sRGB
+// encoding when the target format does not do it.
 #include "render/frame.wgsl"
 #include "render/trace.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
-@group(0) @binding(1) var scene_color: texture_2d<f32>;
+@group(0) @binding(1) var scene_color: texture_2d<f32>;  // a = view depth, m
 @group(0) @binding(2) var eye_buffer: texture_2d<f32>;
 @group(0) @binding(3) var shafts: texture_2d<f32>;
 @group(0) @binding(4) var linear_sampler: sampler;
 @group(0) @binding(5) var hdr_image: texture_2d<f32>;
+@group(0) @binding(8) var scene_depth: texture_depth_2d;  // eye buffer size, NDC depth
+@group(0) @binding(9) var inscatter: texture_2d<f32>;
 
 // 1.0 when the target is an -srgb format (the hardware encodes), 0.0 for a linear unorm one.
 override TARGET_IS_SRGB: f32 = 1.0;
 // Tone-mapping exposure (RenderParams.exposure): a pipeline constant, no uniform traffic.
 override EXPOSURE: f32 = 1.0;
+// Tone curve (RenderParams.tone_map): 0 ACES (Narkowicz's fit), 1 AgX.
+override TONE_MAP: u32 = 1u;
 
 @vertex
 fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
     return fullscreen_vertex(i);
 }
 
+// Relative depth difference at which a low-resolution texel's weight falls to 1/e: a few
+// percent separates a silhouette from its background, while a floor seen at a grazing angle
+// changes by about 1 % from one eye-buffer texel to the next.
+const DEPTH_SIGMA: f32 = 0.04;
+
+// The eye buffer and the in-scattering at output pixel `texel` (uv), full-size view depth z:
+// the four eye-buffer texels of the bilinear footprint, each weighted by how well its scene
+// depth matches z. Where none matches (a sub-texel sliver), the nearest in depth alone.
+fn upsampled(uv: vec2<f32>, z: f32) -> array<vec4<f32>, 2> {
+    let size = vec2<i32>(textureDimensions(eye_buffer));
+    let coord = uv * vec2<f32>(size) - 0.5;
+    let base = vec2<i32>(floor(coord));
+    let f = coord - floor(coord);
+    var smoke = vec4<f32>(0.0);
+    var air = vec4<f32>(0.0);
+    var total = 0.0;
+    var nearest = vec2<i32>(0);
+    var nearest_dz = 1e30;
+    for (var k = 0; k < 4; k = k + 1) {
+        let o = vec2<i32>(k & 1, k >> 1);
+        let texel = clamp(base + o, vec2<i32>(0), size - 1);
+        let bilinear = select(1.0 - f.x, f.x, o.x == 1) * select(1.0 - f.y, f.y, o.y == 1);
+        let zk = linear_depth(frame, textureLoad(scene_depth, texel, 0));
+        let dz = abs(zk - z) / (DEPTH_SIGMA * z + 0.005);
+        let w = bilinear * exp(-dz * dz);
+        smoke = smoke + w * textureLoad(eye_buffer, texel, 0);
+        air = air + w * textureLoad(inscatter, texel, 0);
+        total = total + w;
+        if (dz < nearest_dz) {
+            nearest_dz = dz;
+            nearest = texel;
+        }
+    }
+    if (total < 1e-3) {
+        return array<vec4<f32>, 2>(textureLoad(eye_buffer, nearest, 0),
+                                   textureLoad(inscatter, nearest, 0));
+    }
+    return array<vec4<f32>, 2>(smoke / total, air / total);
+}
+
 @fragment
 fn fs_composite(v: Fullscreen) -> @location(0) vec4<f32> {
     let texel = vec2<i32>(v.position.xy);
-    let scene = textureLoad(scene_color, texel, 0).rgb;
+    let scene = textureLoad(scene_color, texel, 0);
     let uv = vec2<f32>(v.ndc.x * 0.5 + 0.5, 0.5 - v.ndc.y * 0.5);
-    // The eye buffer may be smaller than the output (RenderParams.eye_scale): filter it up.
-    let smoke = textureSampleLevel(eye_buffer, linear_sampler, uv, 0.0);
-    let rays = textureSampleLevel(shafts, linear_sampler, uv, 0.0).rgb;
-    let sun = frame.light_color.rgb * frame.light_color.w;
-    let c = scene * (1.0 - clamp(smoke.a, 0.0, 1.0)) + smoke.rgb + rays * sun;
+    var smoke: vec4<f32>;
+    var air = vec3<f32>(0.0);
+    if (has_flag(frame, FLAG_DEPTH_UPSAMPLE)) {
+        let both = upsampled(uv, scene.a);
+        smoke = both[0];
+        air = both[1].rgb;
+    } else {
+        // The eye buffer may be smaller than the output (RenderParams.eye_scale).
+        smoke = textureSampleLevel(eye_buffer, linear_sampler, uv, 0.0);
+        air = textureSampleLevel(inscatter, linear_sampler, uv, 0.0).rgb;
+    }
+    var c = scene.rgb * (1.0 - clamp(smoke.a, 0.0, 1.0)) + smoke.rgb;
+    if (has_flag(frame, FLAG_SHAFTS_MARCH)) {
+        c = c + air;
+    }
+    if (has_flag(frame, FLAG_SHAFTS_RADIAL)) {
+        let rays = textureSampleLevel(shafts, linear_sampler, uv, 0.0).rgb;
+        c = c + rays * (frame.light_color.rgb * frame.light_color.w);
+    }
     return vec4<f32>(c, 1.0);
 }
 
@@ -49,10 +111,46 @@ fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
     return select(hi, lo, c <= vec3<f32>(0.0031308));
 }
 
+// AgX (Sobotka; the form Blender 4 ships): the colour is pulled slightly toward the
+// achromatic axis (inset), encoded as log2 over 16.5 stops around middle grey, passed through
+// a sigmoid with a long shoulder, and pushed back out (outset). The sigmoid's output is
+// display-encoded (a 2.2 power): decoded here, as this shader outputs linear light.
+const AGX_INSET = mat3x3<f32>(
+    vec3<f32>(0.842479062253094, 0.0423282422610123, 0.0423756549057051),
+    vec3<f32>(0.0784335999999992, 0.878468636469772, 0.0784336),
+    vec3<f32>(0.0792237451477643, 0.0791661274605434, 0.879142973793104),
+);
+const AGX_OUTSET = mat3x3<f32>(
+    vec3<f32>(1.19687900512017, -0.0528968517574562, -0.0529716355144438),
+    vec3<f32>(-0.0980208811401368, 1.15190312990417, -0.0980434501171241),
+    vec3<f32>(-0.0990297440797205, -0.0989611768448433, 1.15107367264116),
+);
+const AGX_MIN_EV: f32 = -12.47393;
+const AGX_MAX_EV: f32 = 4.026069;
+
+// The sigmoid as a polynomial fit over the log-encoded 0..1 (Wrensch's approximation).
+fn agx_contrast(x: vec3<f32>) -> vec3<f32> {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    return 15.5 * x4 * x2 - 40.14 * x4 * x + 31.96 * x4 - 6.868 * x2 * x + 0.4298 * x2
+        + 0.1191 * x - 0.00232;
+}
+
+fn agx(c: vec3<f32>) -> vec3<f32> {
+    let inset = AGX_INSET * max(c, vec3<f32>(1e-10));
+    let encoded = (clamp(log2(inset), vec3<f32>(AGX_MIN_EV), vec3<f32>(AGX_MAX_EV)) - AGX_MIN_EV)
+        / (AGX_MAX_EV - AGX_MIN_EV);
+    let display = AGX_OUTSET * agx_contrast(encoded);
+    return pow(clamp(display, vec3<f32>(0.0), vec3<f32>(1.0)), vec3<f32>(2.2));
+}
+
 @fragment
 fn fs_tonemap(v: Fullscreen) -> @location(0) vec4<f32> {
-    let hdr = textureLoad(hdr_image, vec2<i32>(v.position.xy), 0).rgb;
-    let mapped = aces(max(hdr, vec3<f32>(0.0)) * EXPOSURE);
+    let hdr = max(textureLoad(hdr_image, vec2<i32>(v.position.xy), 0).rgb, vec3<f32>(0.0));
+    var mapped = aces(hdr * EXPOSURE);
+    if (TONE_MAP == 1u) {
+        mapped = agx(hdr * EXPOSURE);
+    }
     let out = select(srgb_encode(mapped), mapped, TARGET_IS_SRGB > 0.5);
     return vec4<f32>(out, 1.0);
 }

@@ -35,6 +35,20 @@ struct Frame {
     shafts: vec4<f32>,                // density, weight, decay, exposure
     sun_screen: vec4<f32>,            // xy sun uv (+Y down), z shaft visibility 0..1, w shadow bias
     counts: vec4<u32>,                // y slices, z capacity (x, w unused: pipeline constants)
+    flags: vec4<u32>,                 // x technique bits (FLAG_*, frame.py)
+    camera_forward: vec4<f32>,        // xyz unit view direction, world; w near plane m
+    eye_viewport: vec4<f32>,          // xy eye buffer px, z far plane m
+    // x sprite growth, y fade-in s, z noise erosion, w noise periods per sprite radius
+    sprite_look: vec4<f32>,
+    // x noise drift (periods/s), y shutter s, z extinction of a newborn particle's centre,
+    // w light-buffer blur radius (texels)
+    sprite_motion: vec4<f32>,
+    phase: vec4<f32>,                 // x g, y back lobe g, z back lobe weight
+    extinction_tint: vec4<f32>,       // rgb per-channel factor of the light's extinction;
+                                      // w falloff's cover of the disc (1/3 or 1/2)
+    volume_min: vec4<f32>,            // xyz smoke volume origin world m, w cell size m
+    volume_dims: vec4<f32>,           // xyz cells
+    haze: vec4<f32>,                  // x air scattering 1/m, y its phase g
     spheres: array<vec4<f32>, 16>,    // xyz centre world m, w radius m
 }
 
@@ -46,4 +60,32 @@ fn light_uvz(frame: Frame, world: vec3<f32>) -> vec3<f32> {
 
 fn inside_unit_square(uv: vec2<f32>) -> bool {
     return all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0));
+}
+
+// Technique bits of Frame.flags.x (their twins are FLAG_* in frame.py).
+const FLAG_SMOOTH_FALLOFF: u32 = 1u;
+const FLAG_SMOKE_AMOUNT: u32 = 2u;
+const FLAG_SOFT_PARTICLES: u32 = 4u;
+const FLAG_UNIFIED_EXTINCTION: u32 = 8u;
+const FLAG_PER_PIXEL_LIGHT: u32 = 16u;
+const FLAG_AMBIENT_OCCLUSION: u32 = 32u;
+const FLAG_DEPTH_UPSAMPLE: u32 = 64u;
+const FLAG_GROUND_TILES: u32 = 128u;
+const FLAG_SHAFTS_MARCH: u32 = 256u;
+const FLAG_SHAFTS_RADIAL: u32 = 512u;
+
+fn has_flag(frame: Frame, bit: u32) -> bool {
+    return (frame.flags.x & bit) != 0u;
+}
+
+// Eye NDC depth (0 near .. 1 far, perspectiveRH_ZO) -> view depth along camera_forward, m.
+fn linear_depth(frame: Frame, ndc_depth: f32) -> f32 {
+    let near = frame.camera_forward.w;
+    let far = frame.eye_viewport.z;
+    return near * far / (far - ndc_depth * (far - near));
+}
+
+// The smoke volume's texture coordinate (0..1 per axis) of a world point.
+fn volume_uvw(frame: Frame, world: vec3<f32>) -> vec3<f32> {
+    return (world - frame.volume_min.xyz) / (frame.volume_min.w * frame.volume_dims.xyz);
 }

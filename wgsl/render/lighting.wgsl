@@ -1,7 +1,8 @@
-// Sunlight reaching a world point: the opaque shadow map (comparison sampler, filtered) and the
-// smoke's light buffer (1 - transmitted light per channel, alpha = nearest smoke depth from the
-// sun). Needs frame.wgsl. The *Level variants are used everywhere: they are legal in vertex
-// shaders and in non-uniform control flow.
+// Sunlight and sky light reaching a world point: the opaque shadow map (comparison sampler,
+// filtered), the smoke's light buffer (1 - transmitted light per channel, alpha = nearest smoke
+// depth from the sun) and the smoke volume (sky visibility, extinction). Needs frame.wgsl. The
+// *Level variants are used everywhere: they are legal in vertex shaders and in non-uniform
+// control flow.
 
 // Fraction of the sun visible from `world` (0 shadowed .. 1 lit) by the opaque shadow map.
 // taps = 1: one bilinear comparison (2x2 PCF by the sampler); taps = 3: 3x3 of those.
@@ -46,4 +47,41 @@ fn smoke_transmittance(frame: Frame, light_buffer: texture_2d<f32>, linear: samp
     let ramp = frame.sprite.w;
     let behind = smoothstep(lb.a - ramp, lb.a + ramp, uvz.z);
     return mix(frame.light_color.rgb, max(1.0 - lb.rgb, vec3<f32>(0.0)), behind);
+}
+
+// Henyey-Greenstein phase function relative to isotropic scattering (4 pi p(theta)), so g = 0
+// gives exactly 1. cos_theta: cosine between the light's travel and the scattered direction.
+fn hg_phase(g: f32, cos_theta: f32) -> f32 {
+    let g2 = g * g;
+    let denom = max(1.0 + g2 - 2.0 * g * cos_theta, 1e-4);
+    return (1.0 - g2) / (denom * sqrt(denom));
+}
+
+// The smoke's two-lobe phase (Frame.phase: g, back lobe g, back lobe weight), both
+// asymmetries times `scale` (the multiple-scattering octaves flatten it).
+fn smoke_phase(frame: Frame, cos_theta: f32, scale: f32) -> f32 {
+    return mix(hg_phase(frame.phase.x * scale, cos_theta),
+               hg_phase(frame.phase.y * scale, cos_theta), frame.phase.z);
+}
+
+fn inside_volume(uvw: vec3<f32>) -> bool {
+    return all(uvw >= vec3<f32>(0.0)) && all(uvw <= vec3<f32>(1.0));
+}
+
+// Fraction of the sky light that reaches `world` through the smoke (the smoke volume's r),
+// 1 outside the volume or with ambient occlusion off. It eases to 1 over the volume's outer
+// four cells, so the ground does not show the volume's edge as a step.
+fn sky_visibility(frame: Frame, volume: texture_3d<f32>, linear: sampler,
+                  world: vec3<f32>) -> f32 {
+    if (!has_flag(frame, FLAG_AMBIENT_OCCLUSION)) {
+        return 1.0;
+    }
+    let uvw = volume_uvw(frame, world);
+    if (!inside_volume(uvw)) {
+        return 1.0;
+    }
+    let cells = uvw * frame.volume_dims.xyz;
+    let edge = min(cells, frame.volume_dims.xyz - cells);
+    let inward = smoothstep(0.0, 4.0, min(edge.x, min(edge.y, edge.z)));
+    return mix(1.0, textureSampleLevel(volume, linear, uvw, 0.0).r, inward);
 }

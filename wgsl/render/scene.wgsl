@@ -1,6 +1,7 @@
 // The opaque scene seen by the eye: a depth pass (before the slices, so the smoke is
 // depth-tested against it) and a colour pass (after them, when the light buffer is complete),
-// both casting the same rays. Colour is linear HDR.
+// both casting the same rays. Colour is linear HDR; its alpha is the view depth (m) that the
+// composite's depth-aware upsampling compares with the eye buffer's scene depth.
 #include "render/frame.wgsl"
 #include "render/trace.wgsl"
 #include "render/lighting.wgsl"
@@ -10,6 +11,7 @@
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
 @group(0) @binding(3) var light_buffer: texture_2d<f32>;
 @group(0) @binding(4) var linear_sampler: sampler;
+@group(0) @binding(5) var volume: texture_3d<f32>;
 
 @vertex
 fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
@@ -56,9 +58,13 @@ fn albedo(hit: Hit, p: vec3<f32>) -> vec3<f32> {
     if (hit.material == MAT_WALL) {
         return frame.wall_color.rgb;
     }
-    // Ground: 10 cm tiles on the box's floor (they make shadows easy to read), plain outside.
+    // Ground: optionally 10 cm tiles on the box's floor (they make shadows easy to measure),
+    // plain outside.
     let lo = frame.box_min.xz;
     let hi = frame.box_max.xz;
+    if (!has_flag(frame, FLAG_GROUND_TILES)) {
+        return frame.ground_color.rgb;
+    }
     if (all(p.xz >= lo) && all(p.xz <= hi)) {
         let tile = floor(p.xz / 0.1);
         let odd = fract(0.5 * (tile.x + tile.y)) > 0.25;
@@ -72,7 +78,7 @@ fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
     let ray = ndc_ray(frame.inv_view_proj, v.ndc);
     let hit = trace_scene(frame, ray[0], ray[1], true);
     if (hit.t >= NO_HIT) {
-        return vec4<f32>(sky_color(ray[1]), 1.0);
+        return vec4<f32>(sky_color(ray[1]), frame.eye_viewport.z);
     }
     let p = ray[0] + hit.t * ray[1];
     let n = hit.normal;
@@ -86,10 +92,11 @@ fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
         let sunlight = smoke_transmittance(frame, light_buffer, linear_sampler, q);
         direct = sunlight * (frame.light_color.w * lambert * vis);
     }
-    let ambient = ambient_light(n.y);
+    // The sky light is dimmed by the smoke above and around the point (the smoke volume).
+    let ambient = ambient_light(n.y) * sky_visibility(frame, volume, linear_sampler, p + n * 0.02);
     var c = albedo(hit, p) * (direct + ambient);
     // Aerial perspective: far ground fades into the horizon.
     let fog = 1.0 - exp(-max(hit.t - 4.0, 0.0) * 0.06);
     c = mix(c, frame.sky_horizon.rgb, fog);
-    return vec4<f32>(c, 1.0);
+    return vec4<f32>(c, dot(p - frame.camera_pos.xyz, frame.camera_forward.xyz));
 }

@@ -1,13 +1,17 @@
 // The smoke's slices (Green 2012, half-angle slicing). Each slice is drawn twice: first into
 // the eye buffer, shaded with the light buffer as the slices before it left it; then into the
 // light buffer from the sun, darkening what lies beyond. Particles are camera-facing (or
-// sun-facing) discs, six vertices each; sorted entry i = vertex_index / 6.
+// sun-facing) sprites, six vertices each, stretched along their motion; sorted entry
+// i = vertex_index / 6.
 //
 // Eye buffer: premultiplied (rgb a, a). Light buffer: rgb = 1 - transmitted light, blended
 // (one, one-minus-src); alpha = nearest smoke depth from the sun (light NDC), blended by min.
+// The switches of RenderParams are uniform branches (Frame.flags); with all of them off this
+// computes exactly what the seed's renderer did.
 #include "sim/particle.wgsl"
 #include "render/frame.wgsl"
 #include "render/lighting.wgsl"
+#include "render/sprite.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> particles: array<Particle>;
@@ -16,6 +20,15 @@
 @group(0) @binding(4) var linear_sampler: sampler;
 @group(0) @binding(5) var shadow_map: texture_depth_2d;
 @group(0) @binding(6) var shadow_sampler: sampler_comparison;
+@group(0) @binding(7) var scene_depth: texture_depth_2d;
+@group(0) @binding(8) var noise: texture_3d<f32>;
+@group(0) @binding(9) var noise_sampler: sampler;
+@group(0) @binding(10) var volume: texture_3d<f32>;
+
+// Octaves of the multiple-scattering sum (RenderParams.scattering_octaves): a pipeline
+// constant, since a loop bounded by a uniform made lavapipe recompile at every draw
+// (trace.wgsl).
+override SCATTERING_OCTAVES: u32 = 1u;
 
 // Corners of the sprite's two triangles, in sprite units (-1..1).
 const CORNERS = array<vec2<f32>, 6>(
@@ -25,76 +38,178 @@ const CORNERS = array<vec2<f32>, 6>(
 
 struct Sprite {
     @builtin(position) position: vec4<f32>,
-    @location(0) corner: vec2<f32>,  // sprite units, r^2 <= 1 inside the disc
-    // eye: shaded rgb, a; light: attenuation rgb, depth
-    @location(1) @interpolate(flat) color: vec4<f32>,
+    @location(0) corner: vec2<f32>,  // sprite units, r^2 <= 1 inside the sprite
+    @location(1) world: vec3<f32>,   // the fragment's point on the sprite, world m
+    // eye: rgb lit at the centre (per-pixel light off), a = opacity or optical depth at the
+    // centre; light: rgb opacity or optical depth per channel at the centre, a = light depth
+    @location(2) @interpolate(flat) color: vec4<f32>,
+    // xyz particle centre world m, w sprite radius m (across its motion)
+    @location(3) @interpolate(flat) centre: vec4<f32>,
+    // xyz noise-field coordinate of the centre (tiles), w tiles per m
+    @location(4) @interpolate(flat) noise_origin: vec4<f32>,
 }
 
-// Opacity factor of a particle by age: 1 until fade_start of its life, then linear to 0.
-fn age_fade(p: Particle) -> f32 {
-    let age = clamp(1.0 - p.lifetime / max(frame.sprite.y, 1e-6), 0.0, 1.0);
-    let start = frame.sprite.z;
-    return clamp((1.0 - age) / max(1.0 - start, 1e-6), 0.0, 1.0);
-}
-
-// Vertex vi of the sprites: its particle (sorted entry vi / 6), its corner (sprite units) and
-// its world position (m) on the disc facing along right x up.
+// Vertex vi of the sprites: its particle (sorted entry vi / 6), its corner (sprite units), its
+// world position (m) on the sprite facing along `normal`, with `right` x `up` its axes when
+// it does not move; its radius (m) and its opacity factor (sprite_amount over the stretch).
 struct Corner {
     particle: Particle,
+    slot: u32,
     corner: vec2<f32>,
     world: vec3<f32>,
+    radius: f32,
+    amount: f32,
 }
 
-fn sprite_corner(vi: u32, right: vec3<f32>, up: vec3<f32>) -> Corner {
-    let p = particles[order[vi / 6u]];
+fn sprite_corner(vi: u32, right: vec3<f32>, up: vec3<f32>, normal: vec3<f32>) -> Corner {
+    let slot = order[vi / 6u];
+    let p = particles[slot];
     let corner = CORNERS[vi % 6u];
-    let world = p.position + (right * corner.x + up * corner.y) * frame.sprite.x;
-    return Corner(p, corner, world);
+    let growth = sprite_growth(frame, p);
+    let radius = frame.sprite.x * growth;
+    var amount = sprite_amount(frame, p, growth);
+    var axis_x = right;
+    var axis_y = up;
+    var stretch = 1.0;
+    // Motion blur: the sprite is lengthened by the distance it moves across the view in the
+    // shutter time, and its opacity spread over the longer sprite.
+    let moved = (p.velocity - normal * dot(p.velocity, normal)) * frame.sprite_motion.y;
+    let distance = length(moved);
+    if (distance > 1e-3 * radius) {
+        axis_x = moved / distance;
+        axis_y = cross(normal, axis_x);
+        stretch = 1.0 + 0.5 * distance / radius;
+        amount = amount / stretch;
+    }
+    let world = p.position + (axis_x * (corner.x * stretch) + axis_y * corner.y) * radius;
+    return Corner(p, slot, corner, world, radius, amount);
 }
 
-// The disc's falloff at a fragment: 1 - r^2 inside (r in sprite units), fragments outside
-// discarded.
-fn disc_weight(corner: vec2<f32>) -> f32 {
-    let r2 = dot(corner, corner);
+fn noise_varying(c: Corner) -> vec4<f32> {
+    return vec4<f32>(noise_origin(frame, c.slot, c.particle), frame.sprite_look.w / c.radius);
+}
+
+// The sprite's density at a fragment (0..1): falloff, then noise erosion; fragments outside
+// the sprite discarded.
+fn sprite_density(v: Sprite) -> f32 {
+    let r2 = dot(v.corner, v.corner);
     if (r2 >= 1.0) {
         discard;
     }
-    return 1.0 - r2;
+    var density = sprite_falloff(frame, r2);
+    if (frame.sprite_look.z > 0.0) {
+        let at = v.noise_origin.xyz + (v.world - v.centre.xyz) * v.noise_origin.w;
+        let n = textureSampleLevel(noise, noise_sampler, at, 0.0).r;
+        density = sprite_erode(frame, density, n);
+    }
+    return density;
+}
+
+// The part of the fragment's ray through the particle that the eye sees (0..1). Soft
+// particles (spherical billboards): the chord through the particle's sphere, clipped by the
+// opaque scene and the near plane, over the whole chord, so sprites fade into surfaces
+// instead of being cut. Otherwise the seed's hard depth test.
+fn scene_fraction(v: Sprite) -> f32 {
+    let scene = textureLoad(scene_depth, vec2<i32>(v.position.xy), 0);
+    if (!has_flag(frame, FLAG_SOFT_PARTICLES)) {
+        return select(0.0, 1.0, v.position.z < scene);
+    }
+    let z_scene = linear_depth(frame, scene);
+    let z_centre = dot(v.centre.xyz - frame.camera_pos.xyz, frame.camera_forward.xyz);
+    let r2 = dot(v.corner, v.corner);
+    let half_chord = v.centre.w * sqrt(max(1.0 - r2, 0.0));
+    let front = max(z_centre - half_chord, frame.camera_forward.w);
+    let back = min(z_centre + half_chord, z_scene);
+    return clamp((back - front) / max(2.0 * half_chord, 1e-6), 0.0, 1.0);
+}
+
+// Light reaching a point of the smoke and scattered toward the eye (rgb, HDR, before the
+// smoke's albedo): sunlight through the smoke nearer the sun (light buffer) and past the
+// opaque scene (shadow map), weighted by the phase function and summed over the scattering
+// octaves; plus the sky's light through the smoke around it.
+fn smoke_light(world: vec3<f32>) -> vec3<f32> {
+    let uvz = light_uvz(frame, world);
+    let held = light_buffer_at(frame, light_buffer, linear_sampler, uvz.xy).rgb;
+    let transmitted = max(1.0 - held, vec3<f32>(0.0));
+    let vis = shadow_visibility(frame, shadow_map, shadow_sampler, world, 1);
+    let sky = sky_visibility(frame, volume, linear_sampler, world);
+    let ambient = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, 0.5) * frame.sky_horizon.w;
+    let cos_theta = dot(frame.light_dir.xyz, normalize(world - frame.camera_pos.xyz));
+    var sun = transmitted * smoke_phase(frame, cos_theta, 1.0);
+    if (SCATTERING_OCTAVES > 1u) {
+        // Octave i: weight 1/2^i, extinction 1/2^i (transmittance^(1/2^i)), asymmetry
+        // 1/2^i; normalised, so thin smoke keeps its single-scattering brightness.
+        let color = max(frame.light_color.rgb, vec3<f32>(1e-4));
+        let smoke = clamp(transmitted / color, vec3<f32>(1e-6), vec3<f32>(1.0));
+        var sum = sun / color;
+        var weight = 1.0;
+        var total = 1.0;
+        for (var i = 1u; i < SCATTERING_OCTAVES; i = i + 1u) {
+            weight = weight * 0.5;
+            total = total + weight;
+            sum = sum + weight * pow(smoke, vec3<f32>(weight)) * smoke_phase(frame, cos_theta,
+                                                                             weight);
+        }
+        sun = color * sum / total;
+    }
+    return sun * (frame.light_color.w * vis) + ambient * sky;
 }
 
 @vertex
 fn vs_eye(@builtin(vertex_index) vi: u32) -> Sprite {
-    let c = sprite_corner(vi, frame.camera_right.xyz, frame.camera_up.xyz);
+    let c = sprite_corner(vi, frame.camera_right.xyz, frame.camera_up.xyz,
+                          frame.camera_forward.xyz);
     let p = c.particle;
-    // Lit once per particle at its centre: the light buffer (smoke nearer the sun, drawn in
-    // the slices before this one) and the opaque shadow map.
-    let uvz = light_uvz(frame, p.position);
-    let held = light_buffer_at(frame, light_buffer, linear_sampler, uvz.xy).rgb;
-    let transmitted = max(1.0 - held, vec3<f32>(0.0));
-    let vis = shadow_visibility(frame, shadow_map, shadow_sampler, p.position, 1);
-    let ambient = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, 0.5) * frame.sky_horizon.w;
-    let light = transmitted * (frame.light_color.w * vis) + ambient;
-    let alpha = frame.smoke_color.w * age_fade(p);
-    return Sprite(frame.view_proj * vec4<f32>(c.world, 1.0), c.corner,
-                  vec4<f32>(frame.smoke_color.rgb * light, alpha));
+    var opacity = frame.smoke_color.w * c.amount;
+    if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
+        opacity = frame.sprite_motion.z * c.amount;  // optical depth at the centre
+    }
+    var rgb = vec3<f32>(0.0);
+    if (!has_flag(frame, FLAG_PER_PIXEL_LIGHT)) {
+        rgb = frame.smoke_color.rgb * smoke_light(p.position);  // lit once, at the centre
+    }
+    return Sprite(frame.view_proj * vec4<f32>(c.world, 1.0), c.corner, c.world,
+                  vec4<f32>(rgb, opacity), vec4<f32>(p.position, c.radius), noise_varying(c));
 }
 
 @fragment
 fn fs_eye(v: Sprite) -> @location(0) vec4<f32> {
-    let a = v.color.a * disc_weight(v.corner);
-    return vec4<f32>(v.color.rgb * a, a);
+    let density = sprite_density(v);
+    let seen = scene_fraction(v);
+    if (seen <= 0.0) {
+        discard;
+    }
+    var a = v.color.a * density * seen;
+    if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
+        a = 1.0 - exp(-a);
+    }
+    var rgb = v.color.rgb;
+    if (has_flag(frame, FLAG_PER_PIXEL_LIGHT)) {
+        rgb = frame.smoke_color.rgb * smoke_light(v.world);
+    }
+    return vec4<f32>(rgb * a, a);
 }
 
 @vertex
 fn vs_light(@builtin(vertex_index) vi: u32) -> Sprite {
-    let c = sprite_corner(vi, frame.light_right.xyz, frame.light_up.xyz);
+    let c = sprite_corner(vi, frame.light_right.xyz, frame.light_up.xyz, -frame.light_dir.xyz);
     let depth = light_uvz(frame, c.particle.position).z;
-    let opacity = frame.color_attenuation.w * age_fade(c.particle);
-    return Sprite(frame.light_view_proj * vec4<f32>(c.world, 1.0), c.corner,
-                  vec4<f32>(frame.color_attenuation.rgb * opacity, depth));
+    var rgb = frame.color_attenuation.rgb * (frame.color_attenuation.w * c.amount);
+    if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
+        // The eye's extinction, per channel times the (near grey) tint.
+        rgb = frame.extinction_tint.rgb * (frame.sprite_motion.z * c.amount);
+    }
+    return Sprite(frame.light_view_proj * vec4<f32>(c.world, 1.0), c.corner, c.world,
+                  vec4<f32>(rgb, depth), vec4<f32>(c.particle.position, c.radius),
+                  noise_varying(c));
 }
 
 @fragment
 fn fs_light(v: Sprite) -> @location(0) vec4<f32> {
-    return vec4<f32>(v.color.rgb * disc_weight(v.corner), v.color.a);
+    let density = sprite_density(v);
+    var rgb = v.color.rgb * density;
+    if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
+        rgb = 1.0 - exp(-rgb);
+    }
+    return vec4<f32>(rgb, v.color.a);
 }

@@ -1,0 +1,75 @@
+// What a particle's sprite looks like, shared by the slices (eye and light passes) and the
+// smoke volume's splat, so the three agree on every particle's size and opacity.
+// Needs sim/particle.wgsl and render/frame.wgsl.
+
+// Opacity factor of a particle by age: 1 until fade_start of its life, then linear to 0.
+fn age_fade(frame: Frame, p: Particle) -> f32 {
+    let age = clamp(1.0 - p.lifetime / max(frame.sprite.y, 1e-6), 0.0, 1.0);
+    let start = frame.sprite.z;
+    return clamp((1.0 - age) / max(1.0 - start, 1e-6), 0.0, 1.0);
+}
+
+// Sprite radius over the newborn radius: 1 + growth * age / lifetime (RenderParams.sprite_growth).
+fn sprite_growth(frame: Frame, p: Particle) -> f32 {
+    return 1.0 + frame.sprite_look.x * clamp(p.age / max(frame.sprite.y, 1e-6), 0.0, 1.0);
+}
+
+// How much of a newborn particle's opacity a particle has, before its sprite's falloff: the
+// fades at both ends of life, the simulation's smoke amount, and the growth's spreading (the
+// same smoke over a larger sprite: 1 / growth^2). Off switches skip their factor, so the
+// seed's look computes exactly what the seed computed.
+fn sprite_amount(frame: Frame, p: Particle, growth: f32) -> f32 {
+    var amount = age_fade(frame, p);
+    let fade_in = frame.sprite_look.y;
+    if (fade_in > 0.0) {
+        amount = amount * clamp(p.age / fade_in, 0.0, 1.0);
+    }
+    if (has_flag(frame, FLAG_SMOKE_AMOUNT)) {
+        amount = amount * clamp(p.smoke, 0.0, 1.0);
+    }
+    if (growth != 1.0) {
+        amount = amount / (growth * growth);
+    }
+    return amount;
+}
+
+// The falloff of opacity across a sprite at r^2 (sprite units): (1 - r^2)^2, whose slope is 0
+// at the rim, or the seed's 1 - r^2.
+fn sprite_falloff(frame: Frame, r2: f32) -> f32 {
+    let d = max(1.0 - r2, 0.0);
+    if (has_flag(frame, FLAG_SMOOTH_FALLOFF)) {
+        return d * d;
+    }
+    return d;
+}
+
+// Noise erosion (RenderParams.noise_erosion = e): where the noise n (0..1, evenly spread) is
+// low, the thin parts of the sprite are cut away: density - e (1 - n), rescaled so a sprite's
+// centre stays at 1, through a smoothstep so the cut edges have no kink either.
+fn sprite_erode(frame: Frame, density: f32, n: f32) -> f32 {
+    let e = frame.sprite_look.z;
+    let cut = e * (1.0 - n);
+    let d = clamp((density - cut) / max(1.0 - cut, 1e-3), 0.0, 1.0);
+    return d * d * (3.0 - 2.0 * d);
+}
+
+// A well-mixed 32-bit hash (PCG), for per-particle constants.
+fn pcg_hash(v: u32) -> u32 {
+    let state = v * 747796405u + 2891336453u;
+    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+fn hash3(n: u32) -> vec3<f32> {
+    let a = pcg_hash(n);
+    let b = pcg_hash(a);
+    let c = pcg_hash(b);
+    return vec3<f32>(f32(a >> 8u), f32(b >> 8u), f32(c >> 8u)) / 16777216.0;
+}
+
+// The noise-field coordinate (noise tiles) of a particle's centre: a random place in the tile
+// for each slot, drifting with age along a random direction so the wisps evolve.
+fn noise_origin(frame: Frame, slot: u32, p: Particle) -> vec3<f32> {
+    let drift = hash3(slot ^ 0x9e3779b9u) * 2.0 - 1.0;
+    return hash3(slot) + drift * (frame.sprite_motion.x * p.age);
+}
