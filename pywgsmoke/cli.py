@@ -19,6 +19,7 @@ BENCHES = {
     "sim": "pywgsmoke.bench.sim",
     "render": "pywgsmoke.bench.render",
     "growth": "pywgsmoke.bench.growth",
+    "plume": "pywgsmoke.bench.plume",
 }
 
 

@@ -1,4 +1,4 @@
-"""A float64 numpy reference of the simulation stages, written straight from SPEC section 2.
+"""A float64 numpy reference of the simulation stages, written straight from the equations.
 
 Brute force over all pairs (small inputs only), independent of the GPU code's grid and
 neighbour search, so the two can be compared.
@@ -53,14 +53,27 @@ def internal_force(pos, vel, rho, prs, p: SimParams) -> np.ndarray:
     return f_p + f_v
 
 
-def integrate(pos, vel, rho, force, p: SimParams, dt: float):
-    """Buoyancy + wind, Euler (v first, then x with the new v), spheres, then box walls.
+def integrate(pos, vel, rho, force, p: SimParams, dt: float, temperature=None,
+              time: float = 0.0):
+    """Buoyancy + wind, Euler (v first, then x with the new v), spheres, then box walls;
+    beyond the seed's model the heat's Boussinesq buoyancy (``temperature``, K over ambient,
+    at the step's start) and the drag toward the air (wind_velocity and gusts at the step's
+    middle, turbulence at the particle, for a step starting at ``time``).
 
     Returns (position, velocity) before any particle is killed.
     """
+    from noise_reference import turbulence_of
+
+    from pywgsmoke.sim.air import air_velocity
+
     g = np.asarray(p.gravity)
     ext = p.buoyancy * (rho - p.rest_density)[:, None] * g[None, :] + np.asarray(p.wind)
-    acc = (force + ext) / rho[:, None] - p.air_drag * vel.astype(np.float64)
+    air = np.broadcast_to(air_velocity(p, time + 0.5 * dt), pos.shape).astype(np.float64)
+    if p.turbulence > 0:
+        air = air + turbulence_of(p, pos, time)
+    acc = (force + ext) / rho[:, None] + p.air_drag * (air - vel.astype(np.float64))
+    if temperature is not None:
+        acc -= g[None, :] * (p.thermal_expansion * np.asarray(temperature, np.float64))[:, None]
     v = vel.astype(np.float64) + dt * acc
     x = pos.astype(np.float64) + dt * v
     gap = 1e-5

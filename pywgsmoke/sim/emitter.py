@@ -1,11 +1,13 @@
-"""Emission bookkeeping on the CPU: the emitter's lattice and how many layers a step emits.
+"""Emission bookkeeping on the CPU: how many particles a step emits.
 
-The emitter is a disc (centre, radius) perpendicular to its velocity. It emits *layers*: every
-lattice point of the disc at once, then the next layer one interval later. With the layers
-one lattice spacing apart (``SimParams.rest_emit_rate``) fresh smoke sits at rest spacing: the
-seed warns that closer blows the simulation apart and farther forms clumps. The GPU
-(``wgsl/emit.wgsl``) turns the counts computed here into particles; positions depend only on
-the seed and the particle's serial number, so the same seed gives the same smoke.
+The emitter is a disc (centre, radius) perpendicular to its velocity. The seed's pattern emits
+*layers*: every lattice point of the disc at once, then the next layer one interval later.
+With the layers one lattice spacing apart (``SimParams.rest_emit_rate``) fresh smoke sits at
+rest spacing: the seed warns that closer blows the simulation apart and farther forms clumps.
+The stream pattern emits the same mean rate continuously: each particle at a random point of
+the disc and a random moment of its step, which leaves no layers to be seen. The GPU
+(``wgsl/sim/emit.wgsl``) turns the counts computed here into particles; positions depend only
+on the seed and the particle's serial number, so the same seed gives the same smoke.
 """
 
 from __future__ import annotations
@@ -83,3 +85,38 @@ class EmissionClock:
         step = EmissionStep(count, self.serial, age0, self.interval)
         self.serial = (self.serial + count) & 0xFFFFFFFF
         return step
+
+
+class StreamClock:
+    """Turns simulated time into a continuous stream at ``rate`` particles per second: each
+    step emits the whole particles its time holds, the fraction carried to the next (the GPU
+    spreads each step's particles over the step's time and the emitter's disc)."""
+
+    def __init__(self, rate: float, capacity: int):
+        self.rate = float(rate)
+        self.capacity = int(capacity)
+        self.interval = math.inf  # no layers
+        self.reset()
+
+    def reset(self) -> None:
+        self.carry = 0.0
+        self.serial = 0
+        self.since_layer = 0.0
+
+    def advance(self, dt: float) -> EmissionStep:
+        if self.rate <= 0:
+            return EmissionStep(0, self.serial, 0.0, math.inf)
+        self.carry += self.rate * dt
+        count = int(self.carry)
+        self.carry -= count
+        count = min(count, self.capacity)
+        step = EmissionStep(count, self.serial, 0.0, math.inf)
+        self.serial = (self.serial + count) & 0xFFFFFFFF
+        return step
+
+
+def make_clock(params, points_per_layer: int, capacity: int):
+    """The emission clock of ``params.emit_pattern``: layers of the lattice, or a stream."""
+    if params.emit_pattern == "stream":
+        return StreamClock(params.emit_rate, capacity)
+    return EmissionClock(params.emit_rate, points_per_layer, capacity)

@@ -289,11 +289,16 @@ class SimParams:
         return self.emit_spacing if self.emit_spacing is not None else self.rest_spacing
 
     def rest_emit_rate(self) -> float:
-        """The emit_rate (particles/s) at which emitted layers are one lattice spacing apart."""
+        """The emit_rate (particles/s) that puts emitted smoke at rest spacing: layers one
+        lattice spacing apart ("lattice"), or the rest number density rho0 / m times the
+        disc's area times the speed ("stream")."""
+        speed = math.sqrt(sum(c * c for c in self.emit_velocity))
+        if self.emit_pattern == "stream":
+            area = math.pi * self.emitter_radius**2
+            return self.rest_density / self.particle_mass * area * speed
         from .emitter import disc_lattice
 
         points = len(disc_lattice(self.emitter_radius, self.lattice_spacing))
-        speed = math.sqrt(sum(c * c for c in self.emit_velocity))
         return points * speed / self.lattice_spacing
 
     def replace(self, **changes) -> SimParams:

@@ -29,7 +29,7 @@ import wgpu
 
 from .. import gpu
 from ..scan import PrefixScan
-from .emitter import EmissionClock, EmissionStep, disc_lattice
+from .emitter import EmissionStep, disc_lattice, make_clock
 from .grid import GRIDS
 from .kernels import KernelSet, dispatch_size
 from .layout import (
@@ -112,9 +112,7 @@ class Simulation:
         self._uniform_base = None  # (params, their SimUniforms part); see _uniforms
         self._make_buffers()
         self._make_stages()
-        self._clock = EmissionClock(
-            self.params.emit_rate, len(self._emit_points), self.capacity
-        )
+        self._clock = make_clock(self.params, len(self._emit_points), self.capacity)
         self.time = 0.0
         self.steps = 0
         self.reset()
@@ -240,7 +238,9 @@ class Simulation:
         # The switches of common.wgsl, as pipeline constants.
         constants = {"OPEN_TOP": p.open_top, "CLAMP_PRESSURE": p.clamp_pressure,
                      "NEIGHBOUR_LIST": self.neighbour_list, "SPHERE_COUNT": len(p.spheres),
-                     "WIDE_CELL": p.wide_cell, "DENSITY_GROUPS": self.sph.density_groups}
+                     "WIDE_CELL": p.wide_cell, "DENSITY_GROUPS": self.sph.density_groups,
+                     "TURBULENCE": p.turbulence > 0,
+                     "EMIT_STREAM": p.emit_pattern == "stream"}
         names = ("emit_reserve", "emit_particle", *self.grid.kernels, *self.sph.kernels,
                  "dead_return")
         self.kernels = KernelSet(self.device, self.buffers, names, constants)
@@ -269,7 +269,7 @@ class Simulation:
         p = self.params
         if self._uniform_base is None or self._uniform_base[0] is not p:
             self._uniform_base = (p, parameter_block(p, self.capacity, len(self._emit_points)))
-        return step_block(self._uniform_base[1], dt, emission)
+        return step_block(self._uniform_base[1], p, self.time, dt, emission)
 
     def set_params(self, params: SimParams) -> None:
         """Change parameters live (a parameter panel, a scripted scene); the particles stay.
@@ -292,10 +292,15 @@ class Simulation:
             self.params = old
             raise
         self._make_stages()
+        # The emission goes on where it was: the same serial numbers, the time since the last
+        # layer (lattice) or the fraction of a particle owed (stream).
         since, serial = self._clock.since_layer, self._clock.serial
-        self._clock = EmissionClock(params.emit_rate, len(self._emit_points), self.capacity)
+        carry = getattr(self._clock, "carry", 0.0)
+        self._clock = make_clock(params, len(self._emit_points), self.capacity)
         self._clock.since_layer = min(since, self._clock.interval)
         self._clock.serial = serial
+        if hasattr(self._clock, "carry"):
+            self._clock.carry = carry
 
     # ----------------------------------------------------------------------------------------
     # State
@@ -304,11 +309,13 @@ class Simulation:
         """Empty pool: every slot dead, emission clock back to zero."""
         self._write_state(0, None, None, None)
 
-    def set_particles(self, position, velocity, lifetime) -> None:
+    def set_particles(self, position, velocity, lifetime, *, temperature=None,
+                      smoke=None) -> None:
         """Replace the pool: particle i goes to slot i, every other slot is dead.
 
         ``position`` and ``velocity`` are (n, 3) (world m, m/s), ``lifetime`` (n,) seconds > 0;
-        n <= max_particles. Resets the emission clock.
+        n <= max_particles. ``temperature`` (n,) K above the ambient air (default 0) and
+        ``smoke`` (n,) the visible amount 0..1 (default 1). Resets the emission clock.
         """
         pos = _as_array("position", position, (None, 3))
         n = len(pos)
@@ -319,13 +326,22 @@ class Simulation:
         if n and not (life > 0).all():
             bad = life[~(life > 0)][0]
             raise ValueError(f"lifetime contains {bad}: every lifetime must be > 0 s")
-        self._write_state(n, pos, vel, life)
+        extra = {}
+        if temperature is not None:
+            extra["temperature"] = _as_array("temperature", temperature, (n,))
+        if smoke is not None:
+            extra["smoke"] = _as_array("smoke", smoke, (n,))
+            if n and not ((extra["smoke"] >= 0) & (extra["smoke"] <= 1)).all():
+                raise ValueError("smoke: every amount must be in [0, 1]")
+        self._write_state(n, pos, vel, life, **extra)
 
-    def _write_state(self, n, pos, vel, life) -> None:
+    def _write_state(self, n, pos, vel, life, **extra) -> None:
         pool = np.zeros(self.capacity, PARTICLE_DTYPE)
         pool["smoke"] = 1.0
         if n:
             pool["position"][:n], pool["velocity"][:n], pool["lifetime"][:n] = pos, vel, life
+            for name, values in extra.items():
+                pool[name][:n] = values
         # DeadList is a stack whose top is handed out first: put the lowest free slot on top.
         dead = np.arange(self.capacity - 1, n - 1, -1, dtype=np.uint32)
         dead_list = np.zeros(self.capacity, np.uint32)

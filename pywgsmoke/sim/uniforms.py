@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from .air import air_velocity, noise_fields
 from .emitter import EmissionStep, disc_basis
 from .layout import SIM_UNIFORMS_DTYPE
 from .params import SimParams
@@ -47,14 +48,28 @@ def parameter_block(p: SimParams, capacity: int, layer_points: int) -> np.ndarra
     u["seed"] = p.seed & 0xFFFFFFFF
     u["emit_layer_points"] = layer_points
     u["emit_spacing"] = p.lattice_spacing
+    u["emit_temperature"] = p.emit_temperature
+    u["emit_cos_spread"] = math.cos(math.radians(p.emit_spread))
+    u["thermal_expansion"] = p.thermal_expansion
+    u["turbulence"] = p.turbulence
+    u["noise_frequency"] = 1.0 / p.turbulence_scale
+    u["cooling"], u["dissipation"] = p.cooling, p.dissipation
     return u
 
 
-def step_block(base: np.ndarray, dt: float, emission: EmissionStep) -> np.ndarray:
-    """``base`` (from :func:`parameter_block`) with one step's fields: dt (s) and what the
-    step emits."""
+def step_block(base: np.ndarray, p: SimParams, time: float, dt: float,
+               emission: EmissionStep) -> np.ndarray:
+    """``base`` (from :func:`parameter_block`) with one step's fields: dt (s), what the step
+    emits, and the air of the step starting at ``time`` (s): its wind and gust (taken at the
+    step's middle), its turbulence's two fields, its cooling and dissipation factors."""
     u = base.copy()
     u["dt"] = dt
+    u["air_velocity"] = air_velocity(p, time + 0.5 * dt)
+    seed0, seed1, w0, w1 = noise_fields(p, time)
+    u["noise_seed0"], u["noise_seed1"] = seed0, seed1
+    u["noise_weight0"], u["noise_weight1"] = w0, w1
+    u["cooling_factor"] = math.exp(-p.cooling * dt)
+    u["smoke_factor"] = math.exp(-p.dissipation * dt)
     u["emit_count"], u["emit_serial"] = emission.count, emission.serial & 0xFFFFFFFF
     u["emit_age0"] = emission.age0
     u["emit_layer_interval"] = min(emission.interval, 3.0e38)

@@ -117,3 +117,76 @@ def test_exhausted_deadlist_stops_and_resumes_emission(device):
     # Particles live 10 steps; after they died emission went on.
     assert int(sim.read_counters()["emitted"]) > emitted_before
     assert int(sim.read_counters()["killed"]) > 0
+
+
+# ---------------------------------------------------------------------------------------------
+# The continuous stream
+
+
+def stream_params(**kw):
+    return emitter_params(**{"emit_pattern": "stream", "emit_spread": 12.0,
+                             "emit_temperature": 80.0, "cooling": 0.5, "dissipation": 0.3,
+                             **kw})
+
+
+def test_stream_clock_carries_fractions():
+    from pywgsmoke.sim.emitter import StreamClock
+
+    clock = StreamClock(rate=333.0, capacity=100_000)
+    counts = [clock.advance(0.005).count for _ in range(600)]  # 3 s
+    assert sum(counts) == int(333.0 * 3.0 + 1e-9)
+    assert set(counts) <= {1, 2}  # 1.665 a step: one or two, never a layer's worth
+
+
+def test_stream_emission_placement(device):
+    p = stream_params(emit_rate=20_000.0)
+    dt = 0.05
+    sim = Simulation(p, device=device)
+    sim.run_stages(["emit_particle"], dt=dt)
+    s = sim.read_particles()
+    assert len(s) == 1000
+    axis, u, v = disc_basis(p.emit_velocity)
+    speed = np.linalg.norm(p.emit_velocity)
+    # Every velocity has the emitter's speed, inside the cone, the cone's whole width used.
+    np.testing.assert_allclose(np.linalg.norm(s.velocity, axis=1), speed, rtol=1e-5)
+    tilt = np.degrees(np.arccos(np.clip(s.velocity @ axis / speed, -1, 1)))
+    assert tilt.max() <= 12.0 + 1e-3 and np.percentile(tilt, 90) > 9.0
+    # Each particle left a point of the disc `age` before the step's end, age in [0, dt).
+    assert (s.age >= 0).all() and (s.age < dt).all()
+    start = s.position - s.velocity * s.age[:, None] - np.asarray(p.emitter_position)
+    np.testing.assert_allclose(start @ axis, 0.0, atol=1e-5)
+    radial = np.linalg.norm(start - (start @ axis)[:, None] * axis, axis=1)
+    assert radial.max() <= p.emitter_radius * (1 + 1e-5)
+    # Uniform by area: half of them within R / sqrt(2); uniform in time: no layers.
+    assert 0.44 < np.mean(radial < p.emitter_radius / math.sqrt(2)) < 0.56
+    ages, _ = np.histogram(s.age, bins=10, range=(0, dt))
+    assert ages.min() > 0.6 * ages.mean()
+    # Hot and cooled, thinned for their age since emission.
+    np.testing.assert_allclose(s.temperature, 80.0 * np.exp(-0.5 * s.age), rtol=1e-5)
+    np.testing.assert_allclose(s.smoke, np.exp(-0.3 * s.age), rtol=1e-5)
+
+
+def test_stream_emission_is_deterministic_and_at_the_rate(device):
+    def emitted(seed):
+        p = stream_params(emit_rate=900.0, seed=seed)
+        sim = Simulation(p, device=device)
+        for _ in range(40):
+            sim.run_stages(["emit_particle"], dt=0.005)
+        s = sim.read_particles()
+        order = np.argsort(s.index)
+        return s.position[order], s.velocity[order]
+
+    a, va = emitted(3)
+    b, vb = emitted(3)
+    c, _ = emitted(4)
+    assert len(a) == int(900 * 0.2 + 1e-9)
+    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(va, vb)
+    assert not np.array_equal(a, c)
+
+
+def test_stream_rest_rate_is_rest_number_density():
+    p = stream_params()
+    area = math.pi * p.emitter_radius**2
+    np.testing.assert_allclose(p.rest_emit_rate(),
+                               p.rest_density / p.particle_mass * area * 0.5, rtol=1e-12)

@@ -5,7 +5,7 @@ the float64 reference; then the terms beyond the seed's model."""
 import numpy as np
 import pytest
 import sph_reference as ref
-from simcase import PATHS, block, make
+from simcase import PATHS, block, by_slot, make
 
 from pywgsmoke import Simulation
 
@@ -109,3 +109,80 @@ def test_switches_and_spheres_follow_set_params(device):
     assert s.index.tolist() == f.index.tolist() == [1]  # the first left through the open top
     np.testing.assert_array_equal(s.position, f.position)
     assert np.linalg.norm(s.position[0] - sphere[0]) >= sphere[1]  # pushed out of the sphere
+
+
+# ---------------------------------------------------------------------------------------------
+# Beyond the seed's model: heat, the air (wind, gusts, turbulence), dissipation
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_extensions_against_reference(device, path):
+    # Every term at once, at a moment inside a gust and between two noise fields, beside a
+    # sphere (the turbulence ramps down toward it).
+    sphere = ((0.12, 0.75, 0.0), 0.06)
+    sim = make(device, sph_path=path, clamp_pressure=False, air_drag=2.5, wind=(0.1, 0.0, 0.0),
+               wind_velocity=(0.4, 0.0, -0.2), gust=0.3, gust_period=1.5, turbulence=0.4,
+               turbulence_scale=0.2, turbulence_period=1.3, cooling=0.7, dissipation=0.5,
+               spheres=(sphere,), seed=5)
+    pos, vel, life = block(sim, 300, seed=5, speed=0.2)
+    rng = np.random.default_rng(9)
+    temperature = rng.uniform(0.0, 120.0, len(pos))
+    smoke = rng.uniform(0.2, 1.0, len(pos))
+    sim.set_particles(pos, vel, life, temperature=temperature, smoke=smoke)
+    sim.time = 3.7
+    dt = 0.005
+    sim.step(dt=dt)
+    got = by_slot(sim.read_particles())
+    p = sim.params
+    rho = ref.density(pos, p)
+    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
+    x, v = ref.integrate(pos, vel, rho, force, p, dt, temperature, time=3.7)
+    np.testing.assert_allclose(got["velocity"], v, rtol=0, atol=2e-4 * np.abs(v).max())
+    np.testing.assert_allclose(got["position"], x, rtol=0, atol=2e-6)
+    np.testing.assert_allclose(got["temperature"], temperature * np.exp(-0.7 * dt), rtol=1e-6)
+    np.testing.assert_allclose(got["smoke"], smoke * np.exp(-0.5 * dt), rtol=1e-6)
+    np.testing.assert_allclose(got["age"], dt, rtol=1e-6)
+    # Each term really acted: without the air and the heat the velocities differ by far more
+    # than the tolerance.
+    seed_x, seed_v = ref.integrate(pos, vel, rho, force, p.replace(
+        air_drag=0.0, turbulence=0.0), dt)
+    assert np.abs(seed_v - v).max() > 50 * 2e-4 * np.abs(v).max()
+
+
+def test_hot_smoke_rises_and_cools(device):
+    # An isolated hot particle in still air, no density buoyancy: it rises at the terminal
+    # speed g beta T' / drag as long as it is hot, slower as it cools.
+    sim = make(device, buoyancy=0.0, air_drag=4.0, cooling=0.5, thermal_expansion=1 / 300)
+    sim.set_particles(np.array([[0.0, 0.3, 0.0]]), np.zeros((1, 3)), np.full(1, 10.0),
+                      temperature=np.array([90.0]))
+    speeds = []
+    for _ in range(4):
+        sim.advance(0.5)
+        speeds.append(float(sim.read_particles().velocity[0, 1]))
+    s = sim.read_particles()
+    np.testing.assert_allclose(s.temperature, 90.0 * np.exp(-0.5 * 2.0), rtol=1e-4)
+    terminal = 9.81 / 300 * s.temperature[0] / 4.0
+    assert speeds == sorted(speeds, reverse=True) and speeds[-1] > 0
+    # The drag keeps it near the terminal speed of its (lagging) temperature.
+    np.testing.assert_allclose(speeds[-1], terminal, rtol=0.15)
+
+
+def test_drag_carries_smoke_with_the_wind(device):
+    sim = make(device, buoyancy=0.0, air_drag=3.0, wind_velocity=(1.0, 0.0, 0.5))
+    sim.set_particles(np.array([[-0.5, 0.7, 0.0]]), np.zeros((1, 3)), np.full(1, 10.0))
+    steps = sim.advance(0.8)  # before it reaches a wall
+    # Euler steps of dv/dt = drag (w - v): v = w (1 - (1 - drag dt)^steps), 91 % of the wind.
+    gained = 1.0 - (1.0 - 3.0 * 0.8 / steps) ** steps
+    assert gained > 0.9
+    np.testing.assert_allclose(sim.read_particles().velocity[0], np.array([1.0, 0.0, 0.5]) * gained,
+                               rtol=1e-4, atol=1e-6)
+
+
+def test_dissipation_thins_emitted_smoke_with_age(device):
+    sim = make(device, max_particles=4096, emit_rate=400.0, dissipation=0.8,
+               emit_pattern="stream", buoyancy=0.0)
+    sim.advance(1.5)
+    s = sim.read_particles()
+    assert len(s) > 400
+    np.testing.assert_allclose(s.smoke, np.exp(-0.8 * s.age), rtol=2e-4)
+    assert s.smoke.min() < 0.35 and s.smoke.max() > 0.95

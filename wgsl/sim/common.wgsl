@@ -71,7 +71,21 @@ struct SimUniforms {
     emit_layer_interval: f32,   // s between layers
     emit_spacing: f32,          // lattice spacing of emitted particles, m
     cell_reach: u32,            // cells per h: a neighbour is at most this many cells away
-    air_drag: f32,              // 1/s: drag toward still air, a = -air_drag v (0: none)
+    air_drag: f32,              // 1/s: drag toward the air, a = air_drag (v_air - v) (0: none)
+    emit_temperature: f32,      // K above ambient, of emitted smoke
+    emit_cos_spread: f32,       // cosine of the emitted velocities' cone half-angle (stream)
+    thermal_expansion: f32,     // 1/K: Boussinesq buoyancy a = -g thermal_expansion T'
+    air_velocity: vec3<f32>,    // m/s: the wind and this step's gust
+    turbulence: f32,            // m/s: the curl noise's speed scale
+    noise_frequency: f32,       // 1/m: 1 / the eddies' size
+    noise_weight0: f32,         // weights of the two noise fields blended at this step
+    noise_weight1: f32,
+    noise_seed0: u32,           // seeds of those two fields (sim/noise.wgsl)
+    noise_seed1: u32,
+    cooling_factor: f32,        // exp(-cooling dt): a step's cooling of T'
+    smoke_factor: f32,          // exp(-dissipation dt): a step's thinning of the smoke
+    cooling: f32,               // 1/s (emission: smoke cools from its moment of emission on)
+    dissipation: f32,           // 1/s (emission: smoke thins from its moment of emission on)
     _pad3: f32,
     _pad4: f32,
     _pad5: f32,
@@ -92,6 +106,10 @@ override WIDE_CELL: u32 = 10u;
 // The density pipeline for groups of at most GROUP_SIZE particles (sph_density.wgsl): one vec4
 // of lanes, the second vec4's arithmetic and list stores compiled out.
 override FOUR_LANES: bool = false;
+// The extensions beyond the seed's model that cost work per particle (SimParams): the air's
+// turbulence, the emitter's continuous stream.
+override TURBULENCE: bool = false;
+override EMIT_STREAM: bool = false;
 // grid_order_copy lists the density groups of the lane path (sim/sph/lanes); the plain path
 // has none.
 override DENSITY_GROUPS: bool = true;
@@ -116,6 +134,18 @@ fn dispatch_over(n: u32) -> DispatchArgs {
     let x = min(wgs, MAX_GROUPS_X);
     let y = select(1u, (wgs + MAX_GROUPS_X - 1u) / MAX_GROUPS_X, wgs > 0u);
     return DispatchArgs(x, select(0u, y, wgs > 0u), 1u, n);
+}
+
+// PCG hash (Jarzynski & Olano 2020): a good 32-bit mix, cheap on every GPU.
+fn pcg(v: u32) -> u32 {
+    let state = v * 747796405u + 2891336453u;
+    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+// Uniform in [0, 1) from 24 random bits.
+fn unit(bits: u32) -> f32 {
+    return f32(bits >> 8u) * (1.0 / 16777216.0);
 }
 
 fn linear_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {

@@ -30,18 +30,6 @@ fn emit_reserve() {
     pool_args = dispatch_over(high);
 }
 
-// PCG hash (Jarzynski & Olano 2020): a good 32-bit mix, cheap on every GPU.
-fn pcg(v: u32) -> u32 {
-    let state = v * 747796405u + 2891336453u;
-    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
-    return (word >> 22u) ^ word;
-}
-
-// Uniform in [0, 1) from 24 random bits.
-fn unit(bits: u32) -> f32 {
-    return f32(bits >> 8u) * (1.0 / 16777216.0);
-}
-
 @compute @workgroup_size(SIM_WORKGROUP)
 fn emit_particle(@builtin(global_invocation_id) gid: vec3<u32>,
                  @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -54,8 +42,6 @@ fn emit_particle(@builtin(global_invocation_id) gid: vec3<u32>,
     // the top one first gives a fresh pool the slots 0, 1, 2, ... in order.
     let slot = dead_list[atomicLoad(&counters.emit_base) + take - 1u - k];
 
-    let layer = k / u.emit_layer_points;
-    let point = emit_points[k % u.emit_layer_points].xy;
     // The random stream depends only on the seed and the particle's serial number.
     var h = pcg(u.emit_serial + k + pcg(u.seed));
     let r0 = unit(h);
@@ -65,14 +51,45 @@ fn emit_particle(@builtin(global_invocation_id) gid: vec3<u32>,
     let r2 = unit(h);
     h = pcg(h);
     let r3 = unit(h);
-    let jitter = (vec3<f32>(r0, r1, r2) * 2.0 - 1.0) * (u.emit_jitter * u.emit_spacing);
-
-    // A layer emitted `age` seconds before the end of this step has travelled velocity * age.
-    let age = max(u.emit_age0 - f32(layer) * u.emit_layer_interval, 0.0);
-    let position = u.emitter_center + point.x * u.emitter_u + point.y * u.emitter_v
-        + u.emitter_velocity * age + jitter;
     let lifetime = u.lifetime + (r3 * 2.0 - 1.0) * u.lifetime_jitter;
 
-    pool[slot] = Particle(position, 0.0, u.emitter_velocity, 0.0, vec3<f32>(0.0), lifetime,
-                          0.0, 1.0, age, 0u);
+    var position: vec3<f32>;
+    var velocity = u.emitter_velocity;
+    var age: f32;
+    if (EMIT_STREAM) {
+        // A continuous stream: a point of the disc uniform by area, a moment of the step
+        // (emitted `age` before its end), a direction uniform in the cone around the
+        // emitter's axis; on average as many particles a second as the lattice's layers.
+        h = pcg(h);
+        let r4 = unit(h);
+        h = pcg(h);
+        let r5 = unit(h);
+        let radius = u.emitter_radius * sqrt(r0);
+        let angle = 6.2831853 * r1;
+        age = r2 * u.dt;
+        let cos_tilt = 1.0 - r4 * (1.0 - u.emit_cos_spread);
+        let sin_tilt = sqrt(max(1.0 - cos_tilt * cos_tilt, 0.0));
+        let turn = 6.2831853 * r5;
+        let speed = length(u.emitter_velocity);
+        let axis = u.emitter_velocity / max(speed, 1e-30);
+        velocity = speed * (cos_tilt * axis
+            + sin_tilt * (cos(turn) * u.emitter_u + sin(turn) * u.emitter_v));
+        position = u.emitter_center + radius * (cos(angle) * u.emitter_u
+            + sin(angle) * u.emitter_v) + velocity * age;
+    } else {
+        // The seed's layers: lattice point k % points of layer k / points, jittered.
+        let layer = k / u.emit_layer_points;
+        let point = emit_points[k % u.emit_layer_points].xy;
+        let jitter = (vec3<f32>(r0, r1, r2) * 2.0 - 1.0) * (u.emit_jitter * u.emit_spacing);
+        // A layer emitted `age` seconds before the end of this step has travelled
+        // velocity * age.
+        age = max(u.emit_age0 - f32(layer) * u.emit_layer_interval, 0.0);
+        position = u.emitter_center + point.x * u.emitter_u + point.y * u.emitter_v
+            + u.emitter_velocity * age + jitter;
+    }
+    // Emitted `age` before the step's end: it has cooled and thinned for that long already.
+    let temperature = u.emit_temperature * exp(-u.cooling * age);
+    let smoke = exp(-u.dissipation * age);
+    pool[slot] = Particle(position, 0.0, velocity, 0.0, vec3<f32>(0.0), lifetime, temperature,
+                          smoke, age, 0u);
 }

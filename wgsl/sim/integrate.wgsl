@@ -1,10 +1,10 @@
 // Stage 8 of the seed, simulate_particle, for one particle of ParticlePoolSorted: lifetime,
 // buoyancy (eq. 9) and wind, Euler integration (eqs. 10, 11), collisions with the spheres and
-// the box, and the copy back to the particle's own slot in ParticlePool. The force passes
-// (sph.wgsl) call it as soon as a particle's force is summed: a pass of its own loaded the
-// particle a second time and stored the force only to load it again (on llvmpipe every load
-// and store is a loop over the SIMD lanes; the pass was 10 % of the 50k step). The including
-// file declares `u`.
+// the box, and the copy back to the particle's own slot in ParticlePool; beyond the seed's
+// model, the heat's buoyancy and cooling, the drag toward the air's velocity (wind, gusts,
+// turbulence) and the smoke's dissipation (docs/physics.md). The force passes (sim/sph) call
+// it as soon as a particle's force is summed: a pass of its own loaded the particle a second
+// time and stored the force only to load it again. The including file declares `u`.
 #include "sim/common.wgsl"
 #include "sim/release.wgsl"
 
@@ -18,6 +18,8 @@
 @group(0) @binding(9) var<uniform> spheres: array<vec4<f32>, MAX_SPHERES>;
 // A bit per slot: set when released this step (release.wgsl).
 @group(0) @binding(15) var<storage, read_write> released: array<atomic<u32>>;
+
+#include "sim/noise.wgsl"
 
 // Particles are put back this far (m) inside a wall, so that the next grid_particle_divide
 // sees them inside the half-open domain.
@@ -42,17 +44,24 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
     let slot = grid_values[i];
     let lifetime = pool[4u * slot + 2u].w - u.dt;
     let state = pool[4u * slot + 3u];
-    let temperature = state.x;
-    let smoke = state.y;
+    // Newton's cooling toward the ambient air and the smoke's thinning, exactly over the step.
+    let temperature = state.x * u.cooling_factor;
+    let smoke = state.y * u.smoke_factor;
     let age = state.z + u.dt;
 
     var gone = !(lifetime > 0.0);
     if (!gone) {
         // Buoyancy replaces gravity: f_b = b (rho - rho0) g, upward where rho < rho0.
         let external_force = u.buoyancy * (density - u.rest_density) * u.gravity + u.wind;
-        // Drag toward still air (SimParams.air_drag; 0 in the seed's model) as an
-        // acceleration.
-        let acceleration = (force + external_force) / density - u.air_drag * velocity;
+        // The air the smoke moves in: wind and gusts, and its turbulence where there is any.
+        var air = u.air_velocity;
+        if (TURBULENCE) {
+            air += turbulence_at(position);
+        }
+        // Drag toward the air (SimParams.air_drag; 0 in the seed's model) as an acceleration.
+        var acceleration = (force + external_force) / density + u.air_drag * (air - velocity);
+        // Boussinesq: hot smoke is lighter than the air around it by thermal_expansion T'.
+        acceleration -= u.gravity * (u.thermal_expansion * state.x);
         velocity += u.dt * acceleration;
         position += u.dt * velocity;
 
