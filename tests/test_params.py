@@ -9,13 +9,22 @@ from pywgsmoke import SimParams, Simulation
 from pywgsmoke.sim.layout import PARTICLE_DTYPE
 
 
-def test_defaults_are_the_seeds_values():
-    p = SimParams()
+def test_seed_model_has_the_seeds_values():
+    p = SimParams.seed_model()
     assert (p.rest_density, p.particle_mass, p.smoothing_radius) == (0.59, 5e-5, 0.06)
     assert (p.stiffness, p.viscosity, p.buoyancy, p.dt) == (4.0, 0.01, 5.0, 0.005)
     assert p.gravity == (0.0, -9.81, 0.0)
-    assert SimParams(max_particles=20000).max_particles == 20000
-    # About 11-12 particles inside the support at rest spacing (SPEC section 2).
+    assert (p.domain_min, p.domain_max, p.open_top) == ((-0.6, 0.0, -0.6), (0.6, 1.5, 0.6), False)
+    # Every extension off.
+    assert (p.air_drag, p.emit_temperature, p.cooling, p.turbulence, p.gust, p.dissipation) == (
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    assert p.emit_pattern == "lattice" and p.wind_velocity == (0.0, 0.0, 0.0)
+    assert SimParams.seed_model(max_particles=20000).max_particles == 20000
+    # The defaults keep the report's SPH parameters.
+    d = SimParams()
+    assert (d.rest_density, d.particle_mass, d.smoothing_radius, d.stiffness, d.viscosity) == (
+        p.rest_density, p.particle_mass, p.smoothing_radius, p.stiffness, p.viscosity)
+    # About 11-12 particles inside the support at rest spacing.
     inside = 4 / 3 * math.pi * p.smoothing_radius**3 / p.rest_spacing**3
     assert 10 < inside < 14
 
@@ -50,7 +59,7 @@ BAD = [
     ("air_drag", -1.0, "air_drag=-1.0"),
     ("cells_per_h", 0, "cells_per_h=0"),
     ("grid_sort", "quick", "grid_sort=.quick."),
-    ("domain_min", (0.6, 0.0, 0.0), "domain_min"),
+    ("domain_min", (1.5, 0.0, 0.0), "domain_min"),
 ]
 
 

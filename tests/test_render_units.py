@@ -136,7 +136,6 @@ def test_bad_scene_is_value_error(change):
 
 def test_scene_default_and_from_sim_params():
     scene = Scene.default()
-    assert scene.box_min == (-0.6, 0.0, -0.6) and scene.box_max == (0.6, 1.5, 0.6)
     from pywgsmoke.sim.params import SimParams
 
     sim = SimParams()

@@ -112,3 +112,12 @@ def test_cli_scene_dump_and_check(tmp_path):
 def test_default_example_is_the_current_dump():
     path = Path(__file__).parent.parent / "examples" / "default.toml"
     assert path.read_text() == scenefile.dump(), "regenerate: pywgsmoke scene --dump"
+
+
+def test_seed_example_is_the_seed_model():
+    from pywgsmoke import SimParams
+
+    root = Path(__file__).resolve().parents[1]
+    config = scenefile.load(root / "examples" / "seed.toml")
+    assert config.sim == SimParams.seed_model()
+    assert config.sim != SimParams()

@@ -11,9 +11,9 @@ exceed 1); ``sun_intensity`` scales it to HDR radiance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
-from ..sim.params import MAX_SPHERES
+from ..sim.params import MAX_SPHERES, SimParams
 
 Vec3 = tuple[float, float, float]
 
@@ -45,12 +45,10 @@ def _scalar(name: str, value, low: float, high: float) -> float:
 class Scene:
     """Box, spheres, sun and sky. ``light_direction`` points TOWARD the sun (world, any length)."""
 
-    box_min: Vec3 = (-0.6, 0.0, -0.6)
-    box_max: Vec3 = (0.6, 1.5, 0.6)
-    spheres: tuple[tuple[Vec3, float], ...] = (
-        ((-0.05, 0.5, 0.03), 0.12),
-        ((0.12, 0.95, -0.06), 0.1),
-    )
+    # The simulation's default box and spheres.
+    box_min: Vec3 = field(default_factory=lambda: SimParams().domain_min)
+    box_max: Vec3 = field(default_factory=lambda: SimParams().domain_max)
+    spheres: tuple[tuple[Vec3, float], ...] = field(default_factory=lambda: SimParams().spheres)
     light_direction: Vec3 = (0.8, 0.36, 0.3)
     light_color: Vec3 = (1.0, 0.93, 0.8)
     sun_intensity: float = 1.8

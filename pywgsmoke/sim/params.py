@@ -1,8 +1,11 @@
-"""SimParams: every parameter of the simulation, with the seed's values as defaults.
+"""SimParams: every parameter of the simulation.
 
 Units are SI throughout; positions and directions are world space (metres, +y up). The
-defaults are the seed's "steam" parameters (Kelager 2006 / OpenTissue) and the built-in scene:
-a closed box with smoke emitted from a disc near its floor, rising past two spheres.
+defaults are a plume that moves like smoke: SPH with the original report's "steam"
+parameters (Kelager 2006 / OpenTissue), lifted by heat that cools, carried by the air's drag,
+gusts and turbulence, thinning as it ages, from a continuous source near the floor of an open
+box with two spheres in its way. ``SimParams.seed_model()`` is the report's model and scene
+exactly: every extension off, the closed box, the lattice emitter.
 """
 
 from __future__ import annotations
@@ -29,8 +32,9 @@ MAX_DT = 0.1
 
 
 def _default_spheres():
-    # In the plume's way: the rising smoke wraps the lower sphere and splits on the upper one.
-    return (((-0.05, 0.5, 0.03), 0.12), ((0.12, 0.95, -0.06), 0.1))
+    # In the plume's way: the rising smoke wraps the lower sphere, off its axis, and meets the
+    # upper one where it has spread.
+    return (((0.12, 0.85, 0.0), 0.15), ((-0.35, 1.6, 0.2), 0.14))
 
 
 #: The original report's model and scene (SimParams.seed_model): every field a default may
@@ -69,17 +73,19 @@ class SimParams:
     """k of eq. 6, J. Larger values make the simulation fail (seed)."""
     viscosity: float = 0.01
     """mu of eq. 8, Pa s."""
-    buoyancy: float = 5.0
-    """b of eq. 9: f_b = b (rho - rho0) g. Replaces gravity (no rho g term)."""
+    buoyancy: float = 0.0
+    """b of eq. 9: f_b = b (rho - rho0) g. Replaces gravity (no rho g term). The seed's
+    model has 5; the default lifts smoke by its heat instead (emit_temperature), since this
+    term lifts any sparse particle at up to 30 m/s^2, hot or cold (docs/physics.md)."""
     gravity: Vec3 = (0.0, -9.81, 0.0)
     """g, m/s^2; only enters through buoyancy."""
     dt: float = 0.005
     """Default time step, s (the seed's maximum)."""
-    domain_min: Vec3 = (-0.6, 0.0, -0.6)
+    domain_min: Vec3 = (-1.0, 0.0, -1.0)
     """Lower corner of the box, the grid and the domain, world m."""
-    domain_max: Vec3 = (0.6, 1.5, 0.6)
+    domain_max: Vec3 = (1.0, 3.0, 1.0)
     """Upper corner, world m."""
-    open_top: bool = False
+    open_top: bool = True
     """True: the box has no lid and particles rising above domain_max.y are returned to
     DeadList. False: the lid reflects them like the other walls."""
     restitution: float = 0.3
@@ -87,59 +93,59 @@ class SimParams:
     clamp_pressure: bool = True
     """True: p = max(k (rho - rho0), 0), no attraction between sparse particles (see
     docs/physics.md). False: eq. 6 as written, negative pressures included."""
-    air_drag: float = 0.0
+    air_drag: float = 2.0
     """Drag toward the local air velocity (wind_velocity, gusts and turbulence), 1/s: an extra
     acceleration air_drag (v_air - v). 0 (the seed's model)
     is none; a few per second calms the fast rise of sparse smoke (docs/physics.md)."""
     wind: Vec3 = (0.0, 0.0, 0.0)
     """External force density added to every particle's force, N/m^3; (0, 0, 0) is none."""
     # Beyond the seed's model: the default of each field below is the seed's (seed_model()).
-    emit_temperature: float = 0.0
+    emit_temperature: float = 60.0
     """Temperature of emitted smoke above the ambient air, K. Hot smoke rises by Boussinesq
     buoyancy, a = -g thermal_expansion T', beside the seed's density buoyancy."""
-    cooling: float = 0.0
+    cooling: float = 0.5
     """Rate at which smoke cools toward the ambient air, 1/s: T' decays as exp(-cooling t)."""
     thermal_expansion: float = 1.0 / 300.0
     """beta of the Boussinesq buoyancy, 1/K (air: about 1 / T_ambient)."""
     wind_velocity: Vec3 = (0.0, 0.0, 0.0)
     """The ambient air's velocity, m/s, toward which air_drag pulls the smoke."""
-    gust: float = 0.0
+    gust: float = 0.15
     """Amplitude of the gusts added to wind_velocity, m/s: horizontal, smooth in time, the
     same for a seed."""
-    gust_period: float = 4.0
+    gust_period: float = 5.0
     """Typical time from one gust to the next, s."""
-    turbulence: float = 0.0
+    turbulence: float = 0.3
     """Speed of the air's turbulence, m/s: a curl-noise field (divergence-free), evolving in
     time, added to the air velocity air_drag pulls toward; 0 is none."""
-    turbulence_scale: float = 0.25
+    turbulence_scale: float = 0.35
     """Size of the turbulence's eddies, m."""
     turbulence_period: float = 2.0
     """Time in which the turbulence field changes into a new one, s."""
-    emit_pattern: str = "lattice"
+    emit_pattern: str = "stream"
     """"lattice": whole layers of a square lattice over the emitter disc, one layer interval
     apart (the seed's); "stream": a continuous stream, each particle at a random point of the
     disc and a random moment of the step, at the same mean rate."""
-    emit_spread: float = 0.0
+    emit_spread: float = 8.0
     """Half-angle of the cone of emitted velocities around emit_velocity, degrees ("stream")."""
-    dissipation: float = 0.0
+    dissipation: float = 0.2
     """Rate at which the visible smoke thins, 1/s: a particle's smoke amount is
     exp(-dissipation age) (the renderer's opacity)."""
     spheres: tuple = field(default_factory=_default_spheres)
     """Obstacles: ((x, y, z), radius) each, world m."""
-    emitter_position: Vec3 = (0.0, 0.08, 0.0)
+    emitter_position: Vec3 = (0.0, 0.1, 0.0)
     """Centre of the emitter disc, world m."""
-    emitter_radius: float = 0.1
+    emitter_radius: float = 0.2
     """Radius of the emitter disc, m. The disc is perpendicular to emit_velocity."""
-    emit_rate: float = 240.0
+    emit_rate: float = 1300.0
     """Particles per second; 0 switches emission off. The rate that keeps emitted smoke at
     rest spacing is SimParams.rest_emit_rate()."""
-    emit_velocity: Vec3 = (0.0, 0.5, 0.0)
+    emit_velocity: Vec3 = (0.0, 0.8, 0.0)
     """Initial velocity of emitted particles, m/s (must be non-zero while emitting)."""
     emit_jitter: float = 0.1
     """Random position offset of emitted particles, as a fraction of the lattice spacing, 0..1."""
-    lifetime: float = 40.0
+    lifetime: float = 16.0
     """Lifetime of an emitted particle, s."""
-    lifetime_jitter: float = 5.0
+    lifetime_jitter: float = 3.0
     """Emitted lifetimes are uniform in lifetime +- lifetime_jitter, s."""
     emit_spacing: float | None = None
     """Lattice spacing of emitted particles, m; None: the rest spacing (m / rho0)^(1/3)."""
