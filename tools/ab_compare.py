@@ -54,19 +54,23 @@ def _module(pkg: str, *names: str):
     raise ModuleNotFoundError(f"{pkg} has none of {names}")
 
 
-def build(pkg: str, args, state):
-    """A Simulation of package ``pkg`` on the chosen scene, after a few steps."""
+def build(pkg: str, args, state, extensions: bool = False):
+    """A Simulation of package ``pkg`` on the chosen scene (the seed's model, or with
+    ``extensions`` the default scene's terms beyond it), after a few steps."""
     gpu = import_module(pkg + ".gpu")
     sim_mod = _module(pkg, "sim.simulation", "sim")
     params_mod = _module(pkg, "sim.params", "params")
     device = gpu.get_device()
+    # An older tree's defaults are the seed's model; a newer one names it.
+    seed_model = getattr(params_mod.SimParams, "seed_model", params_mod.SimParams)
     if state is None:
-        params, pos, _ = _module(pkg, "bench.sim", "bench_sim").scenario(args.particles)
+        bench = _module(pkg, "bench.sim", "bench_sim")
+        kw = {"extensions": True} if extensions else {}
+        params, pos, _ = bench.scenario(args.particles, **kw)
         vel, life = np.zeros_like(pos), np.full(len(pos), 1e6, np.float32)
     else:
         pos, vel, life = state["position"], state["velocity"], state["lifetime"]
-        params = params_mod.SimParams(max_particles=args.capacity or max(len(pos), 1),
-                                      emit_rate=0.0)
+        params = seed_model(max_particles=args.capacity or max(len(pos), 1), emit_rate=0.0)
     sim = sim_mod.Simulation(params, device=device)
     sim.set_particles(pos, vel, life)
     for _ in range(3):
@@ -83,7 +87,11 @@ def snapshot(sim) -> list[np.ndarray]:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("old", type=Path, help="the other tree (its root folder)")
+    parser.add_argument("old", type=Path, nargs="?", default=None,
+                        help="the other tree (its root folder); not with --extensions")
+    parser.add_argument("--extensions", action="store_true",
+                        help="compare this tree's seed model (old) with the same cube under "
+                        "the default scene's extensions (new): the extensions' cost")
     parser.add_argument("--particles", type=int, default=50_000,
                         help="particles of the bench sim cube (default 50000)")
     parser.add_argument("--state", type=Path, default=None, help="an .npz state instead")
@@ -97,8 +105,12 @@ def main(argv=None) -> int:
         parser.error("--particles and --rounds must be >= 1, --capacity >= 0")
     if not 0 < args.dt <= 0.01:
         parser.error(f"--dt={args.dt}: allowed range (0, 0.01] s")
-    if not (args.old / "pywgsmoke" / "__init__.py").is_file():
+    if args.extensions == (args.old is not None):
+        parser.error("give either the other tree or --extensions")
+    if args.old is not None and not (args.old / "pywgsmoke" / "__init__.py").is_file():
         parser.error(f"{args.old}: no pywgsmoke package there")
+    if args.extensions and args.state is not None:
+        parser.error("--extensions times the bench sim cube; not with --state")
     state = None
     if args.state is not None:
         if not args.state.is_file():
@@ -107,18 +119,25 @@ def main(argv=None) -> int:
         if args.capacity and args.capacity < len(state["position"]):
             parser.error(f"--capacity={args.capacity}: below the state's "
                          f"{len(state['position'])} particles")
-    load_tree("pywgsmoke_old", args.old.resolve())
     here = Path(__file__).resolve().parents[1]
     load_tree("pywgsmoke_new", here)
-    trees = [("old", "pywgsmoke_old"), ("new", "pywgsmoke_new")]
+    if args.extensions:
+        trees = [("old", "pywgsmoke_new", False), ("new", "pywgsmoke_new", True)]
+    else:
+        load_tree("pywgsmoke_old", args.old.resolve())
+        trees = [("old", "pywgsmoke_old", False), ("new", "pywgsmoke_new", False)]
     if args.new_first:
         trees.reverse()
-    sims = {tag: build(pkg, args, state) for tag, pkg in trees}
-    same = [np.array_equal(a, b) for a, b in
-            zip(snapshot(sims["old"][0]), snapshot(sims["new"][0]))]
-    fields = ("index", "position", "velocity", "density", "pressure", "force")
-    print("same to the bit after 3 steps:",
-          ", ".join(f"{f} {'yes' if s else 'NO'}" for f, s in zip(fields, same)))
+    sims = {tag: build(pkg, args, state, ext) for tag, pkg, ext in trees}
+    same = [True]
+    if not args.extensions:
+        same = [np.array_equal(a, b) for a, b in
+                zip(snapshot(sims["old"][0]), snapshot(sims["new"][0]))]
+        fields = ("index", "position", "velocity", "density", "pressure", "force")
+        print("same to the bit after 3 steps:",
+              ", ".join(f"{f} {'yes' if s else 'NO'}" for f, s in zip(fields, same)))
+    else:
+        print("old: the seed's model; new: the default scene's extensions, same cube")
 
     def timed(tag):
         sim, timer = sims[tag]

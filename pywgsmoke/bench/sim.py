@@ -27,6 +27,9 @@ _STAGE_OF = {
     "dense_dispatch_args": "simulate_particle",
     "simulate_particle_groups": "simulate_particle",
     "dead_return": "simulate_particle",
+    # The plain path's two passes.
+    "density": "simulate_particle_density",
+    "force_and_integrate": "simulate_particle",
 }
 
 
@@ -48,20 +51,38 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="time step, s (default 1e-4: the cube barely moves)")
     parser.add_argument("--grid-sort", choices=("counting", "bitonic"), default="counting",
                         help="grid build (SimParams.grid_sort; default counting)")
+    parser.add_argument("--sph-path", choices=("auto", "plain", "lanes"), default="auto",
+                        help="SPH path (SimParams.sph_path; default auto: lanes on a CPU "
+                        "adapter, plain elsewhere)")
+    parser.add_argument("--extensions", action="store_true",
+                        help="the default scene's terms beyond the seed's model (drag, gusts, "
+                        "turbulence, cooling, dissipation); default: the seed's model")
     parser.add_argument("--json", action="store_true", help="print one JSON object only")
 
 
-def scenario(n: int, seed: int = 0, grid_sort: str = "counting"):
-    """SimParams and the initial positions of the benchmark cube (world m)."""
+#: The fields of the default scene's extensions beyond the seed's model that cost work per
+#: particle (``--extensions``): the drag toward the air, its gusts and turbulence, the heat's
+#: cooling and the smoke's dissipation.
+EXTENSION_FIELDS = ("air_drag", "cooling", "gust", "gust_period", "turbulence",
+                    "turbulence_scale", "turbulence_period", "dissipation")
+
+
+def scenario(n: int, seed: int = 0, grid_sort: str = "counting", extensions: bool = False):
+    """SimParams and the initial positions of the benchmark cube (world m): the seed's model,
+    or with ``extensions`` the default scene's terms beyond it."""
     from ..sim.params import SimParams
 
-    base = SimParams()
+    base = SimParams.seed_model()
     side = (n * base.particle_mass / base.rest_density) ** (1.0 / 3.0)
     half = max(0.75 * side, 0.3)  # room around the cube; it expands slowly
-    params = SimParams(
+    extra = {}
+    if extensions:
+        default = SimParams()
+        extra = {name: getattr(default, name) for name in EXTENSION_FIELDS}
+    params = SimParams.seed_model(
         max_particles=n, emit_rate=0.0, spheres=(),
         domain_min=(-half, -half, -half), domain_max=(half, half, half), grid_sort=grid_sort,
-    )
+        **extra)
     rng = np.random.default_rng(seed)
     pos = ((rng.random((n, 3)) - 0.5) * side).astype(np.float32)
     return params, pos, side
@@ -81,17 +102,20 @@ def mean_neighbours(pos: np.ndarray, h: float, side: float, sample: int = 400) -
     return float(np.mean(counts))
 
 
-def cube_simulation(n: int, device, grid_sort: str = "counting"):
+def cube_simulation(n: int, device, grid_sort: str = "counting", extensions: bool = False,
+                    sph_path: str = "auto"):
     """(a Simulation holding the benchmark cube at rest, its positions, the cube's side m)."""
     from ..sim import Simulation
 
-    params, pos, side = scenario(n, grid_sort=grid_sort)
+    params, pos, side = scenario(n, grid_sort=grid_sort, extensions=extensions)
+    params = params.replace(sph_path=sph_path)
     sim = Simulation(params, device=device)
     sim.set_particles(pos, np.zeros_like(pos), np.full(n, 1e6, np.float32))
     return sim, pos, side
 
 
-def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting") -> dict:
+def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting",
+        extensions: bool = False, sph_path: str = "auto") -> dict:
     from .. import gpu
 
     if n < 1:
@@ -99,7 +123,7 @@ def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting")
     if steps < 1:
         raise ValueError(f"--steps={steps}: must be >= 1")
     device = device or gpu.get_device()
-    sim, pos, side = cube_simulation(n, device, grid_sort)
+    sim, pos, side = cube_simulation(n, device, grid_sort, extensions, sph_path)
     params = sim.params
     for _ in range(10):
         sim.step(dt)
@@ -136,6 +160,8 @@ def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting")
         "adapter": info.get("device") or info.get("description") or "unknown",
         "gpu_timestamps": timer.gpu,
         "grid_sort": grid_sort,
+        "sph_path": sim.sph_path,
+        "extensions": extensions,
         "steps": steps,
         "dt": dt,
     }
@@ -144,11 +170,14 @@ def run(n: int, steps: int, dt: float, device=None, grid_sort: str = "counting")
 def main(args) -> int:
     if not (math.isfinite(args.dt) and 0 < args.dt <= 0.1):
         raise ValueError(f"--dt={args.dt}: allowed range (0, 0.1] s")
-    result = run(args.particles, args.steps, args.dt, grid_sort=args.grid_sort)
+    result = run(args.particles, args.steps, args.dt, grid_sort=args.grid_sort,
+                 extensions=args.extensions, sph_path=args.sph_path)
     if args.json:
         print(json.dumps(result))
         return 0
-    print(f"adapter: {result['adapter']}")
+    model = "with the default scene's extensions" if result["extensions"] else "seed's model"
+    print(f"adapter: {result['adapter']}; {result['sph_path']} SPH path, {result['grid_sort']} "
+          f"grid, {model}")
     print(f"particles: {result['particles']}  neighbours (mean, self included): "
           f"{result['neighbours']:.1f}")
     print(f"ms per step (median of {result['steps']}, wall clock incl. sync): "

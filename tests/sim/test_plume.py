@@ -1,0 +1,50 @@
+"""The default scene moves like a plume (the figures of ``pywgsmoke bench plume``, on a short
+run): bounded speeds, a column that widens with height, drift with the wind."""
+
+import numpy as np
+import pytest
+
+from pywgsmoke import SimParams, Simulation
+from pywgsmoke.bench.plume import measure
+
+
+def plume(device, seconds=3.0, **kw):
+    sim = Simulation(SimParams(max_particles=12000, **kw), device=device)
+    sim.advance(seconds)
+    return measure(sim.read_particles(), sim.params)
+
+
+@pytest.mark.slow
+def test_the_default_plume(device):
+    still = plume(device)
+    assert still["particles"] > 3000
+    assert still["speed_p95"] <= 2.0 and still["speed_max"] <= 4.0
+    assert still["max_band_vertical_speed"] <= 1.5
+    assert all(b["mean_vertical_speed"] > 0 for b in still["bands"][:4])  # it rises
+    assert still["near_top_fraction"] <= 0.15
+    assert still["radius_ratio"] >= 1.3
+    windy = plume(device, wind_velocity=(1.0, 0.0, 0.0))
+    assert windy["mid_height_x"] - still["mid_height_x"] >= 0.2
+    assert abs(windy["mid_height_z"] - still["mid_height_z"]) < 0.15
+
+
+def test_measure_reads_a_known_column():
+    # A cone of particles: radius 0.1 m at the source growing 0.2 m a metre, rising 0.5 m/s.
+    class State:
+        pass
+
+    p = SimParams()
+    rng = np.random.default_rng(1)
+    n = 20000
+    y = rng.uniform(p.emitter_position[1], 2.9, n)
+    radius = 0.1 + 0.2 * (y - p.emitter_position[1])
+    angle = rng.uniform(0, 2 * np.pi, n)
+    r = radius * np.sqrt(rng.random(n))
+    s = State()
+    s.position = np.stack([r * np.cos(angle), y, r * np.sin(angle)], 1)
+    s.velocity = np.tile([0.0, 0.5, 0.0], (n, 1))
+    m = measure(s, p)
+    np.testing.assert_allclose(m["max_band_vertical_speed"], 0.5)
+    # A disc of radius R has rms radius R / sqrt(2).
+    np.testing.assert_allclose(m["half_width_growth"], 0.2 / np.sqrt(2), rtol=0.1)
+    assert m["radius_ratio"] > 2.5 and m["near_top_fraction"] < 0.05
