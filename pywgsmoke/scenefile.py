@@ -36,6 +36,7 @@ _LIGHT = {
     "direction": "light_direction", "color": "light_color", "intensity": "sun_intensity",
     "sun_angular_radius": "sun_angular_radius", "sun_disc_intensity": "sun_disc_intensity",
     "sky_zenith": "sky_zenith", "sky_horizon": "sky_horizon", "ambient": "ambient",
+    "fog_start": "fog_start",
 }
 _MATERIALS = {
     "ground": "ground_color", "wall": "wall_color", "sphere": "sphere_color",
@@ -97,6 +98,7 @@ HELP.update({
     "light.sky_zenith": "linear RGB",
     "light.sky_horizon": "linear RGB",
     "light.ambient": "sky light on surfaces and smoke, fraction of the sky colour",
+    "light.fog_start": "m from the camera where the ground starts fading into the horizon",
     "materials.ground": "albedo, linear RGB",
     "materials.wall": "albedo, linear RGB (the backdrop of the smoke)",
     "materials.sphere": "albedo, linear RGB",
@@ -336,6 +338,6 @@ def replace_sim(config: SceneConfig, **changes) -> SceneConfig:
     from .render.scene import Scene
 
     keep = {f.name: getattr(config.scene, f.name) for f in fields(Scene)
-            if f.name not in ("box_min", "box_max", "spheres")}
+            if f.name not in ("box_min", "box_max", "spheres", "open_top")}
     scene = Scene.from_sim_params(sim, **keep).validated()
     return dataclasses.replace(config, sim=sim, scene=scene)

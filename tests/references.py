@@ -55,7 +55,7 @@ def states() -> dict[str, RenderState]:
     default = Scene.default()
     high_sun = default.with_(light_direction=(0.35, 1.0, 0.2))
     low_sphere = default.with_(spheres=(((0.1, 0.12, 0.05), 0.12),))
-    toward_sun = OrbitCamera(yaw=245.0, pitch=-4.0, target=(0.0, 0.9, 0.0))
+    toward_sun = OrbitCamera(yaw=245.0, pitch=-4.0, target=(0.0, 0.9, 0.0), distance=3.2)
     return {
         s.name: s
         for s in (

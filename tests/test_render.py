@@ -251,7 +251,7 @@ def test_light_in_front_of_or_behind_the_camera(device, camera, front_to_back):
 
 def _cloud_eye_buffers(device, params):
     """Eye buffers of one dense cloud with the sun behind the viewer, then ahead of it."""
-    camera = OrbitCamera(target=(0.0, 0.8, 0.0), pitch=5.0)
+    camera = OrbitCamera(target=(0.0, 0.8, 0.0), pitch=5.0, distance=3.2)
     cloud = ParticleSet.cloud(device, 1500, (0.0, 0.8, 0.0), 0.25, seed=4)
     offset = np.asarray(camera.offset)
     out = []

@@ -26,10 +26,10 @@ def _finite(*values: float) -> bool:
 class OrbitCamera:
     """Orbit camera. Angles in degrees, lengths in world metres."""
 
-    target: tuple[float, float, float] = (0.0, 0.6, 0.0)
-    distance: float = 3.2
+    target: tuple[float, float, float] = (0.0, 1.4, 0.0)
+    distance: float = 6.6
     yaw: float = 30.0
-    pitch: float = 15.0
+    pitch: float = 8.0
     fov: float = 45.0  # vertical field of view, degrees
     near: float = 0.05
     far: float = 60.0

@@ -55,6 +55,7 @@ FRAME_DTYPE = np.dtype(
         ("volume_min", *_V4),
         ("volume_dims", *_V4),
         ("haze", *_V4),
+        ("fades", *_V4),
         ("spheres", "<f4", (MAX_SPHERES, 4)),
     ]
 )
@@ -262,6 +263,7 @@ class FrameState:
         _put(r["volume_min"], origin, cell)
         r["volume_dims"] = (*dims, 0.0)
         r["haze"] = (params.haze, params.haze_g, 0.0, 0.0)
+        r["fades"] = (params.top_fade if scene.open_top else 0.0, scene.fog_start, 0.0, 0.0)
         self.light_dir = glm.vec3(*scene.light_direction)
 
     def set_view(self, camera, size: tuple[int, int], light_size: int,

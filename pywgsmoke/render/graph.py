@@ -84,7 +84,8 @@ class RenderGraph:
         self.shadow_map = self._texture("shadow map", (n, n), DEPTH_FORMAT)
         self.noise_sampler = device.create_sampler(
             label="noise repeat", mag_filter="linear", min_filter="linear",
-            address_mode_u="repeat", address_mode_v="repeat", address_mode_w="repeat",
+            mipmap_filter="linear", address_mode_u="repeat", address_mode_v="repeat",
+            address_mode_w="repeat",
         )
         self.noise = noise_texture(device)
         n = params.light_buffer_size

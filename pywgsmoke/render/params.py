@@ -20,6 +20,7 @@ _RANGES: dict[str, tuple[float, float, bool]] = {
     "shadow_alpha": (0.0, 1.0, False),
     "fade_start": (0.0, 1.0, False),
     "fade_in": (0.0, 100.0, False),
+    "top_fade": (0.0, 100.0, False),
     "sprite_growth": (0.0, 20.0, False),
     "noise_erosion": (0.0, 0.95, False),
     "noise_scale": (0.05, 20.0, False),
@@ -95,7 +96,9 @@ class RenderParams:
       dissipation; 1 at emission); False ignores it.
     - ``fade_start``: age fraction (1 - lifetime_left / lifetime) where the opacity starts its
       linear fade to zero at the end of life. ``fade_in``: seconds over which a newborn
-      particle fades in (0: it appears at once).
+      particle fades in (0: it appears at once). ``top_fade``: below an open box's top
+      (``Scene.open_top``), where the simulation removes the smoke, sprites fade out over this
+      many m instead of vanishing there (0: they vanish).
     - ``shutter``: sprites are stretched along their velocity across the view (and the sun's
       view) by the distance they move in this many seconds, their opacity spread over the
       longer sprite: motion blur for moving smoke; 0 is off.
@@ -139,11 +142,12 @@ class RenderParams:
 
     slices: int = 64
     sprite_size: float = 1.7
-    sprite_alpha: float = 0.1
+    sprite_alpha: float = 0.3
     shadow_alpha: float = 0.08
     color_attenuation: tuple[float, float, float] = (0.5, 0.75, 1.0)
     fade_start: float = 0.85
     fade_in: float = 0.3
+    top_fade: float = 0.5
     sprite_growth: float = 1.5
     smooth_falloff: bool = True
     noise_erosion: float = 0.6
@@ -167,7 +171,7 @@ class RenderParams:
     eye_scale: float = 0.5
     depth_upsample: bool = True
     shafts: str = "march"
-    haze: float = 0.08
+    haze: float = 0.015
     haze_g: float = 0.55
     shaft_scale: float = 0.5
     shaft_samples: int = 48
@@ -186,7 +190,7 @@ class RenderParams:
         single fields."""
         seed = dict(
             slices=32, sprite_size=1.6, sprite_alpha=0.12, shadow_alpha=0.08,
-            color_attenuation=(0.5, 0.75, 1.0), fade_start=0.5, fade_in=0.0,
+            color_attenuation=(0.5, 0.75, 1.0), fade_start=0.5, fade_in=0.0, top_fade=0.0,
             sprite_growth=0.0, smooth_falloff=False, noise_erosion=0.0, smoke_amount=False,
             shutter=0.0, soft_particles=False, unified_extinction=False,
             per_pixel_light=False, phase_g=0.0, phase_back=0.0, scattering_octaves=1,

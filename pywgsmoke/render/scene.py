@@ -17,9 +17,9 @@ a tiled floor), for comparisons.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
-from ..sim.params import MAX_SPHERES
+from ..sim.params import MAX_SPHERES, SimParams
 
 Vec3 = tuple[float, float, float]
 
@@ -57,13 +57,11 @@ def _switch(name: str, value) -> bool:
 class Scene:
     """Box, spheres, sun and sky. ``light_direction`` points TOWARD the sun (world, any length)."""
 
-    box_min: Vec3 = (-0.6, 0.0, -0.6)
-    box_max: Vec3 = (0.6, 1.5, 0.6)
-    spheres: tuple[tuple[Vec3, float], ...] = (
-        ((-0.05, 0.5, 0.03), 0.12),
-        ((0.12, 0.95, -0.06), 0.1),
-    )
-    light_direction: Vec3 = (-0.84, 0.375, -0.39)
+    # The simulation's default box and spheres.
+    box_min: Vec3 = field(default_factory=lambda: SimParams().domain_min)
+    box_max: Vec3 = field(default_factory=lambda: SimParams().domain_max)
+    spheres: tuple[tuple[Vec3, float], ...] = field(default_factory=lambda: SimParams().spheres)
+    light_direction: Vec3 = (-0.908, 0.342, -0.243)
     light_color: Vec3 = (1.0, 0.93, 0.8)
     sun_intensity: float = 1.8
     sun_angular_radius: float = 2.0  # degrees (the real sun: 0.27; larger reads better)
@@ -71,11 +69,15 @@ class Scene:
     sky_zenith: Vec3 = (0.12, 0.26, 0.62)
     sky_horizon: Vec3 = (0.55, 0.62, 0.74)
     ambient: float = 0.35  # sky light on surfaces and smoke, fraction of the sky colour
+    fog_start: float = 10.0  # m from the camera where the ground starts fading into the horizon
     ground_color: Vec3 = (0.42, 0.40, 0.37)
     wall_color: Vec3 = (0.13, 0.14, 0.16)
     sphere_color: Vec3 = (0.75, 0.30, 0.22)
     smoke_color: Vec3 = (0.85, 0.85, 0.88)
     ground_tiles: bool = False  # 10 cm tiles on the box's floor: shadows are easy to measure
+    # The box has no lid (SimParams.open_top): the simulation removes smoke rising through
+    # the top, so the sprites fade out below it (RenderParams.top_fade) instead of vanishing.
+    open_top: bool = field(default_factory=lambda: SimParams().open_top)
 
     @classmethod
     def default(cls) -> Scene:
@@ -85,20 +87,24 @@ class Scene:
 
     @classmethod
     def seed(cls, **changes) -> Scene:
-        """The seed's scene: the sun about 38 degrees off the default camera's back axis,
-        light grey walls, a tiled floor."""
-        seed = dict(light_direction=(0.8, 0.36, 0.3), wall_color=(0.50, 0.52, 0.56),
-                    ground_tiles=True)
+        """The seed's scene: its box and spheres (SimParams.seed_model()), the sun about 38
+        degrees off its camera's back axis, light grey walls, a tiled floor."""
+        model = SimParams.seed_model()
+        seed = dict(box_min=model.domain_min, box_max=model.domain_max, spheres=model.spheres,
+                    open_top=model.open_top, fog_start=4.0, light_direction=(0.8, 0.36, 0.3),
+                    wall_color=(0.50, 0.52, 0.56), ground_tiles=True)
         return cls(**{**seed, **changes})
 
     @classmethod
     def from_sim_params(cls, params, **overrides) -> Scene:
-        """The box and spheres of a SimParams (``domain_min``, ``domain_max``, ``spheres``)."""
+        """The box and spheres of a SimParams (``domain_min``, ``domain_max``, ``spheres``,
+        ``open_top`` when it has one)."""
         spheres = tuple((tuple(c), float(r)) for c, r in params.spheres)
         return cls(
             box_min=tuple(params.domain_min),
             box_max=tuple(params.domain_max),
             spheres=spheres,
+            open_top=bool(getattr(params, "open_top", False)),
             **overrides,
         )
 
@@ -131,7 +137,8 @@ class Scene:
         norm = math.sqrt(sum(x * x for x in light))
         if not norm > 1e-12:
             raise ValueError(f"scene.light_direction={self.light_direction!r} has no direction")
-        light = tuple(x / norm for x in light)
+        if abs(norm - 1.0) > 1e-12:  # a unit vector stays as it is: a dump reads back equal
+            light = tuple(x / norm for x in light)
         return replace(
             self,
             box_min=box_min,
@@ -145,9 +152,11 @@ class Scene:
             sky_zenith=_vec3("sky_zenith", self.sky_zenith, low=0.0, high=1e4),
             sky_horizon=_vec3("sky_horizon", self.sky_horizon, low=0.0, high=1e4),
             ambient=_scalar("ambient", self.ambient, 0.0, 100.0),
+            fog_start=_scalar("fog_start", self.fog_start, 0.0, 1e4),
             ground_color=_vec3("ground_color", self.ground_color, low=0.0, high=1.0),
             wall_color=_vec3("wall_color", self.wall_color, low=0.0, high=1.0),
             sphere_color=_vec3("sphere_color", self.sphere_color, low=0.0, high=1.0),
             smoke_color=_vec3("smoke_color", self.smoke_color, low=0.0, high=1.0),
             ground_tiles=_switch("ground_tiles", self.ground_tiles),
+            open_top=_switch("open_top", self.open_top),
         )

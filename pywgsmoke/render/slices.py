@@ -25,6 +25,7 @@ from .. import gpu
 from . import fastpass
 from .graph import HDR_FORMAT, color_target
 from .lightblur import LightBlurPass
+from .noise import NOISE_SIZE
 
 SHADER = "render/slices.wgsl"
 
@@ -47,7 +48,7 @@ BLEND_LIGHT = {
 
 
 def _sprite_pipeline(device, module, vs: str, fs: str, blend: dict, octaves: int):
-    constants = {"SCATTERING_OCTAVES": octaves}
+    constants = {"SCATTERING_OCTAVES": octaves, "NOISE_TEXELS": NOISE_SIZE}
     return gpu.render_pipeline(
         device, (SHADER, vs, fs, repr(blend), octaves),
         label=f"{vs}/{fs}",

@@ -49,6 +49,8 @@ struct Frame {
     volume_min: vec4<f32>,            // xyz smoke volume origin world m, w cell size m
     volume_dims: vec4<f32>,           // xyz cells
     haze: vec4<f32>,                  // x air scattering 1/m, y its phase g
+    fades: vec4<f32>,                 // x band below an open box's top where sprites fade, m;
+                                      // y distance where the ground's aerial fog starts, m
     spheres: array<vec4<f32>, 16>,    // xyz centre world m, w radius m
 }
 

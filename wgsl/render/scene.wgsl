@@ -96,7 +96,7 @@ fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
     let ambient = ambient_light(n.y) * sky_visibility(frame, volume, linear_sampler, p + n * 0.02);
     var c = albedo(hit, p) * (direct + ambient);
     // Aerial perspective: far ground fades into the horizon.
-    let fog = 1.0 - exp(-max(hit.t - 4.0, 0.0) * 0.06);
+    let fog = 1.0 - exp(-max(hit.t - frame.fades.y, 0.0) * 0.06);
     c = mix(c, frame.sky_horizon.rgb, fog);
     return vec4<f32>(c, dot(p - frame.camera_pos.xyz, frame.camera_forward.xyz));
 }

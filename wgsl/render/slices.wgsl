@@ -29,6 +29,8 @@
 // constant, since a loop bounded by a uniform made lavapipe recompile at every draw
 // (trace.wgsl).
 override SCATTERING_OCTAVES: u32 = 1u;
+// Texels along a side of the noise tile's finest level (noise.NOISE_SIZE, set by the pass).
+override NOISE_TEXELS: f32 = 64.0;
 
 // Corners of the sprite's two triangles, in sprite units (-1..1).
 const CORNERS = array<vec2<f32>, 6>(
@@ -47,6 +49,8 @@ struct Sprite {
     @location(3) @interpolate(flat) centre: vec4<f32>,
     // xyz noise-field coordinate of the centre (tiles), w tiles per m
     @location(4) @interpolate(flat) noise_origin: vec4<f32>,
+    // the noise's mip level: noise texels per target texel across the sprite, as log2
+    @location(5) @interpolate(flat) noise_lod: f32,
 }
 
 // Vertex vi of the sprites: its particle (sorted entry vi / 6), its corner (sprite units), its
@@ -89,6 +93,17 @@ fn noise_varying(c: Corner) -> vec4<f32> {
     return vec4<f32>(noise_origin(frame, c.slot, c.particle), frame.sprite_look.w / c.radius);
 }
 
+// The noise's mip level for a sprite seen through `view_proj` on a target `height` texels
+// high: where a target texel covers several noise texels, a coarser level, so detail finer
+// than a texel is filtered away instead of aliasing into shimmer as the sprite moves.
+fn noise_lod(c: Corner, view_proj: mat4x4<f32>, up: vec3<f32>, height: f32) -> f32 {
+    let centre = view_proj * vec4<f32>(c.particle.position, 1.0);
+    let top = view_proj * vec4<f32>(c.particle.position + up * c.radius, 1.0);
+    let texels = length(top.xy / top.w - centre.xy / centre.w) * 0.5 * height;
+    let noise_texels = frame.sprite_look.w * NOISE_TEXELS;
+    return max(log2(noise_texels / max(texels, 1e-3)), 0.0);
+}
+
 // The sprite's density at a fragment (0..1): falloff, then noise erosion; fragments outside
 // the sprite discarded.
 fn sprite_density(v: Sprite) -> f32 {
@@ -99,7 +114,7 @@ fn sprite_density(v: Sprite) -> f32 {
     var density = sprite_falloff(frame, r2);
     if (frame.sprite_look.z > 0.0) {
         let at = v.noise_origin.xyz + (v.world - v.centre.xyz) * v.noise_origin.w;
-        let n = textureSampleLevel(noise, noise_sampler, at, 0.0).r;
+        let n = textureSampleLevel(noise, noise_sampler, at, v.noise_lod).r;
         density = sprite_erode(frame, density, n);
     }
     return density;
@@ -168,8 +183,10 @@ fn vs_eye(@builtin(vertex_index) vi: u32) -> Sprite {
     if (!has_flag(frame, FLAG_PER_PIXEL_LIGHT)) {
         rgb = frame.smoke_color.rgb * smoke_light(p.position);  // lit once, at the centre
     }
+    let lod = noise_lod(c, frame.view_proj, frame.camera_up.xyz, frame.eye_viewport.y);
     return Sprite(frame.view_proj * vec4<f32>(c.world, 1.0), c.corner, c.world,
-                  vec4<f32>(rgb, opacity), vec4<f32>(p.position, c.radius), noise_varying(c));
+                  vec4<f32>(rgb, opacity), vec4<f32>(p.position, c.radius), noise_varying(c),
+                  lod);
 }
 
 @fragment
@@ -199,9 +216,10 @@ fn vs_light(@builtin(vertex_index) vi: u32) -> Sprite {
         // The eye's extinction, per channel times the (near grey) tint.
         rgb = frame.extinction_tint.rgb * (frame.sprite_motion.z * c.amount);
     }
+    let lod = noise_lod(c, frame.light_view_proj, frame.light_up.xyz, frame.viewport.w);
     return Sprite(frame.light_view_proj * vec4<f32>(c.world, 1.0), c.corner, c.world,
                   vec4<f32>(rgb, depth), vec4<f32>(c.particle.position, c.radius),
-                  noise_varying(c));
+                  noise_varying(c), lod);
 }
 
 @fragment

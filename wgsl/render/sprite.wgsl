@@ -15,14 +15,19 @@ fn sprite_growth(frame: Frame, p: Particle) -> f32 {
 }
 
 // How much of a newborn particle's opacity a particle has, before its sprite's falloff: the
-// fades at both ends of life, the simulation's smoke amount, and the growth's spreading (the
-// same smoke over a larger sprite: 1 / growth^2). Off switches skip their factor, so the
-// seed's look computes exactly what the seed computed.
+// fades at both ends of life and below an open box's top (where the simulation removes it),
+// the simulation's smoke amount, and the growth's spreading (the same smoke over a larger
+// sprite: 1 / growth^2). Off switches skip their factor, so the seed's look computes exactly
+// what the seed computed.
 fn sprite_amount(frame: Frame, p: Particle, growth: f32) -> f32 {
     var amount = age_fade(frame, p);
     let fade_in = frame.sprite_look.y;
     if (fade_in > 0.0) {
         amount = amount * clamp(p.age / fade_in, 0.0, 1.0);
+    }
+    let band = frame.fades.x;
+    if (band > 0.0) {
+        amount = amount * clamp((frame.box_max.y - p.position.y) / band, 0.0, 1.0);
     }
     if (has_flag(frame, FLAG_SMOKE_AMOUNT)) {
         amount = amount * clamp(p.smoke, 0.0, 1.0);
