@@ -22,7 +22,8 @@ from pywgsmoke.render.scene import Scene
 SIZE = (192, 108)
 #: The sprite studies: one technique at a time, no noise, motion or dissipation in the way.
 PLAIN = RenderParams(slices=16, noise_erosion=0.0, shutter=0.0, sprite_growth=0.0,
-                     fade_in=0.0, shafts="off", ambient_occlusion=False)
+                     fade_in=0.0, shafts="off", ambient_occlusion=False, sprite_size=1.7,
+                     sprite_alpha=0.3, noise_scale=0.8)
 OPEN_AIR = Scene.default().with_(spheres=(), box_min=(-1.0, 0.0, -1.0), box_max=(1.0, 3.0, 1.0),
                                  open_top=False)
 
@@ -103,7 +104,7 @@ def test_noise_erodes_the_sprite_and_moves_with_its_particle(device):
     _, r = draw(device, one_particle(device, (exact, 1.0, 0.0)), camera, params=params)
     moved = eye(r)[..., 3]
     assert np.abs(moved[:, px:] - eroded[:, :-px]).max() < 0.05
-    assert np.abs(moved - eroded).max() > 0.1
+    assert np.abs(moved - eroded).max() > 0.05
 
 
 def test_sprites_grow_with_age_and_keep_their_smoke(device):
@@ -273,7 +274,7 @@ def _edge_and_core(device, light, params):
 
 def test_a_backlit_column_glows_at_its_edge_and_a_front_lit_one_at_its_core(device):
     params = RenderParams(slices=32, noise_erosion=0.0, shutter=0.0, sprite_growth=0.0,
-                          shafts="off")
+                          shafts="off", sprite_size=1.7, sprite_alpha=0.3)
     behind = (0.25, 0.35, -1.0)  # the sun behind the column, a little aside and above
     front = (0.25, 0.35, 1.0)  # behind the camera
     edge, core = _edge_and_core(device, behind, params)

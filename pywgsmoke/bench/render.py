@@ -1,11 +1,17 @@
 """Render benchmark: GPU ms per pass and the Python time to encode one frame.
 
-A fixed plume of ``--particles`` particles (``ParticleSet.column``, the emitter's shape) is drawn
-at ``--size`` with each slice count of ``--slices``. GPU times come from timestamp queries
-(``FrameTimer``; without the feature only the whole frame's wall time). The encode time is the
-Python time from ``create_command_encoder`` to ``finish()`` of one frame, uniforms included,
-no GPU wait: what a 60 FPS frame budget has to spare for it. The shadow map is drawn only when
-the scene changes; it is timed on every measured frame anyway and reported apart.
+A fixed plume of ``--particles`` particles (``ParticleSet.column``, the default emitter's
+place, as wide and tall as the default scene's plume, older higher up) is drawn at ``--size``
+with each slice count of ``--slices``, seen by the default camera in the default scene. GPU
+times come from timestamp queries (``FrameTimer``; without the feature only the whole frame's
+wall time). The encode time is the Python time from ``create_command_encoder`` to ``finish()``
+of one frame, uniforms included, no GPU wait: what a 60 FPS frame budget has to spare for it.
+The shadow map is drawn only when the scene changes; it is timed on every measured frame
+anyway and reported apart.
+
+``--seed-look`` times the seed's renderer (``RenderParams.seed_look()``); ``--set`` changes
+fields (``--set shafts=off,light_blur=2``); ``--techniques`` times the default and then each
+technique switched off on its own, with the GPU time it saves.
 """
 
 from __future__ import annotations
@@ -34,6 +40,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--eye-scale", type=float, default=None,
         help="eye buffer size as a fraction of the output (RenderParams.eye_scale)",
     )
+    parser.add_argument("--seed-look", action="store_true",
+                        help="time the seed's renderer (RenderParams.seed_look())")
+    parser.add_argument("--set", default="", metavar="KEY=VALUE,...",
+                        help="RenderParams fields to change, e.g. shafts=off,light_blur=2")
+    parser.add_argument("--techniques", action="store_true",
+                        help="time the default, then each technique off on its own")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
 
 
@@ -64,19 +76,52 @@ def _parse(args) -> tuple[int, tuple[int, int], list[int], int]:
     return args.particles, (width, height), slices, args.frames
 
 
+#: What --techniques switches off, one at a time: RenderParams field -> its "off" value.
+TECHNIQUES = {
+    "smooth_falloff": False, "noise_erosion": 0.0, "sprite_growth": 0.0, "fade_in": 0.0,
+    "top_fade": 0.0, "smoke_amount": False, "shutter": 0.0, "soft_particles": False,
+    "unified_extinction": False, "per_pixel_light": False, "phase_g": 0.0,
+    "scattering_octaves": 1, "ambient_occlusion": False, "depth_upsample": False,
+    "shafts": "off", "tone_map": "aces",
+}
+
+
+def parse_set(text: str) -> dict:
+    """``key=value,...`` as RenderParams changes (numbers, true/false, or strings)."""
+    import ast
+
+    changes = {}
+    for item in filter(None, (t.strip() for t in str(text).split(","))):
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"--set {item!r}: use KEY=VALUE")
+        low = value.strip().lower()
+        if low in ("true", "false"):
+            changes[key.strip()] = low == "true"
+            continue
+        try:
+            changes[key.strip()] = ast.literal_eval(value.strip())
+        except (ValueError, SyntaxError):
+            changes[key.strip()] = value.strip()
+    return changes
+
+
 def measure(device, particles: int, size, slices: int, frames: int,
-            fast_encode: bool = True, eye_scale: float | None = None) -> dict:
-    """One setting: {'gpu_ms': {pass: median ms}, 'gpu_total_ms', 'encode_ms', ...}."""
+            fast_encode: bool = True, eye_scale: float | None = None,
+            params=None) -> dict:
+    """One setting: {'gpu_ms': {pass: median ms}, 'gpu_total_ms', 'encode_ms', ...}.
+    ``params``: the RenderParams (default: the defaults), ``slices`` and ``eye_scale``
+    applied on top."""
     from .. import gpu
     from ..render import FrameTimer, ParticleSet, Renderer, RenderParams
     from ..render.camera import OrbitCamera
     from ..render.graph import OUTPUT_FORMAT
 
-    params = RenderParams(slices=slices)
+    params = (params or RenderParams()).with_(slices=slices)
     if eye_scale is not None:
         params = params.with_(eye_scale=eye_scale)
     renderer = Renderer(device, size, None, params, fast_encode=fast_encode)
-    source = ParticleSet.column(device, particles, (0.0, 0.1, 0.0), 0.12, 1.2,
+    source = ParticleSet.column(device, particles, (0.0, 0.1, 0.0), 0.3, 2.4, lifetime=16.0,
                                 capacity=max(particles, 1))
     camera = OrbitCamera()
     view = renderer.graph.output[1]
@@ -115,14 +160,52 @@ def measure(device, particles: int, size, slices: int, frames: int,
     }
 
 
+def _base_params(args):
+    from ..render import RenderParams
+
+    base = RenderParams.seed_look() if getattr(args, "seed_look", False) else RenderParams()
+    changes = parse_set(getattr(args, "set", ""))
+    try:
+        return base.with_(**changes)
+    except TypeError as exc:
+        raise ValueError(f"--set: {exc}") from None
+
+
+def techniques(device, particles, size, slices, frames, fast, eye_scale, base) -> list[dict]:
+    """The default, then each technique of TECHNIQUES off on its own: GPU total per frame."""
+    rows = [("(all on)", measure(device, particles, size, slices, frames, fast, eye_scale,
+                                 base))]
+    for name, off in TECHNIQUES.items():
+        rows.append((f"{name}={off}", measure(device, particles, size, slices, frames, fast,
+                                              eye_scale, base.with_(**{name: off}))))
+    return [{"setting": label, "gpu_total_ms": r["gpu_total_ms"], "encode_ms": r["encode_ms"],
+             "gpu_ms": r["gpu_ms"]} for label, r in rows]
+
+
 def main(args) -> int:
     from .. import gpu
 
     particles, size, slice_counts, frames = _parse(args)
+    base = _base_params(args)
     device = gpu.get_device()
     adapter = gpu.describe_adapter(gpu.choose_adapter())
     fast = not getattr(args, "public_api", False)
-    results = [measure(device, particles, size, s, frames, fast, args.eye_scale)
+    if getattr(args, "techniques", False):
+        rows = techniques(device, particles, size, slice_counts[0], frames, fast,
+                          args.eye_scale, base)
+        if args.json:
+            print(json.dumps({"adapter": adapter, "techniques": rows}, indent=2))
+            return 0
+        print(f"adapter: {adapter}")
+        print(f"{particles} particles, {size[0]}x{size[1]}, {slice_counts[0]} slices, GPU ms "
+              f"per frame (median of {frames}), each technique off on its own:")
+        full = rows[0]["gpu_total_ms"]
+        for row in rows:
+            saved = full - row["gpu_total_ms"]
+            note = "" if row is rows[0] else f"  ({saved:+.1f} ms saved)"
+            print(f"  {row['setting']:28s} {row['gpu_total_ms']:9.1f}{note}")
+        return 0
+    results = [measure(device, particles, size, s, frames, fast, args.eye_scale, base)
                for s in slice_counts]
     if args.json:
         print(json.dumps({"adapter": adapter, "results": results}, indent=2))

@@ -141,17 +141,17 @@ class RenderParams:
     """
 
     slices: int = 64
-    sprite_size: float = 1.7
-    sprite_alpha: float = 0.3
+    sprite_size: float = 2.6
+    sprite_alpha: float = 0.15
     shadow_alpha: float = 0.08
     color_attenuation: tuple[float, float, float] = (0.5, 0.75, 1.0)
     fade_start: float = 0.85
     fade_in: float = 0.3
     top_fade: float = 0.5
-    sprite_growth: float = 1.5
+    sprite_growth: float = 1.2
     smooth_falloff: bool = True
-    noise_erosion: float = 0.6
-    noise_scale: float = 0.8
+    noise_erosion: float = 0.75
+    noise_scale: float = 0.5
     noise_speed: float = 0.1
     smoke_amount: bool = True
     shutter: float = 1.0 / 60.0

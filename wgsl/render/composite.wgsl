@@ -34,39 +34,45 @@ fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
 // changes by about 1 % from one eye-buffer texel to the next.
 const DEPTH_SIGMA: f32 = 0.04;
 
-// The eye buffer and the in-scattering at output pixel `texel` (uv), full-size view depth z:
-// the four eye-buffer texels of the bilinear footprint, each weighted by how well its scene
-// depth matches z. Where none matches (a sub-texel sliver), the nearest in depth alone.
+// The eye buffer and the in-scattering at output pixel uv, full-size view depth z: the four
+// eye-buffer texels of the bilinear footprint, each weighted by how well its scene depth
+// matches z. Where none matches (a sliver of a surface thinner than an eye-buffer texel), the
+// texel of the 4 x 4 around it nearest in depth alone: the footprint's texels would show the
+// smoke behind the sliver over it, in steps that follow the eye buffer's grid.
 fn upsampled(uv: vec2<f32>, z: f32) -> array<vec4<f32>, 2> {
     let size = vec2<i32>(textureDimensions(eye_buffer));
     let coord = uv * vec2<f32>(size) - 0.5;
     let base = vec2<i32>(floor(coord));
     let f = coord - floor(coord);
+    let tolerance = DEPTH_SIGMA * z + 0.005;
     var smoke = vec4<f32>(0.0);
     var air = vec4<f32>(0.0);
     var total = 0.0;
-    var nearest = vec2<i32>(0);
-    var nearest_dz = 1e30;
     for (var k = 0; k < 4; k = k + 1) {
         let o = vec2<i32>(k & 1, k >> 1);
         let texel = clamp(base + o, vec2<i32>(0), size - 1);
         let bilinear = select(1.0 - f.x, f.x, o.x == 1) * select(1.0 - f.y, f.y, o.y == 1);
-        let zk = linear_depth(frame, textureLoad(scene_depth, texel, 0));
-        let dz = abs(zk - z) / (DEPTH_SIGMA * z + 0.005);
+        let dz = (linear_depth(frame, textureLoad(scene_depth, texel, 0)) - z) / tolerance;
         let w = bilinear * exp(-dz * dz);
         smoke = smoke + w * textureLoad(eye_buffer, texel, 0);
         air = air + w * textureLoad(inscatter, texel, 0);
         total = total + w;
+    }
+    if (total >= 1e-3) {
+        return array<vec4<f32>, 2>(smoke / total, air / total);
+    }
+    var nearest = clamp(base, vec2<i32>(0), size - 1);
+    var nearest_dz = 1e30;
+    for (var k = 0; k < 16; k = k + 1) {
+        let texel = clamp(base + vec2<i32>(k & 3, k >> 2) - 1, vec2<i32>(0), size - 1);
+        let dz = abs(linear_depth(frame, textureLoad(scene_depth, texel, 0)) - z);
         if (dz < nearest_dz) {
             nearest_dz = dz;
             nearest = texel;
         }
     }
-    if (total < 1e-3) {
-        return array<vec4<f32>, 2>(textureLoad(eye_buffer, nearest, 0),
-                                   textureLoad(inscatter, nearest, 0));
-    }
-    return array<vec4<f32>, 2>(smoke / total, air / total);
+    return array<vec4<f32>, 2>(textureLoad(eye_buffer, nearest, 0),
+                               textureLoad(inscatter, nearest, 0));
 }
 
 @fragment
