@@ -1,4 +1,4 @@
-"""Bitonic sort of u32 key/value pairs on the GPU, for any length, in place (SPEC section 6).
+"""Bitonic sort of u32 key/value pairs on the GPU, for any length, in place (the report's sort).
 
 Three kernels of ``wgsl/sort.wgsl`` do the work: ``sort_particle_local`` sorts 512-element
 blocks in workgroup memory, ``sort_particle`` does 1 to 4 steps of a longer stage with the

@@ -1,6 +1,7 @@
-"""wgsl/group_range.wgsl in numpy: the sorted ranges the density groups are cut from.
+"""wgsl/sim/grid/groups.wgsl in numpy: the sorted ranges the density groups are cut from.
 
-The GPU forms the density groups in grid_order_copy (wgsl/grid.wgsl); this twin serves
+The GPU forms the density groups in grid_order_copy (wgsl/sim/grid/order_copy.wgsl); this
+twin serves
 ``tools/ceiling.py``, which replays the density passes' searches to count their work, and the
 tests, which check the GPU's group lists against it.
 """

@@ -10,8 +10,8 @@ evaluate (numpy replays their searches): the density passes test every candidate
 rows against the group's lanes (eight, two vec4, or four for a group of up to four; counted
 whether a lane holds a particle or not, the useful share printed too), the force pass every
 listed neighbour pair and integrates each particle, at FLOPS_DENSITY / FLOPS_FORCE flops a
-pair and FLOPS_INTEGRATE a particle (counted from wgsl/sph_density.wgsl, wgsl/sph.wgsl and
-wgsl/integrate.wgsl below).
+pair and FLOPS_INTEGRATE a particle (counted from wgsl/sim/sph/lanes/density.wgsl,
+lanes/force.wgsl and wgsl/sim/integrate.wgsl below).
 
     .venv/bin/python tools/ceiling.py [--particles 50000] [--json]
 """
@@ -26,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-# Flops per visited pair, counted from the inner loops of wgsl/sph_density.wgsl and sph.wgsl
+# Flops per visited pair, counted from the inner loops of wgsl/sim/sph/lanes/density.wgsl and
+# force.wgsl
 # (add, mul, fma = 2, compare/select/max = 1, sqrt and division = 1 each):
 #   density, per lane: d = pi - pj (3), r2 (5), h2 - r2 (1), max (1), cube (2), accumulate (1)
 FLOPS_DENSITY = 13
@@ -163,7 +164,8 @@ def _grid(pos: np.ndarray, params):
 
 
 def _row_ranges(lo3, hi3, cells, params, starts, dy, dz):
-    """sph_search.wgsl's row_range for boxes [lo3, hi3] in cells `cells`, row offset (dy, dz)."""
+    """sim/sph/search.wgsl's row_range for boxes [lo3, hi3] in cells `cells`, row offset
+    (dy, dz)."""
     h, cs = params.smoothing_radius, params.cell_size
     lo = np.asarray(params.domain_min)
     dims = np.asarray(params.grid_dims)

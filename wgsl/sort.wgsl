@@ -1,4 +1,4 @@
-// Bitonic sort of u32 key/value pairs, ascending by key, in place (SPEC section 6; Peters,
+// Bitonic sort of u32 key/value pairs, ascending by key, in place (the report's sort; Peters,
 // Schulz-Hildebrandt & Luttenberger 2010). The dispatch plan is made on the CPU by
 // pywgsmoke/sort.py, which also holds the twin of step_workgroups() below.
 //

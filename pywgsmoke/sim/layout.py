@@ -1,6 +1,6 @@
 """The GPU buffers of the simulation as numpy dtypes, defined once.
 
-Each dtype mirrors a WGSL struct of ``wgsl/common.wgsl``; ``tests/test_layout.py`` parses the
+Each dtype mirrors a WGSL struct of ``wgsl/sim/common.wgsl``; ``tests/test_layout.py`` parses the
 WGSL and checks sizes and offsets against these dtypes with WGSL's alignment rules
 (:func:`wgsl_struct_layout`).
 
@@ -41,7 +41,7 @@ PARTICLE_DTYPE = np.dtype(
 )
 assert PARTICLE_DTYPE.itemsize == 64
 
-# ParticlePoolSorted's record (SortedParticle in wgsl/particle.wgsl): a particle in grid order
+# ParticlePoolSorted's record (SortedParticle in wgsl/sim/particle.wgsl): a particle in grid order
 # as the SPH passes use it; its force and lifetime stay in ParticlePool.
 SORTED_DTYPE = np.dtype(
     [
@@ -137,16 +137,16 @@ SIM_UNIFORMS_DTYPE = np.dtype(
     ]
 )
 
-#: The neighbour list (sph_search.wgsl), kept per density group in LIST_SLOTS vec4 of u32 a
-#: particle from the group's first sorted index f on: a group of two to four has up to
+#: The neighbour list (wgsl/sim/sph/lanes/search.wgsl), kept per density group in LIST_SLOTS vec4
+#: of u32 a particle from the group's first sorted index f on: a group of two to four has up to
 #: NEIGHBOUR_ENTRIES slots (the last a spare, so one fewer windows fit), each a window of
 #: LIST_WINDOW candidates: (first sorted index, lane 0 | lane 1 << 16, first, lane 2 | lane 3 <<
 #: 16), one neighbour bit per candidate and lane; a group of five to eight has up to
-#: EIGHT_LANE_ENTRIES slots of two such vec4 (lanes 0-3, then 4-7); a particle alone in its
-#: group has up to NEIGHBOUR_ENTRIES entries (first, bits), two to a vec4. Per sorted particle
-#: its reference into the list, a vec2 of u32 (buffer "list_refs"): (LIST_SLOTS * f, count |
-#: lane << 8 | alone << 11 | eight lanes << 12 | slots << 16), LIST_OVERFLOW in the second when
-#: the list did not fit and the force pass searches the grid.
+#: EIGHT_LANE_ENTRIES slots of two such vec4 (lanes 0-3, then 4-7); a particle alone in its group
+#: has up to NEIGHBOUR_ENTRIES entries (first, bits), two to a vec4. Per sorted particle its
+#: reference into the list, a vec2 of u32 (buffer "list_refs"): (LIST_SLOTS * f, count | lane << 8
+#: | alone << 11 | eight lanes << 12 | slots << 16), LIST_OVERFLOW in the second when the list did
+#: not fit and the force pass searches the grid.
 NEIGHBOUR_ENTRIES = 12
 LIST_WINDOW = 16
 #: Slots of a group of more than four particles: two vec4 each, lanes 0-3 then 4-7.
@@ -154,7 +154,7 @@ EIGHT_LANE_ENTRIES = 15
 LIST_SLOTS = 6
 LIST_OVERFLOW = 0xFFFFFFFF
 #: Particles in one vec4 of a density group's lanes (GROUP_SIZE in common.wgsl); a group has
-#: two, up to eight particles of a cell or of a pair of x-neighbour cells (group_range.wgsl).
+#: two, up to eight particles of a cell or of a pair of x-neighbour cells (sim/grid/groups.wgsl).
 GROUP_SIZE = 4
 
 #: A sphere obstacle on the GPU: centre xyz (world m) and radius (m) in one vec4.

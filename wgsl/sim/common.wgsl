@@ -16,10 +16,10 @@ struct Counters {
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
     high_water: atomic<u32>,  // slots [0, high_water) are all ever handed out since the reset
     // The lists of this step (zeroed together at its start):
-    groups: atomic<u32>,      // density groups of more than GROUP_SIZE (grid.wgsl)
-    dense_groups: atomic<u32>,  // groups whose list did not fit (sph_density.wgsl)
-    wide_groups: atomic<u32>, // wide density groups (grid.wgsl)
-    four_groups: atomic<u32>, // density groups of at most GROUP_SIZE (grid.wgsl)
+    groups: atomic<u32>,      // density groups of more than GROUP_SIZE (order_copy.wgsl)
+    dense_groups: atomic<u32>,  // groups whose list did not fit (lanes/density.wgsl)
+    wide_groups: atomic<u32>, // wide density groups (order_copy.wgsl)
+    four_groups: atomic<u32>, // density groups of at most GROUP_SIZE (order_copy.wgsl)
 }
 
 // Indirect dispatch arguments over the particles inside the grid, written on the GPU after
@@ -91,7 +91,7 @@ struct SimUniforms {
     _pad5: f32,
 }
 
-// Per-simulation switches, fixed when pywgsmoke/sim.py makes the pipelines (it remakes them
+// Per-simulation switches, fixed when pywgsmoke/sim/simulation.py makes the pipelines (it remakes them
 // when the parameters change). As pipeline constants they cost nothing at run time; read from
 // the uniform buffer, a branch on them made lavapipe (Mesa 22) recompile the shader with the
 // value inlined each time the pipeline was bound: 0.7-2 ms a dispatch for the big passes.
@@ -100,10 +100,10 @@ override CLAMP_PRESSURE: bool = true;   // p = max(k (rho - rho0), 0)
 override NEIGHBOUR_LIST: bool = true;   // the density pass lists neighbours for the force pass
 override SPHERE_COUNT: u32 = 0u;        // sphere obstacles in use (at most MAX_SPHERES)
 // Cells of at least this many particles are searched in wide groups of 2 GROUP_SIZE
-// (sph_density.wgsl): that dense, their lists would not fit. (Simulation.wide_cell; a test
+// (sim/sph/lanes/density.wgsl): that dense, their lists would not fit. (SimParams.wide_cell; a test
 // turns it off to compare.)
 override WIDE_CELL: u32 = 10u;
-// The density pipeline for groups of at most GROUP_SIZE particles (sph_density.wgsl): one vec4
+// The density pipeline for groups of at most GROUP_SIZE particles (lanes/density.wgsl): one vec4
 // of lanes, the second vec4's arithmetic and list stores compiled out.
 override FOUR_LANES: bool = false;
 // The extensions beyond the seed's model that cost work per particle (SimParams): the air's
@@ -120,10 +120,10 @@ const INVALID: u32 = 0xffffffffu;
 const MAX_SPHERES: u32 = 16u;
 
 // Particles of one cell that the density pass handles together, one per vec4 lane
-// (pywgsmoke.layout.GROUP_SIZE; sph.wgsl explains why).
+// (pywgsmoke.sim.layout.GROUP_SIZE; lanes/force.wgsl explains why).
 const GROUP_SIZE: u32 = 4u;
 
-// Invocations per workgroup of the simulation kernels (pywgsmoke.layout.SIM_WORKGROUP).
+// Invocations per workgroup of the simulation kernels (pywgsmoke.sim.layout.SIM_WORKGROUP).
 const SIM_WORKGROUP: u32 = 64u;
 // Dispatches wider than 65535 workgroups fold into y (WebGPU's per-dimension limit).
 const MAX_GROUPS_X: u32 = 65535u;
@@ -152,7 +152,7 @@ fn linear_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {
     return gid.x + gid.y * nwg.x * SIM_WORKGROUP;
 }
 
-// Kernels in 3D (SPEC section 2), zero outside the support h. Pure functions of their
+// Kernels in 3D (Müller et al. 2003), zero outside the support h. Pure functions of their
 // arguments; `coef` is the normalisation precomputed on the CPU in float64.
 fn w_poly6(r2: f32, h2: f32, coef: f32) -> f32 {
     let d = max(h2 - r2, 0.0);

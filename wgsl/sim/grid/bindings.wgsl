@@ -1,5 +1,5 @@
-// The buffers both grid builds (grid.wgsl: the seed's bitonic path; grid_counting.wgsl) write,
-// at the binding numbers every simulation shader uses (pywgsmoke/sim.py).
+// The buffers both grid builds (bitonic.wgsl: the seed's; counting.wgsl) write,
+// at the binding numbers of pywgsmoke/sim/bindings.py.
 #include "sim/common.wgsl"
 #include "sim/release.wgsl"
 

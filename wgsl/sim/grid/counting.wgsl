@@ -2,7 +2,7 @@
 // find_start) that the numbers favour (docs/benchmarks.md): an atomic count per cell that also
 // hands each particle its rank inside the cell, an exclusive prefix sum over the cells
 // (scan.wgsl), then a scatter to start + rank. The rest (ordering within cells, the
-// StartIndexList, the copy into ParticlePoolSorted) is grid.wgsl's, shared with the bitonic
+// StartIndexList, the copy into ParticlePoolSorted) is order_copy.wgsl's, shared with the bitonic
 // build. O(n + cells) instead of O(n log^2 n).
 #include "sim/grid/bindings.wgsl"
 
@@ -10,7 +10,7 @@
 // Per ParticlePool slot: its cell (INVALID when not in the grid) and its rank inside the cell,
 // one vec2 (one store and one load instead of two of each).
 @group(0) @binding(13) var<storage, read_write> slot_cell: array<vec2<u32>>;
-// The GridList values in the order the atomics ran (grid.wgsl: grid_order_copy orders each
+// The GridList values in the order the atomics ran (order_copy.wgsl: grid_order_copy orders each
 // cell from these).
 @group(0) @binding(14) var<storage, read_write> unordered: array<u32>;
 

@@ -1,6 +1,6 @@
-// The sorted range a density group is cut from (grid.wgsl: grid_order_copy), given a cell
+// The sorted range a density group is cut from (sim/grid/order_copy.wgsl: grid_order_copy), given a cell
 // index and its range (starts[key], starts[key + 1]): a cell of WIDE_CELL or more particles
-// alone (its wide groups, sph_density.wgsl); otherwise the cell and its x-neighbour, the pair
+// alone (its wide groups, sim/sph/lanes/density.wgsl); otherwise the cell and its x-neighbour, the pair
 // (2m, 2m + 1) of its row, when that one is not so full either: groups of up to 2 GROUP_SIZE
 // over both cells, whose box spans two cells but whose every candidate load serves twice the
 // lanes; else the cell alone. The including file declares `u` and `starts` (the

@@ -31,11 +31,11 @@
 // is the number of smaller slots there (cells hold a few particles; no branch depends on the
 // data, which llvmpipe would pay per SIMD lane).
 //
-// The same pass lists the density groups: each group range (group_range.wgsl: a cell, or a
+// The same pass lists the density groups: each group range (groups.wgsl: a cell, or a
 // pair of x-neighbour cells) cut into runs of 2 GROUP_SIZE from its start (the last run may be
 // shorter), so every particle is in exactly one; the runs of a cell of WIDE_CELL or more
 // particles (the wide groups) in a list of their own, the other groups by size: one vec4 of
-// lanes or two (sph_density.wgsl: a pipeline for each).
+// lanes or two (sim/sph/lanes/density.wgsl: a pipeline for each).
 // The list's order follows the atomics, which changes no result (each group's depend on its
 // particles only) but matters for speed: invocations next to each other in the sorted order
 // append next to each other, so the density pass's neighbouring invocations search

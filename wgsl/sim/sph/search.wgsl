@@ -12,7 +12,7 @@
 // The sorted range of the particles in row (y, z) of the grid that can lie within h of a
 // point of the box [lo3, hi3] (world m): empty when the row's y-z extent is h or more away,
 // otherwise only the cells the box grown by h cuts in x. StartIndexList is dense (see
-// grid.wgsl), so the cells x0..x1 are the range starts[x0] .. starts[x1 + 1]. For a box that is
+// sim/grid/bindings.wgsl), so the cells x0..x1 are the range starts[x0] .. starts[x1 + 1]. For a box that is
 // a point this is exactly the search of one particle; a bigger box gives a superset, in the
 // same order.
 fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {

@@ -1,29 +1,29 @@
 // Stages 5 and 6 of the seed, simulate_particle_density (eq. 2) and
 // simulate_particle_pressure (eq. 6), in one pass over ParticlePoolSorted (grid order, for
-// memory locality) in the density groups of grid.wgsl: a particle's pressure depends on its
+// memory locality) in the density groups of sim/grid/order_copy.wgsl: a particle's pressure depends on its
 // own density only, so it is written with it (a pass of its own cost 0.5 ms at 50k on
 // llvmpipe for two stores a particle). The pass also writes the neighbour list that the force
-// pass reads (sph_search.wgsl).
+// pass reads (lanes/search.wgsl).
 #include "sim/sph/lanes/search.wgsl"
 
 // ParticlePoolSorted. The candidate loop reads only `position`, a vec3 (on llvmpipe a load
 // costs a bounds check per component and SIMD lane, used or not); the pass writes `density`
 // and `pressure` of its own particles, which no invocation reads here.
 @group(0) @binding(2) var<storage, read_write> sorted: array<SortedParticle>;
-// Per sorted particle, its reference into the neighbour list (sph_search.wgsl).
+// Per sorted particle, its reference into the neighbour list (lanes/search.wgsl).
 @group(0) @binding(18) var<storage, read_write> list_refs: array<vec2<u32>>;
 @group(0) @binding(17) var<storage, read_write> neighbours: array<vec4<u32>>;
-// The density groups (grid.wgsl: grid_order_copy): the sorted index of each group's first
+// The density groups (sim/grid/order_copy.wgsl: grid_order_copy): the sorted index of each group's first
 // particle, in three lists; group_args.count of them in the list of this pipeline's kind
 // (FOUR_LANES: the groups of at most GROUP_SIZE, from u.capacity - 1 down; else the bigger
 // ones, from 0 up).
 @group(0) @binding(19) var<storage, read> groups: array<u32>;
 @group(0) @binding(20) var<storage, read> group_args: DispatchArgs;
 // The groups whose list does not fit, by their first sorted index, Counters.dense_groups of
-// them: the force pass searches the grid for those (sph.wgsl: simulate_particle_groups).
+// them: the force pass searches the grid for those (lanes/force.wgsl: simulate_particle_groups).
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read_write> dense_groups: array<u32>;
-// The wide groups (grid.wgsl), from u.capacity on in `groups`, wide_args.count of them.
+// The wide groups (order_copy.wgsl), from u.capacity on in `groups`, wide_args.count of them.
 @group(0) @binding(23) var<storage, read> wide_args: DispatchArgs;
 
 // What candidate q (world m) adds to the density sums of four lanes at (px, py, pz): (h^2 -
@@ -112,7 +112,7 @@ fn lane_bits(ids: vec4<u32>, valid: vec4<bool>, first: u32, bits: vec4<u32>) -> 
 }
 
 // Density (eq. 2) for a group of up to 2 GROUP_SIZE particles of a cell or of a pair of cells
-// (sph_search.wgsl: group_range), as two vec4 of lanes: every candidate position is loaded once
+// (sim/grid/groups.wgsl: group_range), as two vec4 of lanes: every candidate position is loaded once
 // for the eight, which is what the neighbour search costs (on llvmpipe a load of another
 // invocation's data is a loop over the SIMD lanes: groups of four of one cell took a third
 // more time). The rows searched cover the group's bounding box grown by h, a superset of each
@@ -136,7 +136,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     let p0 = sorted[first].position;
     let c = cell_coords(p0);
-    // More than four: the list's eight-lane slots (sph_search.wgsl). grid_order_copy sorted
+    // More than four: the list's eight-lane slots (lanes/search.wgsl). grid_order_copy sorted
     // the groups by the same test as group_lanes' `eight`; as a constant, it compiles out
     // what the other kind needs.
     let lanes = group_lanes(first, cell_index(c));
@@ -152,7 +152,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
     let listed = NEIGHBOUR_LIST;
     // Without a list a row needs no windows: one window longer than any row.
     let width = select(0x40000000u, LIST_WINDOW, listed);
-    // The list's room: LIST_SLOTS a particle, from the group's first (sph_search.wgsl).
+    // The list's room: LIST_SLOTS a particle, from the group's first (lanes/search.wgsl).
     let base = LIST_SLOTS * first;
     let single = !valid.y;
     let entries = select(NEIGHBOUR_ENTRIES, EIGHT_LANE_ENTRIES, eight);
@@ -245,7 +245,7 @@ fn simulate_particle_density(@builtin(global_invocation_id) gid: vec3<u32>,
 // group's box is most of the cell either way, so eight lanes search hardly more than four:
 // on llvmpipe the pass took a third less time for the same densities in a dense box). Such a
 // cell is too dense for the neighbour list, so none is written: the group goes straight to
-// the force pass's grid search as a pair of groups (sph.wgsl). The same sums, to the bit, as
+// the force pass's grid search as a pair of groups (lanes/force.wgsl). The same sums, to the bit, as
 // the narrow pass gives (the rows of the box of eight are a superset, in the same order).
 @compute @workgroup_size(SIM_WORKGROUP)
 fn simulate_particle_density_wide(@builtin(global_invocation_id) gid: vec3<u32>,

@@ -1,17 +1,17 @@
 // Stages 7 and 8 of the seed over ParticlePoolSorted (grid order), in one pass: the force
 // (simulate_particle_force, eqs. 5 and 8) over the neighbour list of the density pass
-// (sph_density.wgsl, which also does stage 6, the pressure) or, where it did not fit, the grid
+// (lanes/density.wgsl, which also does stage 6, the pressure) or, where it did not fit, the grid
 // search; then, as soon as a particle's force is summed, its integration and the copy back to
 // ParticlePool (simulate_particle, integrate.wgsl).
 #include "sim/sph/lanes/search.wgsl"
 #include "sim/sph/pairs.wgsl"
 
 @group(0) @binding(8) var<storage, read> args: DispatchArgs;
-@group(0) @binding(18) var<storage, read> list_refs: array<vec2<u32>>;  // sph_density.wgsl
-// The neighbour list (sph_search.wgsl) in vec2: a group's slot as (first, lanes 0 and 1),
+@group(0) @binding(18) var<storage, read> list_refs: array<vec2<u32>>;  // lanes/density.wgsl
+// The neighbour list (lanes/search.wgsl) in vec2: a group's slot as (first, lanes 0 and 1),
 // (first, lanes 2 and 3); a particle alone's entries as (first, bits).
 @group(0) @binding(17) var<storage, read> neighbours: array<vec2<u32>>;
-// The density groups whose list did not fit (sph_density.wgsl), by their first sorted index,
+// The density groups whose list did not fit (lanes/density.wgsl), by their first sorted index,
 // and the indirect dispatch over them (dense_args.count groups).
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 @group(0) @binding(25) var<storage, read> dense_groups: array<u32>;
