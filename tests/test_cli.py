@@ -35,7 +35,7 @@ def test_info_memory_reports_bytes_per_particle_and_cell(device):
     assert report["total"] == sum(report["buffers"].values())
     assert 150 < report["per_particle"] < 256
     assert 0 < report["per_cell"] <= 16
-    # Issue 6: a million particles in the default box within 256 MB.
+    # A million particles in the default box fit in 256 MB of GPU memory.
     assert report["per_particle"] * 1_000_000 + report["per_cell"] * report["cells"] < 256e6
     r = run_cli("info", "--memory", "4000")
     assert r.returncode == 0, r.stderr

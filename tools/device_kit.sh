@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
-# tools/gpu_bench.sh on a borrowed GPU machine that cannot reach a package index (this
-# workplace's `device` tool: Python 3.12 with numpy, imageio and pillow, no wgpu, maybe no
-# Vulkan loader). Two halves:
+# tools/gpu_bench.sh on a borrowed GPU machine that cannot reach a package index (Python 3.12
+# with numpy, imageio and pillow, no wgpu, maybe no Vulkan loader). Two halves:
 #
 #   bash tools/device_kit.sh fetch    # here, with network: wheels into .whl/, the Vulkan
 #                                     # loader's .deb into .gl/ (both git-ignored, ~17 MB)
