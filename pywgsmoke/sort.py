@@ -239,13 +239,10 @@ def _layout_entry(binding: int, kind: str, dynamic: bool = False) -> dict:
     }
 
 
-_layout_cache: dict[int, tuple] = {}
-
-
 def _layouts(device) -> tuple:
     """(sort bind group layout, prepare bind group layout, their pipeline layouts), per device."""
-    cached = _layout_cache.get(id(device))
-    if cached is None or cached[0] is not device:
+
+    def make():
         sort_bgl = device.create_bind_group_layout(
             label="sort",
             entries=[
@@ -265,15 +262,14 @@ def _layouts(device) -> tuple:
                 _layout_entry(8, "uniform"),
             ],
         )
-        cached = (
-            device,
+        return (
             sort_bgl,
             prep_bgl,
             device.create_pipeline_layout(bind_group_layouts=[sort_bgl]),
             device.create_pipeline_layout(bind_group_layouts=[prep_bgl]),
         )
-        _layout_cache[id(device)] = cached
-    return cached[1:]
+
+    return gpu.cached(device, ("sort layouts",), make)
 
 
 def _pipeline(device, entry: str, layout, constants: dict | None = None):
