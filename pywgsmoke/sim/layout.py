@@ -14,7 +14,9 @@ Buffers (all sized for ``capacity`` particles unless noted):
 - SortList: two u32 arrays for drawing (key = mapped half-vector depth, value = slot) with
   their counter; the renderer owns them (``pywgsmoke/render/sorting.py``), since the
   simulation knows nothing of drawing.
-- StartIndexList: per grid cell a (start, end) pair of GridList indices, end exclusive.
+- StartIndexList: num_cells + 1 u32, where each cell starts in the sorted GridList (dense: an
+  empty cell starts where the next one does; the last entry is the count), so cell c holds
+  GridList[starts[c] .. starts[c + 1]).
 """
 
 from __future__ import annotations
