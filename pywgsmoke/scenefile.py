@@ -104,7 +104,8 @@ def _section_map() -> dict[str, dict[str, tuple[str, str]]]:
     from .render.camera import OrbitCamera
     from .render.params import RenderParams
 
-    taken = set(_EMITTER.values()) | set(_WIND.values()) | set(_TURBULENCE.values()) | {"spheres"}
+    taken = (set(_EMITTER.values()) | set(_WIND.values()) | set(_TURBULENCE.values())
+             | {"spheres", "emitters"})
     sections = {
         "simulation": {f.name: ("sim", f.name) for f in fields(SimParams) if f.name not in taken},
         "emitter": {k: ("sim", v) for k, v in _EMITTER.items()},
@@ -184,16 +185,65 @@ def _spheres(items, source: str) -> tuple:
     return tuple(out)
 
 
+#: The keys of an [[emitters]] table: Emitter's fields, with the same names.
+EMITTER_KEYS = {
+    "shape": '"disc", "sphere" or "box"',
+    "position": "centre, m",
+    "radius": "disc or sphere radius, m",
+    "size": "box half-extents, m",
+    "velocity": "m/s (a disc faces along it)",
+    "outward": "m/s away from the centre (a burst's: an explosion)",
+    "spread": "degrees, half-angle of the cone of velocities",
+    "rate": "particles/s, continuously",
+    "bursts": "[[time s, count], ...]: particles emitted at once",
+    "temperature": "K above the ambient air (negative: cool, heavy)",
+    "material": '"smoke", "steam", "soot" or "fire"',
+    "lifetime": "s",
+    "lifetime_jitter": "s",
+    "path": "[[time s, x, y, z], ...]: keyframes of a moving source, m",
+    "orbit_radius": "m, a circle around position (0: none)",
+    "orbit_period": "s, one turn of the orbit",
+}
+
+
+def _emitters(items, source: str) -> tuple:
+    from .sim.params import Emitter
+
+    if not isinstance(items, list):
+        raise SceneError(f"{source}: emitters: use [[emitters]] tables")
+    out = []
+    for i, item in enumerate(items):
+        if not isinstance(item, dict):
+            raise SceneError(f"{source}: emitters[{i}]: must be a table")
+        unknown = set(item) - set(EMITTER_KEYS)
+        if unknown:
+            raise SceneError(f"{source}: emitters[{i}].{sorted(unknown)[0]}: unknown key "
+                             f"(known: {', '.join(EMITTER_KEYS)})")
+        try:
+            out.append(Emitter(**{k: _from_toml(v) for k, v in item.items()}))
+        except (ValueError, TypeError) as exc:
+            message = _clean(exc)
+            key = message.split("=")[0].split("[")[0].split(":")[0]
+            raise SceneError(f"{source}: emitters[{i}].{key}: {message}") from None
+    return tuple(out)
+
+
 def parse(data: dict, source: str = "<scene>") -> SceneConfig:
     """A SceneConfig from parsed TOML (a dict); SceneError on any problem."""
     sections = _section_map()
     values: dict[str, dict] = {"sim": {}, "scene": {}, "camera": {}, "render": {}}
+    if "emitters" in data and "emitter" in data:
+        raise SceneError(f"{source}: [emitter] and [[emitters]]: a scene has one single "
+                         "[emitter] or a list of [[emitters]], not both")
     for section, content in data.items():
         if section == "spheres":
             values["sim"]["spheres"] = ("spheres", _spheres(content, source))
             continue
+        if section == "emitters":
+            values["sim"]["emitters"] = ("emitters", _emitters(content, source))
+            continue
         if section not in sections:
-            known = ", ".join([*sections, "spheres"])
+            known = ", ".join([*sections, "spheres", "emitters"])
             raise SceneError(f"{source}: [{section}]: unknown section (known: {known})")
         if not isinstance(content, dict):
             raise SceneError(f"{source}: {section}: must be a [{section}] table")
@@ -255,6 +305,8 @@ def dump(config: SceneConfig | None = None) -> str:
     lines = ["# pywgsmoke scene. Every key is optional: a missing key keeps the default.",
              "# Units are SI (m, kg, s); positions are world space, +y up.", ""]
     for section, keys in _section_map().items():
+        if section == "emitter" and config.sim.emitters:
+            continue  # the [[emitters]] below stand in its place
         lines.append(f"[{section}]")
         for key, (target, name) in keys.items():
             value = getattr(objects[target], name)
@@ -264,6 +316,14 @@ def dump(config: SceneConfig | None = None) -> str:
             note = HELP.get(f"{section}.{key}")
             comment = f"  # {note}" if note else ""
             lines.append(f"{key} = {_toml_value(value)}{comment}")
+        lines.append("")
+    for emitter in config.sim.emitters:
+        lines.append("[[emitters]]")
+        for key, note in EMITTER_KEYS.items():
+            value = getattr(emitter, key)
+            if value == ():
+                continue
+            lines.append(f"{key} = {_toml_value(value)}  # {note}")
         lines.append("")
     for center, radius in config.sim.spheres:
         lines += ["[[spheres]]", f"center = {_toml_value(center)}  # m",

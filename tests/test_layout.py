@@ -6,17 +6,19 @@ from pywgsmoke.gpu import load_source
 from pywgsmoke.sim import layout
 
 STRUCTS = [
-    ("Particle", layout.PARTICLE_DTYPE),
-    ("SortedParticle", layout.SORTED_DTYPE),
-    ("Counters", layout.COUNTERS_DTYPE),
-    ("DispatchArgs", layout.DISPATCH_ARGS_DTYPE),
-    ("SimUniforms", layout.SIM_UNIFORMS_DTYPE),
+    ("Particle", layout.PARTICLE_DTYPE, "sim/common.wgsl"),
+    ("SortedParticle", layout.SORTED_DTYPE, "sim/common.wgsl"),
+    ("Counters", layout.COUNTERS_DTYPE, "sim/common.wgsl"),
+    ("DispatchArgs", layout.DISPATCH_ARGS_DTYPE, "sim/common.wgsl"),
+    ("SimUniforms", layout.SIM_UNIFORMS_DTYPE, "sim/common.wgsl"),
+    ("Sphere", layout.SPHERE_DTYPE, "sim/common.wgsl"),
+    ("EmitterStep", layout.EMITTER_DTYPE, "sim/emit.wgsl"),
 ]
 
 
-@pytest.mark.parametrize("name,dtype", STRUCTS, ids=[s[0] for s in STRUCTS])
-def test_dtype_matches_wgsl(name, dtype):
-    code = load_source("sim/common.wgsl").code
+@pytest.mark.parametrize("name,dtype,path", STRUCTS, ids=[s[0] for s in STRUCTS])
+def test_dtype_matches_wgsl(name, dtype, path):
+    code = load_source(path).code
     wgsl_size, wgsl_fields = layout.wgsl_struct_layout(code, name)
     np_size, np_fields = layout.dtype_layout(dtype)
     assert list(wgsl_fields) == list(np_fields), "field names or order differ"
@@ -50,6 +52,9 @@ def test_wgsl_constants_match_python():
     from pywgsmoke.sim.params import MAX_SPHERES
     assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in code
     assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in load_source("render/frame.wgsl").code
+    from pywgsmoke.sim.params import EMITTER_SHAPES, MAX_EMITTERS
+    assert f"MAX_EMITTERS: u32 = {MAX_EMITTERS}u" in code
+    assert EMITTER_SHAPES == ("disc", "sphere", "box")  # emit.wgsl's shape indices 0, 1, 2
     assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code
     from pywgsmoke.scan import BLOCK
     assert f"SCAN_BLOCK: u32 = {BLOCK}u" in load_source("scan.wgsl").code

@@ -54,6 +54,7 @@ BINDINGS: dict[str, Binding] = {
         ("dense_groups", "dense_groups"),
         ("dense_args", "dense_args"),
         ("dense_args_out", "dense_args"),
+        ("emitters", "emitters"),        # this step's share of each emitter (uniform)
     ))
 }
 

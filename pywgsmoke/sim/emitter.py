@@ -45,14 +45,17 @@ def disc_basis(direction) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 @dataclass
 class EmissionStep:
-    """What one step emits: ``count`` particles (whole layers), the serial number of the first,
-    the age of the first (oldest) layer at the end of the step, and the interval between
-    layers (both in s)."""
+    """What one step emits: ``count`` particles (whole layers, or all emitters' together), the
+    serial number of the first (layers), the age of the first (oldest) layer at the end of the
+    step and the interval between layers (both in s), and for a stream the emitters' records
+    (``layout.EMITTER_DTYPE``)."""
 
     count: int
     serial: int
     age0: float
     interval: float
+    emitters: np.ndarray | None = None
+    cut: int = 0  # particles wanted beyond the pool's size (never dispatched: dropped)
 
 
 class EmissionClock:
@@ -69,7 +72,13 @@ class EmissionClock:
         self.since_layer = self.interval if self.rate > 0 else 0.0  # first layer at once
         self.serial = 0
 
-    def advance(self, dt: float) -> EmissionStep:
+    def continue_from(self, other) -> None:
+        """Go on where ``other`` (the emission before a change of parameters) was."""
+        if isinstance(other, EmissionClock):
+            self.since_layer = min(other.since_layer, self.interval)
+            self.serial = other.serial
+
+    def advance(self, dt: float, time: float = 0.0) -> EmissionStep:
         """The layers whose emission time falls in this step of ``dt`` seconds."""
         if self.rate <= 0:
             return EmissionStep(0, self.serial, 0.0, math.inf)
@@ -87,36 +96,68 @@ class EmissionClock:
         return step
 
 
-class StreamClock:
-    """Turns simulated time into a continuous stream at ``rate`` particles per second: each
-    step emits the whole particles its time holds, the fraction carried to the next (the GPU
-    spreads each step's particles over the step's time and the emitter's disc)."""
+class StreamEmission:
+    """Every emitter's particles of a step, as a continuous stream (SimParams.emitter_list):
+    each emitter's rate with the fraction of a particle carried to the next step, its bursts in
+    the step their time falls in, its centre where its path or orbit has it at the step's start
+    and end. The GPU (``wgsl/sim/emit.wgsl``) places each particle at a random point of its
+    emitter's shape and a random moment of the step (a burst's all at the burst's moment)."""
 
-    def __init__(self, rate: float, capacity: int):
-        self.rate = float(rate)
+    interval = math.inf  # no layers
+    since_layer = 0.0
+
+    def __init__(self, emitters, capacity: int):
+        self.emitters = tuple(emitters)
         self.capacity = int(capacity)
-        self.interval = math.inf  # no layers
         self.reset()
 
     def reset(self) -> None:
-        self.carry = 0.0
+        self.carry = [0.0] * len(self.emitters)
+        self.serials = [0] * len(self.emitters)
         self.serial = 0
-        self.since_layer = 0.0
 
-    def advance(self, dt: float) -> EmissionStep:
-        if self.rate <= 0:
-            return EmissionStep(0, self.serial, 0.0, math.inf)
-        self.carry += self.rate * dt
-        count = int(self.carry)
-        self.carry -= count
-        count = min(count, self.capacity)
-        step = EmissionStep(count, self.serial, 0.0, math.inf)
-        self.serial = (self.serial + count) & 0xFFFFFFFF
-        return step
+    def continue_from(self, other) -> None:
+        """Go on where ``other`` (the emission before a change of parameters) was."""
+        if isinstance(other, StreamEmission) and len(other.emitters) == len(self.emitters):
+            self.carry, self.serials = list(other.carry), list(other.serials)
+
+    def advance(self, dt: float, time: float = 0.0) -> EmissionStep:
+        from .layout import EMITTER_DTYPE
+        from .params import EMITTER_SHAPES, MAX_EMITTERS
+
+        records = np.zeros(MAX_EMITTERS, EMITTER_DTYPE)
+        end = time + dt
+        first = cut = 0
+        for i, e in enumerate(self.emitters):
+            self.carry[i] += e.rate * dt
+            steady = int(self.carry[i])
+            self.carry[i] -= steady
+            fired = [(t, n) for t, n in e.bursts if time <= t < end]
+            burst = sum(n for _, n in fired)
+            wanted = steady + burst
+            count = min(wanted, self.capacity - first)
+            cut += wanted - count
+            r = records[i]
+            r["center0"], r["center1"] = e.center_at(time), e.center_at(end)
+            r["shape"] = EMITTER_SHAPES.index(e.shape)
+            r["first"], r["count"], r["burst"] = first, count, min(burst, count)
+            _, axis_u, axis_v = disc_basis(e.velocity)
+            r["axis_u"], r["axis_v"] = axis_u, axis_v
+            r["velocity"], r["outward"] = e.velocity, e.outward
+            r["size"], r["radius"] = e.size, e.radius
+            r["cos_spread"] = math.cos(math.radians(e.spread))
+            r["burst_age"] = end - fired[-1][0] if fired else 0.0
+            r["temperature"], r["material"] = e.temperature, e.material_index
+            r["lifetime"], r["lifetime_jitter"] = e.lifetime, e.lifetime_jitter
+            r["serial"] = self.serials[i]
+            self.serials[i] = (self.serials[i] + count) & 0xFFFFFFFF
+            first += count
+        return EmissionStep(first, 0, 0.0, math.inf, records, cut)
 
 
 def make_clock(params, points_per_layer: int, capacity: int):
-    """The emission clock of ``params.emit_pattern``: layers of the lattice, or a stream."""
-    if params.emit_pattern == "stream":
-        return StreamClock(params.emit_rate, capacity)
-    return EmissionClock(params.emit_rate, points_per_layer, capacity)
+    """The emission of ``params``: the seed's lattice layers (its single emitter), or every
+    emitter's stream."""
+    if params.emit_pattern == "lattice" and not params.emitters:
+        return EmissionClock(params.emit_rate, points_per_layer, capacity)
+    return StreamEmission(params.emitter_list, capacity)

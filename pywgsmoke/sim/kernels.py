@@ -33,7 +33,7 @@ KERNELS: dict[str, Kernel] = {
     # Emission (wgsl/sim/emit.wgsl).
     "emit_reserve": Kernel("sim/emit.wgsl", ("u", "counters", "pool_args")),
     "emit_particle": Kernel("sim/emit.wgsl", ("u", "pool", "dead_list", "counters",
-                                              "emit_points")),
+                                              "emit_points", "emitters")),
     # The counting grid build (wgsl/sim/grid/counting.wgsl).
     "grid_count_divide": Kernel("sim/grid/counting.wgsl", (*_GRID_WRITE, "cell_counts",
                                                            "slot_cell")),

@@ -64,6 +64,7 @@ COUNTERS_DTYPE = np.dtype(
         ("emitted", "<u4"),
         ("killed", "<u4"),
         ("high_water", "<u4"),
+        ("dropped", "<u4"),
         ("groups", "<u4"),
         ("dense_groups", "<u4"),
         ("wide_groups", "<u4"),
@@ -133,8 +134,12 @@ SIM_UNIFORMS_DTYPE = np.dtype(
         ("smoke_factor", "<f4"),
         ("cooling", "<f4"),
         ("dissipation", "<f4"),
-        ("_pad3", "<f4"),
+        ("fan_radius", "<f4"),
+        ("fan_length", "<f4"),
+        ("emit_cut", "<u4"),
+        ("fan_position", *_V3),
         ("_pad4", "<f4"),
+        ("fan_velocity", *_V3),
         ("_pad5", "<f4"),
     ]
 )
@@ -159,8 +164,29 @@ LIST_OVERFLOW = 0xFFFFFFFF
 #: two, up to eight particles of a cell or of a pair of x-neighbour cells (sim/grid/groups.wgsl).
 GROUP_SIZE = 4
 
-#: A sphere obstacle on the GPU: centre xyz (world m) and radius (m) in one vec4.
-SPHERE_DTYPE = np.dtype([("center", *_V3), ("radius", "<f4")])
+#: One emitter's share of a step (EmitterStep in wgsl/sim/emit.wgsl; emitter.StreamEmission
+#: fills them): its centre at the step's start and end (world m), its shape (an index of
+#: params.EMITTER_SHAPES), its particles [first, first + count) of the step's, the first
+#: ``burst`` of them its burst's (emitted ``burst_age`` s before the step's end), the disc's
+#: plane, velocity and outward speed (m/s), box half-extents and radius (m), the cosine of the
+#: cone's half-angle, temperature (K), lifetime and its jitter (s), material index, and the
+#: serial number of its first particle (its random stream).
+EMITTER_DTYPE = np.dtype([
+    ("center0", *_V3), ("shape", "<u4"),
+    ("center1", *_V3), ("first", "<u4"),
+    ("axis_u", *_V3), ("count", "<u4"),
+    ("axis_v", *_V3), ("burst", "<u4"),
+    ("velocity", *_V3), ("outward", "<f4"),
+    ("size", *_V3), ("radius", "<f4"),
+    ("cos_spread", "<f4"), ("burst_age", "<f4"), ("temperature", "<f4"), ("lifetime", "<f4"),
+    ("lifetime_jitter", "<f4"), ("material", "<u4"), ("serial", "<u4"), ("_pad", "<u4"),
+])
+assert EMITTER_DTYPE.itemsize == 128
+
+#: A sphere obstacle on the GPU (Sphere in wgsl/sim/common.wgsl): centre (world m), radius (m),
+#: velocity (m/s).
+SPHERE_DTYPE = np.dtype([("center", *_V3), ("radius", "<f4"), ("velocity", *_V3),
+                         ("_pad", "<f4")])
 
 
 def counters_offset(name: str) -> int:

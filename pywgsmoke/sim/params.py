@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, fields, replace
 
+import numpy as np
+
 Vec3 = tuple[float, float, float]
 
 #: Most sphere obstacles a scene may hold: the simulation tests every particle against each,
@@ -27,6 +29,14 @@ GRID_SORTS = ("counting", "bitonic")
 SPH_PATHS = ("auto", "plain", "lanes")
 #: Emission patterns (SimParams.emit_pattern).
 EMIT_PATTERNS = ("lattice", "stream")
+#: Most emitters a scene may hold (SimParams.emitters; one emission dispatch serves all).
+MAX_EMITTERS = 16
+#: Emitter shapes (Emitter.shape).
+EMITTER_SHAPES = ("disc", "sphere", "box")
+#: Materials a particle can be made of (Emitter.material; a particle's ``material`` field is
+#: the index): the scene's smoke colour, white steam, dark soot, and fire (glowing while hot,
+#: soot once cool).
+MATERIALS = ("smoke", "steam", "soot", "fire")
 #: Largest accepted time step, s. Above 0.01 s the seed's parameters oscillate and blow apart.
 MAX_DT = 0.1
 
@@ -35,6 +45,89 @@ def _default_spheres():
     # In the plume's way: the rising smoke wraps the lower sphere, off its axis, and meets the
     # upper one where it has spread.
     return (((0.12, 0.85, 0.0), 0.15), ((-0.35, 1.6, 0.2), 0.14))
+
+
+@dataclass(frozen=True)
+class Emitter:
+    """One source of smoke (SimParams.emitters; the scene file's ``[[emitters]]``). World
+    space, SI units.
+
+    - ``shape``: "disc" (perpendicular to ``velocity``, of ``radius``), "sphere" (a ball of
+      ``radius``) or "box" (half-extents ``size``), centred on ``position``.
+    - ``velocity`` (m/s) plus ``outward`` (m/s away from the centre: an explosion's burst),
+      then tilted at random within a cone of half-angle ``spread`` (degrees).
+    - ``rate`` particles a second, continuously, and ``bursts``: (time s, count) pairs, each
+      emitting ``count`` particles at once at that simulated time (a burst larger than the free
+      slots is cut; Counters.dropped counts what was dropped).
+    - ``temperature`` (K above ambient; negative: cooler, heavier air), ``material`` (one of
+      MATERIALS), ``lifetime`` +- ``lifetime_jitter`` (s).
+    - Motion: ``path``, keyframes (time s, x, y, z) the centre moves along (linear between,
+      held before the first and after the last), or ``orbit_radius`` (m) and ``orbit_period``
+      (s): a circle around ``position`` in the horizontal plane. A moving source leaves a trail.
+    """
+
+    shape: str = "disc"
+    position: Vec3 = (0.0, 0.1, 0.0)
+    radius: float = 0.2
+    size: Vec3 = (0.2, 0.2, 0.2)
+    velocity: Vec3 = (0.0, 0.8, 0.0)
+    outward: float = 0.0
+    spread: float = 8.0
+    rate: float = 0.0
+    bursts: tuple = ()
+    temperature: float = 0.0
+    material: str = "smoke"
+    lifetime: float = 16.0
+    lifetime_jitter: float = 3.0
+    path: tuple = ()
+    orbit_radius: float = 0.0
+    orbit_period: float = 4.0
+
+    def __post_init__(self):
+        for name in ("position", "size", "velocity"):
+            object.__setattr__(self, name, _vec3(name, getattr(self, name)))
+        if self.shape not in EMITTER_SHAPES:
+            raise ValueError(f"shape={self.shape!r}: allowed {', '.join(EMITTER_SHAPES)}")
+        if self.material not in MATERIALS:
+            raise ValueError(f"material={self.material!r}: allowed {', '.join(MATERIALS)}")
+        _positive("radius", self.radius)
+        for i, c in enumerate(self.size):
+            _positive(f"size[{i}]", c)
+        _range("outward", self.outward, -100.0, 100.0)
+        _range("spread", self.spread, 0.0, 180.0)
+        _range("rate", self.rate, 0.0, 1e7)
+        _range("temperature", self.temperature, -200.0, 5000.0)
+        _positive("lifetime", self.lifetime)
+        _range("lifetime_jitter", self.lifetime_jitter, 0.0, self.lifetime, high_open=True)
+        _range("orbit_radius", self.orbit_radius, 0.0, 1e3)
+        _positive("orbit_period", self.orbit_period)
+        object.__setattr__(self, "bursts", _bursts(self.bursts))
+        object.__setattr__(self, "path", _path(self.path))
+        if self.path and self.orbit_radius > 0:
+            raise ValueError("path and orbit_radius: an emitter moves along one or the other")
+        if self.shape == "disc" and math.hypot(*self.velocity) == 0:
+            raise ValueError(f"velocity={self.velocity}: a disc faces along its velocity, "
+                             "which must be non-zero")
+
+    @property
+    def material_index(self) -> int:
+        return MATERIALS.index(self.material)
+
+    def center_at(self, time: float) -> tuple[float, float, float]:
+        """Where the centre is at ``time`` (s), world m."""
+        if self.path:
+            times = [k[0] for k in self.path]
+            return tuple(float(np.interp(time, times, [k[1 + a] for k in self.path]))
+                         for a in range(3))
+        if self.orbit_radius > 0:
+            angle = 2.0 * math.pi * time / self.orbit_period
+            x, y, z = self.position
+            return (x + self.orbit_radius * math.cos(angle), y,
+                    z + self.orbit_radius * math.sin(angle))
+        return self.position
+
+    def replace(self, **changes) -> Emitter:
+        return replace(self, **changes)
 
 
 #: The original report's model and scene (SimParams.seed_model): every field a default may
@@ -131,7 +224,11 @@ class SimParams:
     """Rate at which the visible smoke thins, 1/s: a particle's smoke amount is
     exp(-dissipation age) (the renderer's opacity)."""
     spheres: tuple = field(default_factory=_default_spheres)
-    """Obstacles: ((x, y, z), radius) each, world m."""
+    """Obstacles: ((x, y, z), radius) each, world m (at most MAX_SPHERES). A running
+    Simulation can move them (Simulation.move_sphere)."""
+    emitters: tuple = ()
+    """Several sources (Emitter each, at most MAX_EMITTERS), in place of the single emitter
+    the emitter_* and emit_* fields describe; empty: that single emitter."""
     emitter_position: Vec3 = (0.0, 0.1, 0.0)
     """Centre of the emitter disc, world m."""
     emitter_radius: float = 0.2
@@ -181,6 +278,7 @@ class SimParams:
                      "emitter_position", "emit_velocity"):
             object.__setattr__(self, name, _vec3(name, getattr(self, name)))
         object.__setattr__(self, "spheres", _spheres(self.spheres))
+        object.__setattr__(self, "emitters", _emitters(self.emitters))
         self._validate()
 
     # ----------------------------------------------------------------------------------------
@@ -195,7 +293,7 @@ class SimParams:
         _range("dt", self.dt, 0.0, MAX_DT, low_open=True)
         _range("restitution", self.restitution, 0.0, 1.0)
         _range("air_drag", self.air_drag, 0.0, 1000.0)
-        _range("emit_temperature", self.emit_temperature, 0.0, 5000.0)
+        _range("emit_temperature", self.emit_temperature, -200.0, 5000.0)
         _range("cooling", self.cooling, 0.0, 1000.0)
         _range("thermal_expansion", self.thermal_expansion, 0.0, 1.0)
         _range("gust", self.gust, 0.0, 100.0)
@@ -241,7 +339,14 @@ class SimParams:
             )
         if len(self.spheres) > MAX_SPHERES:
             raise ValueError(f"spheres: {len(self.spheres)} given, at most {MAX_SPHERES}")
-        if self.emit_rate > 0:
+        if len(self.emitters) > MAX_EMITTERS:
+            raise ValueError(f"emitters: {len(self.emitters)} given, at most {MAX_EMITTERS}")
+        for i, e in enumerate(self.emitters):
+            if not all(lo <= c < hi for c, lo, hi in zip(e.position, self.domain_min,
+                                                         self.domain_max)):
+                raise ValueError(f"emitters[{i}].position={e.position}: must lie inside the "
+                                 f"domain {self.domain_min}..{self.domain_max}")
+        if self.emit_rate > 0 and not self.emitters:
             speed = math.sqrt(sum(c * c for c in self.emit_velocity))
             if speed == 0:
                 raise ValueError(
@@ -293,6 +398,18 @@ class SimParams:
     def lattice_spacing(self) -> float:
         """The spacing emitted particles are laid out with, m."""
         return self.emit_spacing if self.emit_spacing is not None else self.rest_spacing
+
+    @property
+    def emitter_list(self) -> tuple:
+        """The emitters: ``emitters``, or the single emitter of the emitter_* / emit_* fields
+        as a disc Emitter."""
+        if self.emitters:
+            return self.emitters
+        return (Emitter(
+            shape="disc", position=self.emitter_position, radius=self.emitter_radius,
+            velocity=self.emit_velocity, spread=self.emit_spread, rate=self.emit_rate,
+            temperature=self.emit_temperature, lifetime=self.lifetime,
+            lifetime_jitter=self.lifetime_jitter),)
 
     def rest_emit_rate(self) -> float:
         """The emit_rate (particles/s) that puts emitted smoke at rest spacing: layers one
@@ -377,3 +494,50 @@ def _spheres(value) -> tuple:
         _positive(f"spheres[{i}].radius", radius)
         out.append((center, float(radius)))
     return tuple(out)
+
+
+def _bursts(value) -> tuple:
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ValueError(f"bursts={value!r}: must be a sequence of (time, count)") from None
+    out = []
+    for i, burst in enumerate(items):
+        try:
+            time, count = burst
+        except (TypeError, ValueError):
+            raise ValueError(f"bursts[{i}]={burst!r}: must be (time s, count)") from None
+        _range(f"bursts[{i}].time", time, 0.0, 1e6)
+        _int_range(f"bursts[{i}].count", count, 1, 1 << 26)
+        out.append((float(time), int(count)))
+    return tuple(sorted(out))
+
+
+def _path(value) -> tuple:
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ValueError(f"path={value!r}: must be a sequence of (time, x, y, z)") from None
+    out = []
+    for i, key in enumerate(items):
+        try:
+            time, x, y, z = key
+        except (TypeError, ValueError):
+            raise ValueError(f"path[{i}]={key!r}: must be (time s, x, y, z m)") from None
+        out.append((_finite_number(f"path[{i}].time", time),
+                    *_vec3(f"path[{i}].position", (x, y, z))))
+    times = [k[0] for k in out]
+    if any(b <= a for a, b in zip(times, times[1:])):
+        raise ValueError(f"path: keyframe times {times} must increase")
+    return tuple(out)
+
+
+def _emitters(value) -> tuple:
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ValueError(f"emitters={value!r}: must be a sequence of Emitter") from None
+    for i, e in enumerate(items):
+        if not isinstance(e, Emitter):
+            raise ValueError(f"emitters[{i}]={e!r}: must be an Emitter")
+    return items

@@ -35,6 +35,7 @@ from .kernels import KernelSet, dispatch_size
 from .layout import (
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
+    EMITTER_DTYPE,
     LIST_SLOTS,
     PARTICLE_DTYPE,
     SIM_UNIFORMS_DTYPE,
@@ -42,7 +43,7 @@ from .layout import (
     SPHERE_DTYPE,
     counters_offset,
 )
-from .params import MAX_DT, MAX_SPHERES, SimParams
+from .params import MAX_DT, MAX_EMITTERS, MAX_SPHERES, SimParams
 from .sph import PATHS, resolve_path
 from .uniforms import parameter_block, step_block
 
@@ -110,6 +111,7 @@ class Simulation:
         self.capacity = self.params.max_particles
         self._check_device_limits()
         self._uniform_base = None  # (params, their SimUniforms part); see _uniforms
+        self._fan = None  # (position, velocity, radius, length) while a fan blows
         self._make_buffers()
         self._make_stages()
         self._clock = make_clock(self.params, len(self._emit_points), self.capacity)
@@ -180,15 +182,20 @@ class Simulation:
         # llvmpipe.
         spheres = np.zeros(MAX_SPHERES, SPHERE_DTYPE)
         for i, (center, radius) in enumerate(p.spheres):
-            spheres[i] = (center, radius)
+            spheres[i] = (center, radius, (0.0, 0.0, 0.0), 0.0)
         b = self.buffers
         b["cell_counts"] = gpu.storage_buffer(dev, 4 * p.num_cells, label="GridCount.cell_counts")
         # The StartIndexList: num_cells + 1 starts (the counting build's prefix sum and its
         # total), so that cell c holds starts[c] .. starts[c + 1].
         b["cell_starts"] = gpu.storage_buffer(dev, 4 * (p.num_cells + 1), label="StartIndexList")
         self.scan = PrefixScan(dev, p.num_cells, b["cell_counts"], b["cell_starts"])
+        self._spheres = spheres
         b["spheres"] = dev.create_buffer_with_data(
-            label="Spheres", data=spheres.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
+            label="Spheres", data=spheres.tobytes(),
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        b["emitters"] = dev.create_buffer(
+            label="Emitters", size=MAX_EMITTERS * EMITTER_DTYPE.itemsize,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         b["emit_points"] = gpu.upload(dev, points4, label="EmitterLattice")
         self._make_lane_buffers(self.sph_path == "lanes")
 
@@ -240,7 +247,8 @@ class Simulation:
                      "NEIGHBOUR_LIST": self.neighbour_list, "SPHERE_COUNT": len(p.spheres),
                      "WIDE_CELL": p.wide_cell, "DENSITY_GROUPS": self.sph.density_groups,
                      "TURBULENCE": p.turbulence > 0,
-                     "EMIT_STREAM": p.emit_pattern == "stream"}
+                     "EMIT_STREAM": p.emit_pattern == "stream" or bool(p.emitters),
+                     "EMITTER_COUNT": len(p.emitter_list)}
         names = ("emit_reserve", "emit_particle", *self.grid.kernels, *self.sph.kernels,
                  "dead_return")
         self.kernels = KernelSet(self.device, self.buffers, names, constants)
@@ -269,7 +277,10 @@ class Simulation:
         p = self.params
         if self._uniform_base is None or self._uniform_base[0] is not p:
             self._uniform_base = (p, parameter_block(p, self.capacity, len(self._emit_points)))
-        return step_block(self._uniform_base[1], p, self.time, dt, emission)
+        u = step_block(self._uniform_base[1], p, self.time, dt, emission)
+        if self._fan is not None:
+            u["fan_position"], u["fan_velocity"], u["fan_radius"], u["fan_length"] = self._fan
+        return u
 
     def set_params(self, params: SimParams) -> None:
         """Change parameters live (a parameter panel, a scripted scene); the particles stay.
@@ -293,14 +304,52 @@ class Simulation:
             raise
         self._make_stages()
         # The emission goes on where it was: the same serial numbers, the time since the last
-        # layer (lattice) or the fraction of a particle owed (stream).
-        since, serial = self._clock.since_layer, self._clock.serial
-        carry = getattr(self._clock, "carry", 0.0)
+        # layer (lattice) or the fractions of a particle owed (stream).
+        old_clock = self._clock
         self._clock = make_clock(params, len(self._emit_points), self.capacity)
-        self._clock.since_layer = min(since, self._clock.interval)
-        self._clock.serial = serial
-        if hasattr(self._clock, "carry"):
-            self._clock.carry = carry
+        self._clock.continue_from(old_clock)
+
+    # ----------------------------------------------------------------------------------------
+    # Obstacles and air the application moves
+
+    @property
+    def spheres(self) -> tuple:
+        """The spheres where they are now: ((x, y, z), radius) each, world m (params.spheres
+        as moved by :meth:`move_sphere`)."""
+        return tuple((tuple(float(c) for c in s["center"]), float(s["radius"]))
+                     for s in self._spheres[:len(self.params.spheres)])
+
+    def move_sphere(self, index: int, center, velocity=(0.0, 0.0, 0.0)) -> None:
+        """Put sphere ``index`` (of params.spheres) at ``center`` (world m), moving at
+        ``velocity`` (m/s): from the next step particles it meets are pushed out with the
+        sphere's velocity, so a sphere moved through smoke pushes the smoke instead of
+        passing through it. Give the velocity the sphere really has (its displacement over
+        the time since the last move), or 0 for a sphere put somewhere at rest."""
+        count = len(self.params.spheres)
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < count:
+            raise ValueError(f"index={index!r}: the scene has spheres 0..{count - 1}"
+                             if count else f"index={index!r}: the scene has no spheres")
+        center = _as_array("center", center, (3,))
+        velocity = _as_array("velocity", velocity, (3,))
+        self._spheres[index]["center"] = center
+        self._spheres[index]["velocity"] = velocity
+        self.device.queue.write_buffer(self.buffers["spheres"], 0, self._spheres.tobytes())
+
+    def set_fan(self, position=None, velocity=(0.0, 0.0, 0.0), radius: float = 0.15,
+                length: float = 1.0) -> None:
+        """Blow air from ``position`` (world m) along ``velocity`` (m/s on the jet's axis) in a
+        jet ``radius`` m across, ``length`` m long (fading out over its last two fifths);
+        ``set_fan()`` turns it off. The smoke follows through its air drag."""
+        if position is None:
+            self._fan = None
+            return
+        position = _as_array("position", position, (3,))
+        velocity = _as_array("velocity", velocity, (3,))
+        for name, value in (("radius", radius), ("length", length)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value) or value <= 0:
+                raise ValueError(f"{name}={value!r}: must be a number > 0 (m)")
+        self._fan = (position, velocity, float(radius), float(length))
 
     # ----------------------------------------------------------------------------------------
     # State
@@ -451,10 +500,13 @@ class Simulation:
 
     def _submit(self, dt, timer, emitting: bool, record) -> None:
         dt = self._check_dt(dt)
-        self._emission = self._clock.advance(dt) if emitting else EmissionStep(
+        self._emission = self._clock.advance(dt, self.time) if emitting else EmissionStep(
             0, self._clock.serial, 0.0, math.inf)
-        self.device.queue.write_buffer(
-            self.buffers["uniforms"], 0, self._uniforms(dt, self._emission).tobytes())
+        queue = self.device.queue
+        uniforms = self._uniforms(dt, self._emission)
+        queue.write_buffer(self.buffers["uniforms"], 0, uniforms.tobytes())
+        if self._emission.emitters is not None and self._emission.count:
+            queue.write_buffer(self.buffers["emitters"], 0, self._emission.emitters.tobytes())
         encoder = self.device.create_command_encoder(label="simulation step")
         rec = gpu.PassRecorder(encoder, timer)
         # The lists this step fills start empty (Counters, from `groups` on).

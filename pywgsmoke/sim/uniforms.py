@@ -72,5 +72,6 @@ def step_block(base: np.ndarray, p: SimParams, time: float, dt: float,
     u["smoke_factor"] = math.exp(-p.dissipation * dt)
     u["emit_count"], u["emit_serial"] = emission.count, emission.serial & 0xFFFFFFFF
     u["emit_age0"] = emission.age0
+    u["emit_cut"] = min(emission.cut, 0xFFFFFFFF)
     u["emit_layer_interval"] = min(emission.interval, 3.0e38)
     return u

@@ -129,11 +129,12 @@ def stream_params(**kw):
                              **kw})
 
 
-def test_stream_clock_carries_fractions():
-    from pywgsmoke.sim.emitter import StreamClock
+def test_stream_carries_fractions():
+    from pywgsmoke.sim.emitter import StreamEmission
+    from pywgsmoke.sim.params import Emitter
 
-    clock = StreamClock(rate=333.0, capacity=100_000)
-    counts = [clock.advance(0.005).count for _ in range(600)]  # 3 s
+    clock = StreamEmission([Emitter(rate=333.0)], capacity=100_000)
+    counts = [clock.advance(0.005, 0.005 * i).count for i in range(600)]  # 3 s
     assert sum(counts) == int(333.0 * 3.0 + 1e-9)
     assert set(counts) <= {1, 2}  # 1.665 a step: one or two, never a layer's worth
 

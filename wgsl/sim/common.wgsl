@@ -15,11 +15,21 @@ struct Counters {
     emitted: atomic<u32>,     // particles emitted since the last reset
     killed: atomic<u32>,      // particles returned to DeadList since the last reset
     high_water: atomic<u32>,  // slots [0, high_water) are all ever handed out since the reset
+    dropped: atomic<u32>,     // particles not emitted for want of free slots, since the reset
     // The lists of this step (zeroed together at its start):
     groups: atomic<u32>,      // density groups of more than GROUP_SIZE (order_copy.wgsl)
     dense_groups: atomic<u32>,  // groups whose list did not fit (lanes/density.wgsl)
     wide_groups: atomic<u32>, // wide density groups (order_copy.wgsl)
     four_groups: atomic<u32>, // density groups of at most GROUP_SIZE (order_copy.wgsl)
+}
+
+// A sphere obstacle: centre (world m), radius (m) and velocity (m/s; a sphere moved by the
+// application pushes the smoke it meets).
+struct Sphere {
+    center: vec3<f32>,
+    radius: f32,
+    velocity: vec3<f32>,
+    _pad: f32,
 }
 
 // Indirect dispatch arguments over the particles inside the grid, written on the GPU after
@@ -86,8 +96,12 @@ struct SimUniforms {
     smoke_factor: f32,          // exp(-dissipation dt): a step's thinning of the smoke
     cooling: f32,               // 1/s (emission: smoke cools from its moment of emission on)
     dissipation: f32,           // 1/s (emission: smoke thins from its moment of emission on)
-    _pad3: f32,
+    fan_radius: f32,            // m: the fan's jet's radius (Simulation.set_fan)
+    fan_length: f32,            // m: how far it blows
+    emit_cut: u32,              // particles this step's emitters wanted beyond the pool's size
+    fan_position: vec3<f32>,    // world m: where it blows from
     _pad4: f32,
+    fan_velocity: vec3<f32>,    // m/s: the air's velocity on its axis (0: no fan)
     _pad5: f32,
 }
 
@@ -110,6 +124,9 @@ override FOUR_LANES: bool = false;
 // turbulence, the emitter's continuous stream.
 override TURBULENCE: bool = false;
 override EMIT_STREAM: bool = false;
+// Emitters in use (SimParams.emitter_list; at most MAX_EMITTERS, pywgsmoke.sim.params).
+override EMITTER_COUNT: u32 = 1u;
+const MAX_EMITTERS: u32 = 16u;
 // grid_order_copy lists the density groups of the lane path (sim/sph/lanes); the plain path
 // has none.
 override DENSITY_GROUPS: bool = true;

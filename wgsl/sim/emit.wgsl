@@ -1,8 +1,34 @@
 // Stage 1, emit_particle: take free slots from DeadList and fill them with new particles.
 // Two dispatches: emit_reserve (one invocation) takes min(requested, free) slots off the top
-// of DeadList, so the counter can never underflow however many are requested; emit_particle
-// then writes one particle per reserved slot.
+// of DeadList, so the counter can never underflow however many are requested (the rest is
+// dropped and counted); emit_particle then writes one particle per reserved slot, from the
+// seed's lattice layers or from every emitter's stream (one dispatch whatever their number).
 #include "sim/common.wgsl"
+
+// One emitter's share of this step (pywgsmoke.sim.layout.EMITTER_DTYPE).
+struct EmitterStep {
+    center0: vec3<f32>,    // world m: the centre at the step's start
+    shape: u32,            // 0 disc, 1 sphere, 2 box
+    center1: vec3<f32>,    // and at its end (a moving source leaves a trail)
+    first: u32,            // its particles are [first, first + count) of the step's
+    axis_u: vec3<f32>,     // unit vectors spanning a disc's plane
+    count: u32,
+    axis_v: vec3<f32>,
+    burst: u32,            // the first `burst` of them are a burst, all of one moment
+    velocity: vec3<f32>,   // m/s
+    outward: f32,          // m/s away from the centre
+    size: vec3<f32>,       // box half-extents, m
+    radius: f32,           // disc or sphere radius, m
+    cos_spread: f32,       // cosine of the velocity cone's half-angle
+    burst_age: f32,        // s before the step's end that the burst left
+    temperature: f32,      // K above ambient
+    lifetime: f32,         // s
+    lifetime_jitter: f32,  // s, uniform +-
+    material: u32,
+    serial: u32,           // serial number of its first particle this step (random stream)
+    _pad: u32,
+}
+
 
 @group(0) @binding(0) var<uniform> u: SimUniforms;
 @group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
@@ -13,6 +39,8 @@
 // The dispatch over the slots in use, [0, Counters.high_water), one invocation a slot (the
 // grid build's divide and scatter).
 @group(0) @binding(16) var<storage, read_write> pool_args: DispatchArgs;
+// This step's share of each emitter (the stream; the lattice uses u's emitter fields).
+@group(0) @binding(28) var<uniform> emitters: array<EmitterStep, MAX_EMITTERS>;
 
 @compute @workgroup_size(1)
 fn emit_reserve() {
@@ -22,6 +50,7 @@ fn emit_reserve() {
     atomicStore(&counters.emit_base, free - take);
     atomicStore(&counters.emit_take, take);
     atomicAdd(&counters.emitted, take);
+    atomicAdd(&counters.dropped, u.emit_count - take + u.emit_cut);
     // DeadList hands out released slots before fresh ones, and fresh ones from the lowest up
     // (Simulation._write_state): every slot handed out is below capacity - the lowest count of
     // free slots so far. The passes over the pool need cover only those.
@@ -42,54 +71,100 @@ fn emit_particle(@builtin(global_invocation_id) gid: vec3<u32>,
     // the top one first gives a fresh pool the slots 0, 1, 2, ... in order.
     let slot = dead_list[atomicLoad(&counters.emit_base) + take - 1u - k];
 
-    // The random stream depends only on the seed and the particle's serial number.
-    var h = pcg(u.emit_serial + k + pcg(u.seed));
-    let r0 = unit(h);
-    h = pcg(h);
-    let r1 = unit(h);
-    h = pcg(h);
-    let r2 = unit(h);
-    h = pcg(h);
-    let r3 = unit(h);
-    let lifetime = u.lifetime + (r3 * 2.0 - 1.0) * u.lifetime_jitter;
-
-    var position: vec3<f32>;
-    var velocity = u.emitter_velocity;
-    var age: f32;
     if (EMIT_STREAM) {
-        // A continuous stream: a point of the disc uniform by area, a moment of the step
-        // (emitted `age` before its end), a direction uniform in the cone around the
-        // emitter's axis; on average as many particles a second as the lattice's layers.
-        h = pcg(h);
-        let r4 = unit(h);
-        h = pcg(h);
-        let r5 = unit(h);
-        let radius = u.emitter_radius * sqrt(r0);
-        let angle = 6.2831853 * r1;
-        age = r2 * u.dt;
-        let cos_tilt = 1.0 - r4 * (1.0 - u.emit_cos_spread);
-        let sin_tilt = sqrt(max(1.0 - cos_tilt * cos_tilt, 0.0));
-        let turn = 6.2831853 * r5;
-        let speed = length(u.emitter_velocity);
-        let axis = u.emitter_velocity / max(speed, 1e-30);
-        velocity = speed * (cos_tilt * axis
-            + sin_tilt * (cos(turn) * u.emitter_u + sin(turn) * u.emitter_v));
-        position = u.emitter_center + radius * (cos(angle) * u.emitter_u
-            + sin(angle) * u.emitter_v) + velocity * age;
+        emit_stream(slot, k);
     } else {
-        // The seed's layers: lattice point k % points of layer k / points, jittered.
-        let layer = k / u.emit_layer_points;
-        let point = emit_points[k % u.emit_layer_points].xy;
-        let jitter = (vec3<f32>(r0, r1, r2) * 2.0 - 1.0) * (u.emit_jitter * u.emit_spacing);
-        // A layer emitted `age` seconds before the end of this step has travelled
-        // velocity * age.
-        age = max(u.emit_age0 - f32(layer) * u.emit_layer_interval, 0.0);
-        position = u.emitter_center + point.x * u.emitter_u + point.y * u.emitter_v
-            + u.emitter_velocity * age + jitter;
+        emit_lattice(slot, k);
     }
-    // Emitted `age` before the step's end: it has cooled and thinned for that long already.
-    let temperature = u.emit_temperature * exp(-u.cooling * age);
+}
+
+// Four uniform random numbers in [0, 1) from the hash chain at `h`, and the chain's next link.
+struct Randoms {
+    r: vec4<f32>,
+    next: u32,
+}
+
+fn randoms(h0: u32) -> Randoms {
+    var h = h0;
+    var r: vec4<f32>;
+    for (var i = 0; i < 4; i++) {
+        r[i] = unit(h);
+        h = pcg(h);
+    }
+    return Randoms(r, h);
+}
+
+// Particle k of this step from the seed's lattice layers: lattice point k % points of layer
+// k / points of the emitter disc, jittered.
+fn emit_lattice(slot: u32, k: u32) {
+    // The random stream depends only on the seed and the particle's serial number.
+    let rand = randoms(pcg(u.emit_serial + k + pcg(u.seed)));
+    let r = rand.r;
+    let lifetime = u.lifetime + (r.w * 2.0 - 1.0) * u.lifetime_jitter;
+    let layer = k / u.emit_layer_points;
+    let point = emit_points[k % u.emit_layer_points].xy;
+    let jitter = (r.xyz * 2.0 - 1.0) * (u.emit_jitter * u.emit_spacing);
+    // A layer emitted `age` seconds before the end of this step has travelled velocity * age.
+    let age = max(u.emit_age0 - f32(layer) * u.emit_layer_interval, 0.0);
+    let position = u.emitter_center + point.x * u.emitter_u + point.y * u.emitter_v
+        + u.emitter_velocity * age + jitter;
+    finish_particle(slot, position, u.emitter_velocity, lifetime, u.emit_temperature, age, 0u);
+}
+
+// Particle k of this step from the emitters' stream: its emitter's, at a point of that
+// emitter's shape (uniform by area or volume), at a moment of the step (a burst's: the
+// burst's), with a velocity in the emitter's cone.
+fn emit_stream(slot: u32, k: u32) {
+    var e = 0u;
+    for (var i = 1u; i < EMITTER_COUNT; i++) {
+        e = select(e, i, k >= emitters[i].first);
+    }
+    let em = emitters[e];
+    let j = k - em.first;
+    // The random stream depends only on the seed, the emitter and the particle's serial.
+    let first = randoms(pcg(em.serial + j + pcg(u.seed + e * 0x9e3779b9u)));
+    let second = randoms(first.next);
+    let r = first.r;
+    let q = second.r;
+    var offset: vec3<f32>;
+    if (em.shape == 0u) {  // disc: uniform by area in its plane
+        let radius = em.radius * sqrt(r.x);
+        let angle = 6.2831853 * r.y;
+        offset = radius * (cos(angle) * em.axis_u + sin(angle) * em.axis_v);
+    } else if (em.shape == 1u) {  // sphere: uniform by volume
+        let z = 2.0 * r.y - 1.0;
+        let angle = 6.2831853 * q.z;
+        let ring = sqrt(max(1.0 - z * z, 0.0));
+        offset = em.radius * pow(r.x, 1.0 / 3.0) * vec3<f32>(ring * cos(angle), z,
+                                                             ring * sin(angle));
+    } else {  // box
+        offset = (vec3<f32>(r.x, r.y, q.z) * 2.0 - 1.0) * em.size;
+    }
+    let age = select(r.z * u.dt, em.burst_age, j < em.burst);
+    // The moving centre where it was at the particle's moment.
+    let center = mix(em.center1, em.center0, clamp(age / u.dt, 0.0, 1.0));
+    let away = length(offset);
+    let base = em.velocity + em.outward * select(vec3<f32>(0.0), offset / away, away > 0.0);
+    let speed = length(base);
+    let axis = base / max(speed, 1e-30);
+    // Uniform in the cone around the base direction.
+    let cos_tilt = 1.0 - q.x * (1.0 - em.cos_spread);
+    let sin_tilt = sqrt(max(1.0 - cos_tilt * cos_tilt, 0.0));
+    let turn = 6.2831853 * q.y;
+    let helper = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 0.0, 1.0), abs(axis.x) > 0.9);
+    let side = normalize(cross(axis, helper));
+    let up = cross(axis, side);
+    let velocity = speed * (cos_tilt * axis + sin_tilt * (cos(turn) * side + sin(turn) * up));
+    let lifetime = em.lifetime + (r.w * 2.0 - 1.0) * em.lifetime_jitter;
+    finish_particle(slot, center + offset + velocity * age, velocity, lifetime, em.temperature,
+                    age, em.material);
+}
+
+// A particle emitted `age` before the step's end: it has cooled and thinned for that long.
+fn finish_particle(slot: u32, position: vec3<f32>, velocity: vec3<f32>, lifetime: f32,
+                   temperature0: f32, age: f32, material: u32) {
+    let temperature = temperature0 * exp(-u.cooling * age);
     let smoke = exp(-u.dissipation * age);
     pool[slot] = Particle(position, 0.0, velocity, 0.0, vec3<f32>(0.0), lifetime, temperature,
-                          smoke, age, 0u);
+                          smoke, age, material);
 }

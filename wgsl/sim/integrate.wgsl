@@ -14,8 +14,8 @@
 @group(0) @binding(1) var<storage, read_write> pool: array<vec4<f32>>;
 // The GridList values: the ParticlePool slot of each sorted particle.
 @group(0) @binding(5) var<storage, read> grid_values: array<u32>;
-// Sphere obstacles: centre xyz and radius w, world m; the first SPHERE_COUNT are in use.
-@group(0) @binding(9) var<uniform> spheres: array<vec4<f32>, MAX_SPHERES>;
+// Sphere obstacles; the first SPHERE_COUNT are in use.
+@group(0) @binding(9) var<uniform> spheres: array<Sphere, MAX_SPHERES>;
 // A bit per slot: set when released this step (release.wgsl).
 @group(0) @binding(15) var<storage, read_write> released: array<atomic<u32>>;
 
@@ -24,6 +24,21 @@
 // Particles are put back this far (m) inside a wall, so that the next grid_particle_divide
 // sees them inside the half-open domain.
 const WALL_GAP: f32 = 1e-5;
+
+// The air a fan blows at world point x (m/s): a jet along fan_velocity from fan_position, of
+// Gaussian profile fan_radius across, fading in over its first tenth and out over its last
+// two fifths of fan_length (Simulation.set_fan; zero when there is none).
+fn fan_at(x: vec3<f32>) -> vec3<f32> {
+    let speed = length(u.fan_velocity);
+    let axis = u.fan_velocity / max(speed, 1e-30);
+    let d = x - u.fan_position;
+    let along = dot(d, axis);
+    let across2 = max(dot(d, d) - along * along, 0.0);
+    let far = u.fan_length;
+    let reach = smoothstep(-0.1 * far, 0.0, along) * (1.0 - smoothstep(0.6 * far, far, along));
+    let r2 = max(u.fan_radius * u.fan_radius, 1e-12);
+    return select(vec3<f32>(0.0), u.fan_velocity * (reach * exp(-across2 / r2)), speed > 0.0);
+}
 
 // Reflect the normal velocity component when it points into the obstacle (n points out).
 fn bounce(v: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
@@ -54,7 +69,7 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
         // Buoyancy replaces gravity: f_b = b (rho - rho0) g, upward where rho < rho0.
         let external_force = u.buoyancy * (density - u.rest_density) * u.gravity + u.wind;
         // The air the smoke moves in: wind and gusts, and its turbulence where there is any.
-        var air = u.air_velocity;
+        var air = u.air_velocity + fan_at(position);
         if (TURBULENCE) {
             air += turbulence_at(position);
         }
@@ -67,12 +82,13 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
 
         for (var s = 0u; s < SPHERE_COUNT; s++) {
             let sphere = spheres[s];
-            let d = position - sphere.xyz;
+            let d = position - sphere.center;
             let dist = length(d);
-            if (dist < sphere.w) {
+            if (dist < sphere.radius) {
                 let n = select(vec3<f32>(0.0, 1.0, 0.0), d / dist, dist > 0.0);
-                position = sphere.xyz + n * (sphere.w + WALL_GAP);
-                velocity = bounce(velocity, n);
+                position = sphere.center + n * (sphere.radius + WALL_GAP);
+                // The bounce is relative to the sphere: a moving sphere pushes the smoke.
+                velocity = sphere.velocity + bounce(velocity - sphere.velocity, n);
             }
         }
 

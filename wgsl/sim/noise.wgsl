@@ -93,9 +93,9 @@ fn turbulence_at(x: vec3<f32>) -> vec3<f32> {
     var distance = x.y - u.domain_min.y;
     var away = vec3<f32>(0.0, 1.0, 0.0);
     for (var s = 0u; s < SPHERE_COUNT; s++) {
-        let d = x - spheres[s].xyz;
+        let d = x - spheres[s].center;
         let r = length(d);
-        let gap = r - spheres[s].w;
+        let gap = r - spheres[s].radius;
         if (gap < distance) {
             distance = gap;
             away = select(vec3<f32>(0.0, 1.0, 0.0), d / r, r > 0.0);
