@@ -17,7 +17,9 @@ from pathlib import Path
 
 import tomllib
 
+from .errors import ParameterError, cause_of
 from .sim.params import SimParams
+from .typecheck import field_checks
 
 # section -> TOML key -> (target object, field name). Sections mirror how people think of a
 # scene; the targets are the validated dataclasses that the simulation and renderer take.
@@ -99,8 +101,18 @@ def _section_map() -> dict[str, dict[str, tuple[str, str]]]:
     return sections
 
 
-class SceneError(ValueError):
+class SceneError(ParameterError):
     """A scene file problem; the message starts with the file and the TOML key."""
+
+
+def _type_checks() -> dict[str, dict]:
+    """Target -> field -> the check of its annotation (pywgsmoke.typecheck)."""
+    from .render.camera import OrbitCamera
+    from .render.params import RenderParams
+    from .render.scene import Scene
+
+    return {"sim": field_checks(SimParams), "scene": field_checks(Scene),
+            "camera": field_checks(OrbitCamera), "render": field_checks(RenderParams)}
 
 
 def _build(values: dict[str, dict], source: str) -> SceneConfig:
@@ -122,7 +134,7 @@ def _build(values: dict[str, dict], source: str) -> SceneConfig:
             groups[target][name] = value
     try:
         return make(groups["sim"], groups["scene"], groups["camera"], groups["render"])
-    except (ValueError, TypeError) as exc:
+    except ValueError as exc:
         message = _clean(exc)
         key = _key_of(message)
         raise SceneError(f"{source}: {key}: {message}" if key else f"{source}: {message}") \
@@ -168,6 +180,7 @@ def _spheres(items, source: str) -> tuple:
 def parse(data: dict, source: str = "<scene>") -> SceneConfig:
     """A SceneConfig from parsed TOML (a dict); SceneError on any problem."""
     sections = _section_map()
+    checks = _type_checks()
     values: dict[str, dict] = {"sim": {}, "scene": {}, "camera": {}, "render": {}}
     for section, content in data.items():
         if section == "spheres":
@@ -183,7 +196,14 @@ def parse(data: dict, source: str = "<scene>") -> SceneConfig:
                 known = ", ".join(sections[section])
                 raise SceneError(f"{source}: {section}.{key}: unknown key (known: {known})")
             target, name = sections[section][key]
-            values[target][name] = (f"{section}.{key}", _from_toml(value))
+            # The type first, named by its key: "false" is no boolean, 3 no vector. The value
+            # goes on as written, so later messages show it as the file has it.
+            value = _from_toml(value)
+            try:
+                checks[target][name](f"{section}.{key}", value)
+            except ParameterError as exc:
+                raise SceneError(f"{source}: {exc}") from None
+            values[target][name] = (f"{section}.{key}", value)
     return _build(values, source)
 
 
@@ -202,6 +222,8 @@ def load(path) -> SceneConfig:
         raise SceneError(f"{path}: not valid TOML: {exc}") from None
     except UnicodeDecodeError:
         raise SceneError(f"{path}: not a text file") from None
+    except OSError as exc:
+        raise SceneError(f"{path}: cannot read: {cause_of(exc)}") from None
     return parse(data, str(path))
 
 

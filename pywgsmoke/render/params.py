@@ -1,13 +1,16 @@
 """RenderParams: the knobs of the renderer, validated once when the Renderer takes them.
 
 Lengths are in smoothing radii (h) where noted, so the same settings suit any particle scale.
-A bad value raises ValueError naming the field, the value and the allowed range.
+A bad value raises ParameterError (a ValueError) naming the field, the value and the allowed range.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+
+from ..errors import ParameterError
+from ..typecheck import field_checks
 
 #: name -> (low, high, integer?) inclusive ranges
 _RANGES: dict[str, tuple[float, float, bool]] = {
@@ -71,40 +74,21 @@ class RenderParams:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
+            name = f"RenderParams.{f.name}"
+            value = _FIELD_CHECKS[f.name](name, getattr(self, f.name))
             if f.name == "color_attenuation":
-                try:
-                    v = tuple(float(x) for x in value)
-                except (TypeError, ValueError):
-                    raise ValueError(
-                        f"RenderParams.color_attenuation={value!r} must be 3 numbers in 0..1"
-                    ) from None
-                if len(v) != 3 or not all(math.isfinite(x) and 0.0 <= x <= 1.0 for x in v):
-                    raise ValueError(
-                        f"RenderParams.color_attenuation={value!r} must be 3 numbers in 0..1"
-                    )
-                object.__setattr__(self, f.name, v)
-                continue
-            low, high, integer = _RANGES[f.name]
-            if integer:
-                if isinstance(value, bool) or not isinstance(value, int | float) or (
-                    isinstance(value, float) and not value.is_integer()
-                ):
-                    raise ValueError(
-                        f"RenderParams.{f.name}={value!r} must be an integer in {low}..{high}"
-                    )
-                value = int(value)
+                if not all(math.isfinite(x) and 0.0 <= x <= 1.0 for x in value):
+                    raise ParameterError(f"{name}={value!r} must be 3 numbers in 0..1")
             else:
-                try:
-                    value = float(value)
-                except (TypeError, ValueError):
-                    raise ValueError(
-                        f"RenderParams.{f.name}={value!r} must be a number in {low}..{high}"
-                    ) from None
-            if not (math.isfinite(value) and low <= value <= high):
-                raise ValueError(f"RenderParams.{f.name}={value!r} outside {low}..{high}")
+                low, high, _ = _RANGES[f.name]
+                if not (math.isfinite(value) and low <= value <= high):
+                    raise ParameterError(f"{name}={value!r} outside {low}..{high}")
             object.__setattr__(self, f.name, value)
 
     def with_(self, **changes) -> RenderParams:
         """A validated copy with some fields changed."""
         return replace(self, **changes)
+
+
+# Integers must be ints and numbers real numbers (pywgsmoke.typecheck), before the ranges.
+_FIELD_CHECKS = field_checks(RenderParams)

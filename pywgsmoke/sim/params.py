@@ -10,7 +10,12 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, fields, replace
 
+from ..errors import ParameterError
+from ..typecheck import field_checks, is_integer, is_number
+
 Vec3 = tuple[float, float, float]
+#: Obstacles: ((x, y, z), radius) each.
+Spheres = tuple[tuple[Vec3, float], ...]
 
 #: Most spheres a scene may hold (they are tested against every particle each step).
 MAX_SPHERES = 64
@@ -22,6 +27,8 @@ GRID_SORTS = ("counting", "bitonic")
 SPH_PATHS = ("auto", "plain", "lanes")
 #: Largest accepted time step, s. Above 0.01 s the seed's parameters oscillate and blow apart.
 MAX_DT = 0.1
+#: Largest emission seed: the GPU's random stream takes it as a u32.
+MAX_SEED = (1 << 32) - 1
 
 
 def _default_spheres():
@@ -33,8 +40,9 @@ def _default_spheres():
 class SimParams:
     """Simulation parameters. Construct with keywords; every field has a default.
 
-    Invalid values raise ValueError naming the field, its value and the allowed range, before
-    anything reaches the GPU.
+    Invalid values raise ParameterError (a ValueError) naming the field, its value and the
+    allowed range or type, before anything reaches the GPU. Every field's type is checked from
+    its annotation: booleans must be bools, integers ints, strings strings.
     """
 
     max_particles: int = 32768
@@ -72,7 +80,7 @@ class SimParams:
     is none; a few per second calms the fast rise of sparse smoke (docs/physics.md)."""
     wind: Vec3 = (0.0, 0.0, 0.0)
     """External force density added to every particle's force, N/m^3; (0, 0, 0) is none."""
-    spheres: tuple = field(default_factory=_default_spheres)
+    spheres: Spheres = field(default_factory=_default_spheres)
     """Obstacles: ((x, y, z), radius) each, world m."""
     emitter_position: Vec3 = (0.0, 0.08, 0.0)
     """Centre of the emitter disc, world m."""
@@ -118,11 +126,10 @@ class SimParams:
     changes (docs/benchmarks.md)."""
 
     def __post_init__(self):
-        # Normalise sequences to tuples of floats so params are hashable and printable.
-        for name in ("gravity", "domain_min", "domain_max", "wind", "emitter_position",
-                     "emit_velocity"):
-            object.__setattr__(self, name, _vec3(name, getattr(self, name)))
-        object.__setattr__(self, "spheres", _spheres(self.spheres))
+        # Checked and normalised by annotation (tuples of floats, plain ints and floats), so
+        # params are hashable and printable and a new field is checked like the others.
+        for f in fields(self):
+            object.__setattr__(self, f.name, _FIELD_CHECKS[f.name](f.name, getattr(self, f.name)))
         self._validate()
 
     # ----------------------------------------------------------------------------------------
@@ -144,36 +151,45 @@ class SimParams:
         _range("lifetime_jitter", self.lifetime_jitter, 0.0, self.lifetime, high_open=True)
         _int_range("cells_per_h", self.cells_per_h, 1, 3)
         if self.grid_sort not in GRID_SORTS:
-            raise ValueError(f"grid_sort={self.grid_sort!r}: allowed {', '.join(GRID_SORTS)}")
+            raise ParameterError(
+                f"grid_sort={self.grid_sort!r}: allowed {', '.join(GRID_SORTS)}")
         if self.sph_path not in SPH_PATHS:
-            raise ValueError(f"sph_path={self.sph_path!r}: allowed {', '.join(SPH_PATHS)}")
+            raise ParameterError(f"sph_path={self.sph_path!r}: allowed {', '.join(SPH_PATHS)}")
         # The wide groups' list has room for n / 4 (a cell of s >= 8 particles has
         # ceil(s / 8) <= s / 4 groups).
         _int_range("wide_cell", self.wide_cell, 8, (1 << 31) - 1)
         if self.emit_spacing is not None:
             _positive("emit_spacing", self.emit_spacing)
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
-            raise ValueError(f"seed={self.seed!r}: must be an integer >= 0")
+        _int_range("seed", self.seed, 0, MAX_SEED)
         for axis in range(3):
             lo, hi = self.domain_min[axis], self.domain_max[axis]
             if not lo < hi:
-                raise ValueError(
+                raise ParameterError(
                     f"domain_min={self.domain_min}, domain_max={self.domain_max}: "
                     f"min must be < max on every axis ({'xyz'[axis]}: {lo} >= {hi})"
                 )
         cells = self.grid_dims
         if cells[0] * cells[1] * cells[2] > MAX_CELLS:
-            raise ValueError(
+            raise ParameterError(
                 f"domain / smoothing_radius gives {cells[0]}x{cells[1]}x{cells[2]} grid cells: "
                 f"at most {MAX_CELLS} allowed (enlarge smoothing_radius, lower cells_per_h or "
                 "shrink the domain)"
             )
         if len(self.spheres) > MAX_SPHERES:
-            raise ValueError(f"spheres: {len(self.spheres)} given, at most {MAX_SPHERES}")
+            raise ParameterError(f"spheres: {len(self.spheres)} given, at most {MAX_SPHERES}")
+        for i, (center, radius) in enumerate(self.spheres):
+            # The farthest corner of the box inside the sphere: every particle would be pushed
+            # to the sphere's surface, outside the box, and none could ever move.
+            far = math.sqrt(sum(max(abs(lo - c), abs(hi - c)) ** 2
+                                for c, lo, hi in zip(center, self.domain_min, self.domain_max)))
+            if far <= radius:
+                raise ParameterError(
+                    f"spheres[{i}]: center {center}, radius {radius} covers the whole domain "
+                    f"{self.domain_min}..{self.domain_max}: no particle could stay in it")
         if self.emit_rate > 0:
             speed = math.sqrt(sum(c * c for c in self.emit_velocity))
             if speed == 0:
-                raise ValueError(
+                raise ParameterError(
                     f"emit_velocity={self.emit_velocity}: must be non-zero while emit_rate > 0 "
                     "(emitted layers would stack on each other)"
                 )
@@ -181,7 +197,7 @@ class SimParams:
                 lo <= c < hi for c, lo, hi in zip(self.emitter_position, self.domain_min,
                                                   self.domain_max)
             ):
-                raise ValueError(
+                raise ParameterError(
                     f"emitter_position={self.emitter_position}: must lie inside the domain "
                     f"{self.domain_min}..{self.domain_max}"
                 )
@@ -240,10 +256,10 @@ class SimParams:
 
 
 def _finite_number(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{name}={value!r}: must be a number")
+    if not is_number(value):
+        raise ParameterError(f"{name}={value!r}: must be a number")
     if not math.isfinite(value):
-        raise ValueError(f"{name}={value!r}: must be finite")
+        raise ParameterError(f"{name}={value!r}: must be finite")
     return float(value)
 
 
@@ -254,7 +270,7 @@ def _range(name, value, lo, hi, *, low_open=False, high_open=False):
     if not (ok_lo and ok_hi):
         left = "(" if low_open else "["
         right = ")" if high_open else "]"
-        raise ValueError(f"{name}={value!r}: allowed range {left}{lo}, {hi}{right}")
+        raise ParameterError(f"{name}={value!r}: allowed range {left}{lo}, {hi}{right}")
 
 
 def _positive(name, value):
@@ -262,34 +278,45 @@ def _positive(name, value):
 
 
 def _int_range(name, value, lo, hi):
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ValueError(f"{name}={value!r}: must be an integer in [{lo}, {hi}]")
+    if not is_integer(value):
+        raise ParameterError(f"{name}={value!r}: must be an integer in [{lo}, {hi}]")
     if not lo <= value <= hi:
-        raise ValueError(f"{name}={value!r}: allowed range [{lo}, {hi}]")
+        raise ParameterError(f"{name}={value!r}: allowed range [{lo}, {hi}]")
 
 
 def _vec3(name, value) -> Vec3:
+    if isinstance(value, str):
+        raise ParameterError(f"{name}={value!r}: must be three numbers (x, y, z)")
     try:
         items = tuple(value)
     except TypeError:
-        raise ValueError(f"{name}={value!r}: must be three numbers (x, y, z)") from None
+        raise ParameterError(f"{name}={value!r}: must be three numbers (x, y, z)") from None
     if len(items) != 3:
-        raise ValueError(f"{name}={value!r}: must be three numbers (x, y, z)")
+        raise ParameterError(f"{name}={value!r}: must be three numbers (x, y, z)")
     return tuple(_finite_number(f"{name}[{i}]", c) for i, c in enumerate(items))
 
 
-def _spheres(value) -> tuple:
+def _spheres(name, value) -> tuple:
+    if isinstance(value, str):
+        raise ParameterError(f"{name}={value!r}: must be a sequence of ((x, y, z), radius)")
     try:
         items = tuple(value)
     except TypeError:
-        raise ValueError(f"spheres={value!r}: must be a sequence of ((x, y, z), radius)") from None
+        raise ParameterError(
+            f"{name}={value!r}: must be a sequence of ((x, y, z), radius)") from None
     out = []
     for i, sphere in enumerate(items):
         try:
             center, radius = sphere
         except (TypeError, ValueError):
-            raise ValueError(f"spheres[{i}]={sphere!r}: must be ((x, y, z), radius)") from None
-        center = _vec3(f"spheres[{i}].center", center)
-        _positive(f"spheres[{i}].radius", radius)
+            raise ParameterError(
+                f"{name}[{i}]={sphere!r}: must be ((x, y, z), radius)") from None
+        center = _vec3(f"{name}[{i}].center", center)
+        _positive(f"{name}[{i}].radius", radius)
         out.append((center, float(radius)))
     return tuple(out)
+
+
+# Every field's check, from its annotation (pywgsmoke.typecheck); vectors and spheres also
+# check their components.
+_FIELD_CHECKS = field_checks(SimParams, {Vec3: _vec3, Spheres: _spheres})
