@@ -28,6 +28,7 @@ import numpy as np
 import wgpu
 
 from .. import gpu
+from ..errors import ParameterError
 from ..scan import PrefixScan
 from .emitter import EmissionClock, EmissionStep, disc_lattice
 from .grid import GRIDS
@@ -50,6 +51,14 @@ from .uniforms import parameter_block, step_block
 #: them one by one with :meth:`Simulation.run_stages`). The seed's simulate_particle_pressure
 #: is done by the density pass and its simulate_particle_force by the pass that integrates
 #: (simulate_particle).
+#: Fastest speed set_particles takes, m/s: the speed of light; far faster than any smoke, and
+#: far below what would overflow float32 in a step.
+MAX_SPEED = 299_792_458.0
+#: Largest finite float32: the particle buffers' type.
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+#: How far inside a wall simulate_particle puts a particle (integrate.wgsl's WALL_GAP), m.
+WALL_GAP = 1e-5
+
 STAGES = (
     "emit_particle",
     "grid_particle_divide",
@@ -122,13 +131,13 @@ class Simulation:
         limit = min(binding, max_buffer)
         pool_bytes = self.capacity * PARTICLE_DTYPE.itemsize
         if pool_bytes > limit:
-            raise ValueError(
+            raise ParameterError(
                 f"max_particles={self.capacity}: needs {pool_bytes} bytes per particle buffer, "
                 f"the device allows {limit} (at most {limit // PARTICLE_DTYPE.itemsize} particles)"
             )
         cell_bytes = 4 * (self.params.num_cells + 1)
         if cell_bytes > limit:
-            raise ValueError(
+            raise ParameterError(
                 f"grid of {self.params.num_cells} cells needs {cell_bytes} bytes, the device "
                 f"allows {limit}: enlarge smoothing_radius or shrink the domain"
             )
@@ -301,18 +310,27 @@ class Simulation:
         """Replace the pool: particle i goes to slot i, every other slot is dead.
 
         ``position`` and ``velocity`` are (n, 3) (world m, m/s), ``lifetime`` (n,) seconds > 0;
-        n <= max_particles. Resets the emission clock.
+        n <= max_particles. Real numbers only (no complex, bool or string arrays), finite in
+        float32, speeds at most MAX_SPEED. A particle on an upper face of the domain is moved
+        just inside, as the walls do (the grid holds [domain_min, domain_max)); one outside
+        the domain returns to the DeadList at the first step. Resets the emission clock.
         """
         pos = _as_array("position", position, (None, 3))
         n = len(pos)
         vel = _as_array("velocity", velocity, (n, 3))
         life = _as_array("lifetime", lifetime, (n,))
         if n > self.capacity:
-            raise ValueError(f"set_particles: {n} particles, max_particles is {self.capacity}")
+            raise ParameterError(
+                f"set_particles: {n} particles, max_particles is {self.capacity}")
         if n and not (life > 0).all():
             bad = life[~(life > 0)][0]
-            raise ValueError(f"lifetime contains {bad}: every lifetime must be > 0 s")
-        self._write_state(n, pos, vel, life)
+            raise ParameterError(f"lifetime contains {bad}: every lifetime must be > 0 s")
+        speed = np.sqrt((vel.astype(np.float64) ** 2).sum(axis=1)) if n else np.zeros(0)
+        if n and speed.max() > MAX_SPEED:
+            i = int(np.argmax(speed))
+            raise ParameterError(f"velocity[{i}]: speed {speed[i]:.4g} m/s, at most "
+                                 f"{MAX_SPEED:.4g} m/s (the speed of light)")
+        self._write_state(n, _inside_upper_faces(pos, self.params.domain_max), vel, life)
 
     def _write_state(self, n, pos, vel, life) -> None:
         pool = np.zeros(self.capacity, PARTICLE_DTYPE)
@@ -468,15 +486,45 @@ def _args_buffer(device, label: str):
 
 
 def _as_array(name: str, value, shape) -> np.ndarray:
+    """``value`` as float32 of ``shape`` (None: any length); ParameterError unless it holds
+    real numbers that stay finite in float32 (1e39 would become inf there)."""
     try:
-        arr = np.asarray(value, dtype=np.float64)
+        raw = np.asarray(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}: must be an array of numbers") from None
+        raise ParameterError(f"{name}: must be an array of numbers") from None
+    if raw.dtype.kind == "O":
+        # Mixed Python objects: numbers only, converted one by one (a complex refuses).
+        try:
+            raw = np.asarray(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name}: must be an array of real numbers") from None
+    if raw.dtype.kind not in "iuf":
+        what = {"c": "complex numbers", "b": "booleans", "U": "strings", "S": "bytes"}.get(
+            raw.dtype.kind, f"{raw.dtype} values")
+        raise ParameterError(f"{name}: holds {what}, must be real numbers")
+    arr = raw.astype(np.float64)
     expected = tuple(len(arr) if s is None and arr.ndim else s for s in shape)
     if arr.ndim != len(shape) or arr.shape != expected:
         want = "x".join("n" if s is None else str(s) for s in shape)
-        raise ValueError(f"{name}: shape {arr.shape}, expected ({want})"
-                         + (f" with n={expected[0]}" if shape[0] is not None else ""))
+        raise ParameterError(f"{name}: shape {arr.shape}, expected ({want})"
+                             + (f" with n={expected[0]}" if shape[0] is not None else ""))
     if not np.isfinite(arr).all():
-        raise ValueError(f"{name}: contains NaN or inf")
+        raise ParameterError(f"{name}: contains NaN or inf")
+    big = np.abs(arr) > FLOAT32_MAX
+    if big.any():
+        raise ParameterError(f"{name}: {arr[big][0]:.4g} is outside the float32 range "
+                             f"(+-{FLOAT32_MAX:.4g})")
     return arr.astype(np.float32)
+
+
+def _inside_upper_faces(pos: np.ndarray, domain_max) -> np.ndarray:
+    """Positions on an upper face of the box (domain_max, in float32) moved WALL_GAP inside,
+    as the walls of simulate_particle place them, so the half-open grid keeps them."""
+    top = np.asarray(domain_max, np.float32)
+    on_face = pos == top
+    if not on_face.any():
+        return pos
+    # Where the gap is below float32's resolution (a large box), the next float down.
+    below = np.minimum(top - np.float32(WALL_GAP), np.nextafter(top, np.float32(-np.inf)))
+    inside = np.broadcast_to(below, pos.shape)
+    return np.where(on_face, inside, pos).astype(np.float32)
