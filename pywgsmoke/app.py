@@ -302,11 +302,36 @@ def open_window(config, title: str = "pywgsmoke", backend: str = "auto"):
         raise NoDisplayError(
             "no display: the window needs a desktop session; use `pywgsmoke render` for "
             "offscreen frames and videos")
+    if os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY") and \
+            os.name == "posix" and not _is_macos():
+        check_x_display(os.environ["DISPLAY"])
     from rendercanvas.auto import RenderCanvas, loop
 
     canvas = RenderCanvas(size=(1280, 720), title=title, update_mode="continuous",
                           max_fps=120)
     return canvas, loop
+
+
+def check_x_display(display: str) -> None:
+    """NoDisplayError unless an X server answers at ``display``: glfw and Qt abort the whole
+    process (a failed C assertion) when none does, so ask Xlib first."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        xlib = ctypes.CDLL(ctypes.util.find_library("X11") or "libX11.so.6")
+    except OSError:
+        raise NoDisplayError(f"DISPLAY={display}: the window needs libX11, which is not "
+                             "installed") from None
+    xlib.XOpenDisplay.restype = ctypes.c_void_p
+    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    handle = xlib.XOpenDisplay(display.encode())
+    if not handle:
+        raise NoDisplayError(
+            f"DISPLAY={display}: no X server answers there; start one, fix DISPLAY, or use "
+            "`pywgsmoke render` for offscreen frames and videos")
+    xlib.XCloseDisplay(handle)
 
 
 def _is_macos() -> bool:
@@ -316,8 +341,39 @@ def _is_macos() -> bool:
 
 
 def run(config, backend: str = "auto") -> int:
-    """Open the window on ``config`` and run until it is closed."""
+    """Open the window on ``config`` and run until it is closed; returns the exit status (see
+    :func:`run_loop`)."""
     canvas, loop = open_window(config, backend=backend)
     SmokeApp(canvas, config)
-    loop.run()
-    return 0
+    return run_loop(loop)
+
+
+def run_loop(loop) -> int:
+    """``loop.run()`` until the window closes: 0, or 128 + the signal (SIGINT, SIGTERM) that
+    closed it, as the other commands exit (130 for Ctrl-C).
+
+    rendercanvas replaces a Python SIGINT handler while its loop runs (and then closes the
+    windows without saying why), so ours is installed from inside the running loop.
+    """
+    import signal
+
+    from .stopping import SIGNALS, exit_code
+
+    received: list[int] = []
+    previous = {sig: signal.getsignal(sig) for sig in SIGNALS}
+
+    def on_signal(signum, _frame):
+        received.append(signum)
+        loop.stop()
+
+    def install():
+        for sig in SIGNALS:
+            signal.signal(sig, on_signal)
+
+    loop.call_soon(install)
+    try:
+        loop.run()
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return exit_code(received[0]) if received else 0

@@ -1,6 +1,8 @@
 """The command line: ``pywgsmoke info | bench ... | demo``.
 
-Errors a user can cause (bad arguments, no adapter) print one line on stderr and exit 2.
+Errors a user can cause print one line on stderr: a bad value or no usable adapter exits 2,
+an output that could not be written (a full disk, say) 1, Ctrl-C 130 and SIGTERM 143. Any
+other exception is a bug: its traceback is printed and the exit status is 1.
 """
 
 from __future__ import annotations
@@ -11,7 +13,9 @@ import math
 import os
 import sys
 import tempfile
-from pathlib import Path
+
+from .errors import OutputError, ParameterError
+from .export import FORMATS
 
 #: bench subcommand -> module with add_arguments(parser) and main(args) -> int
 BENCHES = {
@@ -22,8 +26,56 @@ BENCHES = {
 }
 
 
-class UserError(Exception):
+class UserError(ParameterError):
     """A problem the user can fix; printed as one line, exit code 2."""
+
+
+#: Frame rates accepted by render and export, frames per simulated second.
+FPS_RANGE = (0.1, 1000.0)
+#: Most simulation steps one frame may take (1 / fps in steps of at most dt).
+MAX_STEPS_PER_FRAME = 10_000
+#: Most particles `info --memory` sizes (SimParams.max_particles' limit).
+MAX_MEMORY_PARTICLES = 1 << 26
+
+
+def plural(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def describe_files(paths) -> str:
+    """One short phrase for the files written: the name, or the count and the first and last."""
+    paths = [str(p) for p in paths]
+    if not paths:
+        return "nothing"
+    if len(paths) == 1:
+        return paths[0]
+    return f"{len(paths)} files, {paths[0]} .. {paths[-1]}"
+
+
+def frame_rate(option: str, fps: float, dt: float) -> float:
+    """``fps`` within FPS_RANGE, and at most MAX_STEPS_PER_FRAME steps of ``dt`` a frame."""
+    low, high = FPS_RANGE
+    if not (math.isfinite(fps) and low <= fps <= high):
+        raise UserError(f"{option}={fps}: allowed range {low}..{high} frames per simulated "
+                        "second")
+    steps = math.ceil(1.0 / (fps * dt) - 1e-9)
+    if steps > MAX_STEPS_PER_FRAME:
+        raise UserError(f"{option}={fps}: a frame would take {steps} steps of dt = {dt} s, at "
+                        f"most {MAX_STEPS_PER_FRAME} allowed (raise --fps or the scene's dt)")
+    return fps
+
+
+def check_renderer_adapter(device) -> None:
+    """UserError for an adapter the renderer cannot run on."""
+    from .gpu import device_adapter_info
+
+    info = device_adapter_info(device)
+    if str(info.get("backend_type", "")).lower() == "opengl":
+        name = info.get("device") or info.get("description") or "this adapter"
+        raise UserError(
+            f"the OpenGL adapter ({name}) cannot run the renderer (its shaders read depth "
+            "textures, which wgpu's GLSL translation does not support); choose a Vulkan, "
+            "Metal or DX12 adapter with --adapter")
 
 
 def _quiet_environment() -> None:
@@ -37,10 +89,16 @@ def _quiet_environment() -> None:
 def cmd_info(args) -> int:
     from . import gpu
 
+    memory = getattr(args, "memory", None)
+    if memory is not None:
+        positive_int("--memory", memory, MAX_MEMORY_PARTICLES)
     adapters = gpu.enumerate_adapters()
     if not adapters:
         raise gpu.NoAdapterError(gpu.NO_ADAPTER_HINT)
     chosen = gpu.choose_adapter(args.adapter)
+    device = gpu.create_device(chosen)
+    if memory is not None:
+        _check_memory_particles(memory, device)
     print("adapters:")
     for adapter in adapters:
         mark = "*" if adapter is chosen or adapter.info == chosen.info else " "
@@ -48,7 +106,6 @@ def cmd_info(args) -> int:
     print(f"chosen: {gpu.describe_adapter(chosen)}")
     print(f"backend: {chosen.info.get('backend_type')}")
     print("limits used (adapter / requested):")
-    device = gpu.create_device(chosen)
     for key in gpu.WEBGPU_DEFAULT_LIMITS:
         have = chosen.limits.get(key)
         got = device.limits.get(key)
@@ -57,28 +114,36 @@ def cmd_info(args) -> int:
     for feature in gpu.OPTIONAL_FEATURES:
         state = "yes" if feature in device.features else "no (wall-clock timing instead)"
         print(f"  {feature}: {state}")
-    if getattr(args, "memory", None):
-        from .sim import memory
+    if memory is not None:
+        from .sim import memory as sim_memory
 
-        memory.print_report(args.memory, device)
+        sim_memory.print_report(memory, device)
     return 0
+
+
+def _check_memory_particles(n: int, device) -> None:
+    from .sim.layout import PARTICLE_DTYPE
+
+    largest = min(device.limits["max-storage-buffer-binding-size"],
+                  device.limits["max-buffer-size"])
+    most = largest // PARTICLE_DTYPE.itemsize
+    if n > most:
+        raise UserError(f"--memory={n}: this adapter holds at most {most} particles "
+                        f"({largest} bytes a buffer, {PARTICLE_DTYPE.itemsize} a particle)")
 
 
 def cmd_bench(args) -> int:
     module = importlib.import_module(BENCHES[args.bench])
-    return module.main(args)
-
-
-def output_folder(path: str, option: str = "--output") -> Path:
-    """A folder to write into: created if missing, but its parent must exist."""
-    out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"{option}={path}: exists and is not a folder")
-    if not out.exists():
-        if not out.resolve().parent.is_dir():
-            raise UserError(f"{option}={path}: folder {out.resolve().parent} does not exist")
-        out.mkdir()
-    return out
+    try:
+        return module.main(args)
+    except ParameterError:
+        raise
+    except ValueError as exc:
+        # The benches check their options with ValueErrors that start with the option's
+        # name; any other ValueError is a bug and keeps its traceback.
+        if str(exc).startswith("--"):
+            raise UserError(str(exc)) from None
+        raise
 
 
 def positive_int(name: str, value: int, high: int) -> int:
@@ -100,8 +165,10 @@ def load_scene(args):
     config = scenefile.load(args.scene) if getattr(args, "scene", None) else scenefile.default()
     seed = getattr(args, "seed", None)
     if seed is not None:
-        if seed < 0:
-            raise UserError(f"--seed={seed}: must be >= 0")
+        from .sim.params import MAX_SEED
+
+        if not 0 <= seed <= MAX_SEED:
+            raise UserError(f"--seed={seed}: allowed range 0..{MAX_SEED}")
         config = scenefile.replace_sim(config, seed=seed)
     return config
 
@@ -111,27 +178,41 @@ def cmd_scene(args) -> int:
 
     if args.check:
         config = scenefile.load(args.check)
-        print(f"{args.check}: ok ({config.sim.max_particles} particles, "
-              f"{len(config.sim.spheres)} spheres, {config.render.slices} slices)")
+        print(f"{args.check}: ok ({plural(config.sim.max_particles, 'particle')}, "
+              f"{plural(len(config.sim.spheres), 'sphere')}, "
+              f"{plural(config.render.slices, 'slice')})")
         return 0
     sys.stdout.write(scenefile.dump())
     return 0
 
 
 def cmd_export(args) -> int:
-    from .export import export_frames
+    from .export import bytes_per_frame, export_frames, open_folder
     from .progress import Progress
     from .sim import Simulation
+    from .stopping import StopRequests, exit_code
 
     frames = positive_int("--frames", args.frames, 1_000_000)
-    fps = positive_float("--fps", args.fps, 1000.0)
     config = load_scene(args)
-    out = output_folder(args.output)
-    sim = Simulation(config.sim)
-    progress = Progress(frames, "export", enabled=not args.quiet)
-    paths = export_frames(sim, frames, fps, out, args.format, progress)
-    print(f"wrote {len(paths)} {args.format} files to {out} ({sim.alive_count} particles "
-          f"at t = {sim.time:.3f} s)")
+    fps = frame_rate("--fps", args.fps, config.sim.dt)
+    # From here a temporary folder exists: a signal must not end the process before it is
+    # removed (or, with frames done, put in place).
+    with StopRequests() as stop:
+        folder = open_folder(args.output, overwrite=args.overwrite,
+                             need_bytes=bytes_per_frame(config.sim.max_particles, args.format))
+        try:
+            sim = Simulation(config.sim)
+            progress = Progress(frames, "export", enabled=not args.quiet)
+            paths = export_frames(sim, frames, fps, folder, args.format, progress, stop=stop)
+        except BaseException:
+            folder.discard()
+            raise
+    what = f"{plural(len(paths), args.format + ' file')} to {args.output}"
+    if stop.requested:
+        print(f"pywgsmoke: interrupted after {plural(len(paths), 'frame')}; kept "
+              f"{what if paths else 'nothing'}", file=sys.stderr)
+        return exit_code(stop.signum)
+    print(f"wrote {what} ({plural(sim.alive_count, 'particle')} at t = {sim.time:.3f} s)")
     return 0
 
 
@@ -153,25 +234,24 @@ def cmd_render(args) -> int:
     """Offscreen frames of the scene into a PNG, a PNG pattern or a video."""
     from . import gpu
     from .progress import Progress
-    from .video import FrameSink, check_output
+    from .stopping import StopRequests, exit_code
+    from .video import FrameSink, check_output, frame_bytes
 
     frames = positive_int("--frames", args.frames, 1_000_000)
-    fps = positive_float("--fps", args.fps, 1000.0)
     width, height = parse_size(args.size)
     if not (math.isfinite(args.start) and 0 <= args.start <= 3600):
         raise UserError(f"--start={args.start}: allowed range 0..3600 s")
-    try:
-        kind = check_output(args.output)
-    except ValueError as exc:
-        raise UserError(str(exc)) from None
+    kind = check_output(args.output, need_bytes=frame_bytes(width, height))
     if kind == "mp4" and (width % 2 or height % 2):
         raise UserError(f"--size={args.size}: mp4 (H.264) needs an even width and height")
     config = load_scene(args)
+    fps = frame_rate("--fps", args.fps, config.sim.dt)
 
     from .render.renderer import Renderer
     from .sim import Simulation
 
     device = gpu.get_device()
+    check_renderer_adapter(device)
     limit = device.limits["max-texture-dimension-2d"]
     if width > limit or height > limit:
         raise UserError(f"--size={args.size}: this adapter allows at most {limit} pixels a side")
@@ -179,27 +259,27 @@ def cmd_render(args) -> int:
     renderer = Renderer(device, (width, height), config.scene, config.render)
     if args.start:
         sim.advance(args.start)
-    sink = FrameSink(args.output, fps)
     progress = Progress(frames, "render", enabled=not args.quiet)
-    try:
-        for frame in range(frames):
-            sim.advance(1.0 / fps)
-            image = renderer.render(sim, config.camera)
-            sink.add(image)
-            progress(frame + 1)
-    except KeyboardInterrupt:
-        # Keep what is done: a playable video of the frames so far.
-        written = sink.close(keep=True)
-        print(f"pywgsmoke: interrupted after {sink.count} frames; kept "
-              f"{', '.join(map(str, written)) or 'nothing'}", file=sys.stderr)
-        return 130
-    except BaseException:
-        sink.close(keep=False)
-        raise
-    written = sink.close(keep=True)
-    what = written[0] if len(written) == 1 else f"{len(written)} files like {written[0]}"
-    print(f"wrote {what}: {sink.count} frames {width}x{height}, {sim.alive_count} particles "
-          f"at t = {sim.time:.2f} s")
+    with StopRequests() as stop:
+        sink = FrameSink(args.output, fps)
+        try:
+            for frame in range(frames):
+                if stop.requested:
+                    break
+                sim.advance(1.0 / fps)
+                sink.add(renderer.render(sim, config.camera))
+                progress(frame + 1)
+            # Still inside StopRequests: a second Ctrl-C cannot cut the file's finishing.
+            written = sink.close(keep=True)
+        except BaseException:
+            sink.discard()
+            raise
+    if stop.requested:
+        print(f"pywgsmoke: interrupted after {plural(sink.count, 'frame')}; kept "
+              f"{describe_files(written)}", file=sys.stderr)
+        return exit_code(stop.signum)
+    print(f"wrote {describe_files(written)}: {plural(sink.count, 'frame')} {width}x{height}, "
+          f"{plural(sim.alive_count, 'particle')} at t = {sim.time:.2f} s")
     return 0
 
 
@@ -253,11 +333,26 @@ def build_parser() -> argparse.ArgumentParser:
         module.add_arguments(p)
         p.set_defaults(func=cmd_bench)
 
-    export = sub.add_parser("export", help="particle files per frame for ParaView / Blender")
-    export.add_argument("--format", choices=("vtk", "ply"), default="vtk")
-    export.add_argument("--frames", type=int, required=True, metavar="N")
-    export.add_argument("--output", required=True, metavar="DIR")
-    export.add_argument("--fps", type=float, default=30.0, help="frames per simulated second")
+    export = sub.add_parser(
+        "export", help="particle files per frame for ParaView, meshio or Blender",
+        description="Simulate and write the living particles of every frame (position, "
+        "velocity, force, density, pressure, lifetime, slot) into a folder, one file a frame. "
+        "The folder appears when the export is done; Ctrl-C keeps the frames done.")
+    export.add_argument("--format", choices=FORMATS, default="vtp",
+                        help="vtp: VTK XML PolyData with particles.pvd (ParaView; default); "
+                        "vtu: VTK XML UnstructuredGrid with particles.pvd (meshio, ParaView); "
+                        "ply: binary PLY (Blender, plyfile)")
+    export.add_argument("--frames", type=int, required=True, metavar="N",
+                        help="frames to write, 1..1000000")
+    export.add_argument("--output", required=True, metavar="DIR",
+                        help="folder for frame_00000.<format> ...: a new one (its parent must "
+                        "exist), an empty one, or an earlier export's with --overwrite")
+    export.add_argument("--overwrite", action="store_true",
+                        help="replace an earlier export in --output (other files are never "
+                        "touched: a folder holding any is refused)")
+    export.add_argument("--fps", type=float, default=30.0,
+                        help=f"frames per simulated second, {FPS_RANGE[0]:g}..{FPS_RANGE[1]:g} "
+                        "(default 30)")
     export.add_argument("--scene", default=None, metavar="FILE", help="scene file (TOML)")
     export.add_argument("--seed", type=int, default=None,
                         help="emission seed (overrides the scene)")
@@ -284,7 +379,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--seed", type=int, default=None,
                         help="emission seed (overrides the scene)")
     render.add_argument("--fps", type=float, default=30.0,
-                        help="frames per simulated second (default 30)")
+                        help=f"frames per simulated second, {FPS_RANGE[0]:g}..{FPS_RANGE[1]:g} "
+                        "(default 30); also the video's frame rate")
     render.add_argument("--start", type=float, default=0.0, metavar="SECONDS",
                         help="simulated time before the first frame (default 0)")
     render.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -308,16 +404,18 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         args = parser.parse_args(["run"] if argv is None else [*argv, "run"])
     from .gpu import ADAPTER_ENV, NoAdapterError, ShaderError
-    from .scenefile import SceneError
 
     if args.adapter:
         os.environ[ADAPTER_ENV] = args.adapter
 
     try:
         return int(args.func(args) or 0)
-    except (UserError, SceneError, ValueError, NoAdapterError) as exc:
+    except (ParameterError, NoAdapterError) as exc:
         print(f"pywgsmoke: error: {exc}", file=sys.stderr)
         return 2
+    except OutputError as exc:
+        print(f"pywgsmoke: error: {exc}", file=sys.stderr)
+        return 1
     except ShaderError as exc:
         print(f"pywgsmoke: shader error: {exc}", file=sys.stderr)
         return 3

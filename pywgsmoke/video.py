@@ -1,18 +1,30 @@
 """Where rendered frames go: one PNG (the last frame), a numbered PNG pattern, or a video.
 
-Every sink writes under a temporary name and moves the result into place on ``close()``, so a
-failed render leaves no half-written file; ``close(keep=True)`` after Ctrl-C keeps what was
-done (a playable video of the frames so far).
+Every file is written through :class:`pywgsmoke.outputs.AtomicFile`: under a temporary name
+in its folder, synced, verified (a PNG's chunks read back, a GIF's frames counted, an mp4's
+ffmpeg exit status checked and its frames counted back from the finished container), then
+renamed. ``close(keep=True)`` after an interrupt keeps what was done (a playable video of the
+frames so far); any failure removes the temporary files and raises OutputError naming the
+final path and the cause.
 """
 
 from __future__ import annotations
 
-import os
+import collections
+import subprocess
+import threading
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
 
+from .errors import OutputError, ParameterError, cause_of, output_error
+from .outputs import AtomicFile, check_file
+
 VIDEO_SUFFIXES = (".mp4", ".gif")
+
+#: x264's constant rate factor: 10 is visually lossless smoke (what imageio's quality=8 gave).
+MP4_CRF = 10
 
 
 def _is_pattern(path: str) -> bool:
@@ -22,32 +34,165 @@ def _is_pattern(path: str) -> bool:
         return False
 
 
-def check_output(path: str) -> str:
-    """'png', 'pattern', 'mp4' or 'gif' for an output path; ValueError naming the problem."""
-    p = Path(path)
-    suffix = p.suffix.lower()
+def output_kind(path: str) -> str:
+    """'png', 'pattern', 'mp4' or 'gif' for an output path, from its name alone."""
+    suffix = Path(path).suffix.lower()
     if "%" in path:
         if not _is_pattern(path):
-            raise ValueError(f"--output={path}: a frame pattern needs one %d-style field, "
-                             "e.g. frames/smoke_%04d.png")
+            raise ParameterError(f"--output={path}: a frame pattern needs one %d-style field, "
+                                 "e.g. frames/smoke_%04d.png")
         if suffix != ".png":
-            raise ValueError(f"--output={path}: frame patterns write .png files")
-        kind = "pattern"
-    elif suffix == ".png":
-        kind = "png"
-    elif suffix in VIDEO_SUFFIXES:
-        kind = suffix[1:]
-    else:
-        raise ValueError(f"--output={path}: unknown suffix {suffix or '(none)'!r}; use .png, "
+            raise ParameterError(f"--output={path}: frame patterns write .png files")
+        return "pattern"
+    if suffix == ".png":
+        return "png"
+    if suffix in VIDEO_SUFFIXES:
+        return suffix[1:]
+    raise ParameterError(f"--output={path}: unknown suffix {suffix or '(none)'!r}; use .png, "
                          "a %d pattern ending in .png, .mp4 or .gif")
-    folder = p.resolve().parent
-    if not folder.is_dir():
-        raise ValueError(f"--output={path}: folder {folder} does not exist")
+
+
+def check_output(path: str, need_bytes: int = 0) -> str:
+    """The kind of ``path`` (see :func:`output_kind`) after checking that it can be written:
+    its folder exists and takes files, it is not a folder, ``need_bytes`` are free.
+    ParameterError naming the problem otherwise."""
+    kind = output_kind(path)
+    check_file(path % 0 if kind == "pattern" else path, f"--output={path}", need_bytes)
     return kind
 
 
-def _temp_name(path: Path) -> Path:
-    return path.with_name(f".{path.stem}.part{path.suffix}")
+def frame_bytes(width: int, height: int) -> int:
+    """Room for one frame of any kind (uncompressed RGB and headers), bytes."""
+    return width * height * 3 + 64 * 1024
+
+
+# --------------------------------------------------------------------------------------------
+# Verification: each raises OutputError when the file is not what was written.
+
+
+def _verify_image(final, size, frames: int | None = None):
+    def verify(path):
+        from PIL import Image
+
+        try:
+            with Image.open(path) as im:
+                got, n = im.size, getattr(im, "n_frames", 1)
+                if frames is None:
+                    im.verify()  # every chunk's CRC, to the end of the file
+        except (OSError, SyntaxError, EOFError, ValueError) as exc:
+            raise OutputError(final, f"the written file does not read back ({exc})") from None
+        if tuple(got) != tuple(size) or (frames is not None and n != frames):
+            raise OutputError(final, f"read back {n} frames of {got[0]}x{got[1]}, wrote "
+                              f"{frames or 1} of {size[0]}x{size[1]}")
+    return verify
+
+
+def _ffmpeg_cause(lines) -> tuple[str, int | None]:
+    import errno
+
+    text = " ".join(lines)
+    for needle, code in (("No space left", errno.ENOSPC), ("Read-only file system", errno.EROFS),
+                         ("Input/output error", errno.EIO), ("Disk quota", errno.EDQUOT),
+                         ("Permission denied", errno.EACCES)):
+        if needle in text:
+            return cause_of(OSError(code, "")), code
+    return "", None
+
+
+def _save_image(out: AtomicFile, frames, **options) -> None:
+    """One PNG, or an animated GIF of several frames, into ``out``'s temporary file."""
+    from PIL import Image
+
+    images = [Image.fromarray(f) for f in frames]
+    extra = {"save_all": True, "append_images": images[1:]} if len(images) > 1 else {}
+    try:
+        images[0].save(out.path, format=out.final.suffix[1:].upper(), **extra, **options)
+    except OSError as exc:
+        out.discard()
+        raise output_error(out.final, exc) from None
+
+
+class _Mp4:
+    """H.264 in yuv420p through a pipe to ffmpeg (imageio-ffmpeg's binary), whose exit status
+    is checked; its own session keeps a terminal's Ctrl-C from killing it mid-file."""
+
+    def __init__(self, out: AtomicFile, fps: float, width: int, height: int):
+        import imageio_ffmpeg
+
+        self.out = out
+        self.frames = 0
+        self.shape = (height, width, 3)
+        rate = str(Fraction(fps).limit_denominator(1000))
+        cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-v", "error", "-nostdin",
+               "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}", "-r", rate,
+               "-i", "-", "-an", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+               "-crf", str(MP4_CRF), str(out.path)]
+        try:
+            self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                         stderr=subprocess.PIPE, start_new_session=True)
+        except OSError as exc:
+            out.discard()
+            raise OutputError(out.final, f"cannot start ffmpeg: {exc}") from None
+        self.errors: collections.deque[str] = collections.deque(maxlen=20)
+        self._reader = threading.Thread(target=self._read_errors, daemon=True)
+        self._reader.start()
+
+    def _read_errors(self) -> None:
+        for line in self.proc.stderr:
+            self.errors.append(line.decode(errors="replace").strip())
+
+    def _failure(self, status) -> OutputError:
+        self._reader.join(timeout=5)
+        cause, code = _ffmpeg_cause(self.errors)
+        if not cause:
+            last = next((e for e in reversed(self.errors) if e), "no message")
+            cause = f"ffmpeg failed (exit status {status}): {last}"
+        return OutputError(self.out.final, cause, code)
+
+    def append(self, rgb: np.ndarray) -> None:
+        if rgb.shape != self.shape:
+            raise ValueError(f"frame of shape {rgb.shape}, the video is {self.shape}")
+        try:
+            self.proc.stdin.write(rgb.tobytes())
+        except OSError:
+            # ffmpeg stopped (a full disk, say): its status and messages tell why.
+            raise self._failure(self.proc.wait()) from None
+        self.frames += 1
+
+    def finish(self) -> None:
+        """Let ffmpeg finish the container, check its status, then count the frames back."""
+        try:
+            self.proc.stdin.close()
+        except OSError:
+            pass
+        status = self.proc.wait()
+        self._reader.join(timeout=5)
+        if status != 0:
+            raise self._failure(status)
+        self.out.finish(self._verify)
+
+    def _verify(self, path) -> None:
+        import imageio_ffmpeg
+
+        # -c copy demuxes every packet without decoding: fast, and it fails on a container
+        # that was never finished (no moov atom).
+        r = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-nostdin",
+                            "-i", str(path), "-map", "0:v:0", "-c", "copy", "-f", "null",
+                            "-progress", "pipe:1", "-nostats", "-"],
+                           capture_output=True, text=True, start_new_session=True)
+        counts = [int(v) for k, _, v in (ln.partition("=") for ln in r.stdout.splitlines())
+                  if k == "frame" and v.strip().isdigit()]
+        got = counts[-1] if counts else 0
+        if r.returncode != 0 or got != self.frames:
+            why = (r.stderr.strip().splitlines() or [""])[-1]
+            raise OutputError(self.out.final, f"the finished video holds {got} of "
+                              f"{self.frames} frames {why}".strip())
+
+    def kill(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait()
+        self.out.discard()
 
 
 class FrameSink:
@@ -58,63 +203,75 @@ class FrameSink:
         self.kind = check_output(path)
         self.fps = fps
         self.count = 0
-        self._last = None
-        self._written: list[tuple[Path, Path]] = []  # (temporary, final)
-        self._writer = None
-        if self.kind in ("mp4", "gif"):
-            final = Path(path)
-            tmp = _temp_name(final)
-            if self.kind == "mp4":
-                import imageio.v2 as iio2
-
-                # H.264 in yuv420p: the most widely playable mp4; needs even sizes (checked
-                # by the CLI).
-                self._writer = iio2.get_writer(
-                    str(tmp), format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                    quality=8, macro_block_size=2, ffmpeg_log_level="error",
-                    pixelformat="yuv420p")
-            else:
-                self._frames: list[np.ndarray] = []
-            self._written.append((tmp, final))
+        self._last: np.ndarray | None = None
+        self._frames: list[np.ndarray] = []  # gif
+        self._pending: list[AtomicFile] = []  # pattern frames, renamed together by close()
+        self._mp4: _Mp4 | None = None
 
     def add(self, frame: np.ndarray) -> None:
         rgb = np.ascontiguousarray(frame[..., :3])
-        if self.kind == "png":
-            self._last = rgb
-        elif self.kind == "pattern":
-            import imageio.v3 as iio
-
-            final = Path(self.path % self.count)
-            tmp = _temp_name(final)
-            iio.imwrite(tmp, rgb)
-            self._written.append((tmp, final))
-        elif self.kind == "mp4":
-            self._writer.append_data(rgb)
-        else:
-            self._frames.append(rgb)
+        try:
+            if self.kind == "png":
+                self._last = rgb
+            elif self.kind == "pattern":
+                out = AtomicFile(self.path % self.count)
+                self._pending.append(out)
+                _save_image(out, [rgb])
+                out.finish(_verify_image(out.final, (rgb.shape[1], rgb.shape[0])))
+            elif self.kind == "mp4":
+                if self._mp4 is None:
+                    self._mp4 = _Mp4(AtomicFile(self.path), self.fps, rgb.shape[1],
+                                     rgb.shape[0])
+                self._mp4.append(rgb)
+            else:
+                self._frames.append(rgb)
+        except Exception:
+            # An output that failed once (a full disk) is not finished later.
+            self.discard()
+            raise
+        except BaseException:
+            if self.kind == "pattern" and not self._pending[-1].finished:
+                self._pending.pop().discard()  # only the frame in progress
+            raise
         self.count += 1
 
     def close(self, keep: bool = True) -> list[Path]:
-        """Finish and move the files into place (``keep``) or delete them; returns the paths."""
-        import imageio.v3 as iio
-
+        """Finish and move the files into place (``keep``) or delete them; returns the paths.
+        Nothing is kept without a frame."""
         try:
-            if self.kind == "mp4" and self._writer is not None:
-                self._writer.close()
-            elif self.kind == "gif" and keep and self._frames:
-                tmp, _ = self._written[0]
-                iio.imwrite(tmp, np.stack(self._frames), duration=1000.0 / self.fps, loop=0)
-            elif self.kind == "png" and keep and self._last is not None:
-                final = Path(self.path)
-                tmp = _temp_name(final)
-                iio.imwrite(tmp, self._last)
-                self._written.append((tmp, final))
-        finally:
-            done = []
-            for tmp, final in self._written:
-                if keep and self.count and tmp.exists():
-                    os.replace(tmp, final)
-                    done.append(final)
-                elif tmp.exists():
-                    tmp.unlink()
-        return done
+            if not (keep and self.count):
+                self.discard()
+                return []
+            if self.kind == "png":
+                out = AtomicFile(self.path)
+                _save_image(out, [self._last])
+                h, w = self._last.shape[:2]
+                return [out.commit(_verify_image(out.final, (w, h)))]
+            if self.kind == "pattern":
+                done = [out.commit() for out in self._pending]
+                self._pending = []
+                return done
+            if self.kind == "mp4":
+                self._mp4.finish()
+                done = [self._mp4.out.commit()]
+                self._mp4 = None
+                return done
+            return [self._write_gif()]
+        except BaseException:
+            self.discard()
+            raise
+
+    def _write_gif(self) -> Path:
+        out = AtomicFile(self.path)
+        _save_image(out, self._frames, duration=1000.0 / self.fps, loop=0)
+        h, w = self._frames[0].shape[:2]
+        return out.commit(_verify_image(out.final, (w, h), frames=len(self._frames)))
+
+    def discard(self) -> None:
+        """Remove every temporary file (nothing under a final name is touched)."""
+        for out in self._pending:
+            out.discard()
+        self._pending = []
+        if self._mp4 is not None:
+            self._mp4.kill()
+            self._mp4 = None

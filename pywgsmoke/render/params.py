@@ -75,7 +75,13 @@ class RenderParams:
     def __post_init__(self) -> None:
         for f in fields(self):
             name = f"RenderParams.{f.name}"
-            value = _FIELD_CHECKS[f.name](name, getattr(self, f.name))
+            try:
+                value = _FIELD_CHECKS[f.name](name, getattr(self, f.name))
+            except ParameterError as exc:
+                if f.name not in _RANGES:
+                    raise
+                raise ParameterError(f"{exc} in {_RANGES[f.name][0]}..{_RANGES[f.name][1]}") \
+                    from None
             if f.name == "color_attenuation":
                 if not all(math.isfinite(x) and 0.0 <= x <= 1.0 for x in value):
                     raise ParameterError(f"{name}={value!r} must be 3 numbers in 0..1")
