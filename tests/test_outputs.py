@@ -303,7 +303,9 @@ def test_signals_keep_a_playable_video(tmp_path, device, signals, code):
 
 
 def test_interrupted_pattern_names_its_files_in_one_line(tmp_path, device):
-    proc = start_render(tmp_path / "f_%03d.png", 100000)
+    proc = start_render(tmp_path / "f_%03d.png", 40)
+    while not proc.stderr.readline().startswith("render 8/40"):  # eight frames at least
+        assert proc.poll() is None
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130
@@ -311,4 +313,4 @@ def test_interrupted_pattern_names_its_files_in_one_line(tmp_path, device):
     names = left_over(tmp_path)
     assert last.endswith(f"kept {len(names)} files, {tmp_path}/{names[0]} .. "
                          f"{tmp_path}/{names[-1]}")
-    assert names == [f"f_{i:03d}.png" for i in range(len(names))]
+    assert names == [f"f_{i:03d}.png" for i in range(len(names))] and 8 <= len(names) < 40
