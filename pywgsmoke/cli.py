@@ -23,6 +23,7 @@ BENCHES = {
     "sim": "pywgsmoke.bench.sim",
     "render": "pywgsmoke.bench.render",
     "growth": "pywgsmoke.bench.growth",
+    "plume": "pywgsmoke.bench.plume",
 }
 
 
@@ -325,18 +326,18 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="benchmarks (not tests): sort, sim, render")
     bench_sub = bench.add_subparsers(dest="bench", required=True)
     for name, module_name in BENCHES.items():
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError:
-            continue
+        # The bench modules import nothing heavy at module level (wgpu is loaded when a bench
+        # runs), so listing them costs no GPU set-up; a failing import is a bug and shows.
+        module = importlib.import_module(module_name)
         p = bench_sub.add_parser(name, help=(module.__doc__ or "").strip().splitlines()[0])
         module.add_arguments(p)
         p.set_defaults(func=cmd_bench)
 
     export = sub.add_parser(
         "export", help="particle files per frame for ParaView, meshio or Blender",
-        description="Simulate and write the living particles of every frame (position, "
-        "velocity, force, density, pressure, lifetime, slot) into a folder, one file a frame. "
+        description="Simulate and write the living particles of every frame (every array: "
+        "position, velocity, force, density, pressure, lifetime, temperature, smoke, age, "
+        "material, slot) into a folder, one file a frame. "
         "The folder appears when the export is done; Ctrl-C keeps the frames done.")
     export.add_argument("--format", choices=FORMATS, default="vtp",
                         help="vtp: VTK XML PolyData with particles.pvd (ParaView; default); "

@@ -11,9 +11,12 @@ Formats (each file holds the living particles of one frame, every array of
   property, Blender imports a point cloud (its version 4 importer can keep the properties
   past x y z as float attributes).
 
-Point data: ``velocity`` (m/s), ``force`` (internal SPH force density, N/m^3), ``density``
-(kg/m^3), ``pressure`` (Pa), ``lifetime`` (remaining, s) and ``slot`` (the ParticlePool slot,
-stable from emission to death); positions are world metres.
+Point data: every array of :class:`pywgsmoke.sim.ParticleState` but the positions (world m),
+named as there, except ``index``, which the files call ``slot`` (the ParticlePool slot, stable
+from emission to death): ``velocity`` (m/s), ``force`` (internal SPH force density, N/m^3),
+``density`` (kg/m^3), ``pressure`` (Pa), ``lifetime`` (remaining, s), and the others the
+simulation keeps (ParticleState says their units). A new array of ParticleState is exported
+without a change here.
 
 A new output folder appears whole when the export ends (pywgsmoke.outputs.AtomicFolder); an
 existing folder must be empty, or hold only an earlier export that ``overwrite`` replaces.
@@ -21,6 +24,7 @@ existing folder must be empty, or hold only an earlier export that ``overwrite``
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
@@ -34,11 +38,18 @@ FORMATS = ("vtp", "vtu", "ply")
 #: The time file of the VTK formats.
 PVD_NAME = "particles.pvd"
 
-#: Point data: name -> (ParticleState attribute, components).
-POINT_DATA = {
-    "velocity": ("velocity", 3), "force": ("force", 3), "density": ("density", 1),
-    "pressure": ("pressure", 1), "lifetime": ("lifetime", 1), "slot": ("index", 1),
-}
+
+
+def point_data(state) -> list[tuple[str, np.ndarray]]:
+    """(name in the files, little-endian array) for every ParticleState array but position."""
+    names = [f.name for f in dataclasses.fields(state) if f.name not in ("position", "index")]
+    out = []
+    for name in [*names, "index"]:  # the slot last: it is bookkeeping, not physics
+        values = np.asarray(getattr(state, name))
+        out.append(("slot" if name == "index" else name,
+                    np.ascontiguousarray(values, values.dtype.newbyteorder("<"))))
+    return out
+
 
 #: Files an earlier export leaves (the legacy .vtk included), which ``overwrite`` replaces.
 _EXPORT_FILE = re.compile(r"frame_\d{5,}\.(vtp|vtu|ply|vtk)|particles\.pvd")
@@ -52,17 +63,19 @@ def frame_name(frame: int, fmt: str) -> str:
 # VTK XML
 
 
+_VTK_TYPES = {"f4": "Float32", "f8": "Float64", "u4": "UInt32", "i4": "Int32", "i8": "Int64",
+              "u1": "UInt8"}
+
+
 def _vtk_type(a: np.ndarray) -> str:
-    return {"f4": "Float32", "u4": "UInt32", "i8": "Int64", "u1": "UInt8"}[a.dtype.str[1:]]
+    return _VTK_TYPES[a.dtype.str[1:]]
 
 
 def vtk_xml(state, kind: str = "PolyData") -> tuple[list[bytes], int]:
     """A VTK XML file (``kind`` "PolyData" or "UnstructuredGrid") of ``state``: its chunks
     and their total size in bytes. Raw appended data, UInt64 block headers, little-endian."""
     n = len(state)
-    point_data = [(name, np.ascontiguousarray(getattr(state, attr), dtype="<u4" if
-                   attr == "index" else "<f4"), comps)
-                  for name, (attr, comps) in POINT_DATA.items()]
+    arrays = [(name, a, a.shape[1] if a.ndim == 2 else 1) for name, a in point_data(state)]
     points = np.ascontiguousarray(state.position, dtype="<f4")
     connectivity = np.arange(n, dtype="<i8")
     offsets = np.arange(1, n + 1, dtype="<i8")
@@ -77,9 +90,9 @@ def vtk_xml(state, kind: str = "PolyData") -> tuple[list[bytes], int]:
         offset += 8 + data.nbytes
         return tag
 
-    scalars = next(name for name, _, comps in point_data if comps == 1)
+    scalars = next(name for name, _, comps in arrays if comps == 1)
     xml.append(f'      <PointData Scalars="{scalars}" Vectors="velocity">')
-    xml += [f"        {array(name, data, comps)}" for name, data, comps in point_data]
+    xml += [f"        {array(name, data, comps)}" for name, data, comps in arrays]
     xml += ["      </PointData>", "      <Points>",
             f"        {array('Points', points, 3)}", "      </Points>"]
     cells = "Verts" if kind == "PolyData" else "Cells"
@@ -118,32 +131,38 @@ def pvd(entries) -> bytes:
 # --------------------------------------------------------------------------------------------
 # PLY
 
-#: PLY vertex properties: name -> (ParticleState attribute, component or None, PLY type).
-PLY_PROPERTIES = {
-    "x": ("position", 0, "float"), "y": ("position", 1, "float"), "z": ("position", 2, "float"),
-    "vx": ("velocity", 0, "float"), "vy": ("velocity", 1, "float"),
-    "vz": ("velocity", 2, "float"),
-    "fx": ("force", 0, "float"), "fy": ("force", 1, "float"), "fz": ("force", 2, "float"),
-    "density": ("density", None, "float"), "pressure": ("pressure", None, "float"),
-    "lifetime": ("lifetime", None, "float"), "slot": ("index", None, "uint"),
-}
-_PLY_DTYPES = {"float": "<f4", "uint": "<u4"}
+#: PLY names of the vector arrays' components (others: name_x, name_y, name_z).
+PLY_VECTOR_NAMES = {"position": ("x", "y", "z"), "velocity": ("vx", "vy", "vz"),
+                    "force": ("fx", "fy", "fz")}
+_PLY_TYPES = {"f4": "float", "f8": "double", "u4": "uint", "i4": "int", "u1": "uchar"}
+
+
+def ply_properties(state) -> list[tuple[str, np.ndarray]]:
+    """(PLY vertex property, column) for every array, x y z first."""
+    columns = []
+    for name, a in [("position", np.ascontiguousarray(state.position, "<f4")),
+                    *point_data(state)]:
+        if a.ndim == 2:
+            names = PLY_VECTOR_NAMES.get(name, tuple(f"{name}_{c}" for c in "xyz"))
+            columns += [(names[i], a[:, i]) for i in range(a.shape[1])]
+        else:
+            columns.append((name, a))
+    return columns
 
 
 def ply(state, comment: str = "pywgsmoke particles") -> tuple[list[bytes], int]:
     """A binary little-endian PLY of ``state``: its chunks and their total size in bytes."""
     n = len(state)
-    dtype = np.dtype([(name, _PLY_DTYPES[t]) for name, (_, _, t) in PLY_PROPERTIES.items()])
-    data = np.empty(n, dtype)
-    for name, (attr, comp, _) in PLY_PROPERTIES.items():
-        values = getattr(state, attr)
-        data[name] = values if comp is None else values[:, comp]
+    columns = ply_properties(state)
+    data = np.empty(n, np.dtype([(name, c.dtype) for name, c in columns]))
+    for name, c in columns:
+        data[name] = c
     header = ["ply", "format binary_little_endian 1.0",
               f"comment {comment.replace(chr(10), ' ')}",
               "comment units: x y z m, vx vy vz m/s, fx fy fz N/m^3, density kg/m^3, "
-              "pressure Pa, lifetime s; slot: ParticlePool slot",
+              "pressure Pa, lifetime s; slot: ParticlePool slot; the rest: pywgsmoke ParticleState",
               f"element vertex {n}"]
-    header += [f"property {t} {name}" for name, (_, _, t) in PLY_PROPERTIES.items()]
+    header += [f"property {_PLY_TYPES[c.dtype.str[1:]]} {name}" for name, c in columns]
     header.append("end_header")
     chunks = [("\n".join(header) + "\n").encode(), data.tobytes()]
     return chunks, sum(len(c) for c in chunks)
@@ -172,8 +191,11 @@ def write_frame(path, state, fmt: str | None = None, comment: str = "pywgsmoke p
 
 
 def bytes_per_frame(particles: int, fmt: str) -> int:
-    """Largest file a frame of ``particles`` living particles gives, bytes."""
-    per = 4 * sum(c for _, c in POINT_DATA.values()) + 12 + (17 if fmt == "vtu" else 16)
+    """Largest file a frame of ``particles`` living particles gives, bytes: every field of a
+    pool slot, the slot number and (VTK) the vertex cells."""
+    from .sim.layout import PARTICLE_DTYPE
+
+    per = PARTICLE_DTYPE.itemsize + 4 + {"vtp": 16, "vtu": 17}.get(fmt, 0)
     return particles * per + 4096
 
 

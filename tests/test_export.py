@@ -1,6 +1,7 @@
 """Particle export: what meshio, plyfile and a VTK XML reader read back is exactly what
 read_particles() holds, every array; the folder appears whole or not at all."""
 
+import dataclasses
 import errno
 import os
 import xml.etree.ElementTree as ET
@@ -14,17 +15,12 @@ from test_cli import run_cli
 
 from pywgsmoke import SimParams, Simulation, cli
 from pywgsmoke.errors import OutputError, ParameterError
-from pywgsmoke.export import (
-    PLY_PROPERTIES,
-    POINT_DATA,
-    PVD_NAME,
-    export_frames,
-    open_folder,
-    write_frame,
-)
+from pywgsmoke.export import PLY_VECTOR_NAMES, PVD_NAME, export_frames, open_folder, write_frame
+from pywgsmoke.sim import ParticleState
 
-#: ParticleState attribute -> its name in the files' point data.
-ARRAYS = {attr: name for name, (attr, _) in POINT_DATA.items()}
+#: Every array read_particles() returns but the positions -> its name in the files.
+ARRAYS = {f.name: "slot" if f.name == "index" else f.name
+          for f in dataclasses.fields(ParticleState) if f.name != "position"}
 
 
 def read_vtk_xml(path):
@@ -75,9 +71,9 @@ def test_vtp_is_polydata_with_vertex_cells(tmp_path, state):
     kind, piece, arrays = read_vtk_xml(path)
     n = len(state)
     assert kind == "PolyData" and piece.get("NumberOfVerts") == str(n)
-    assert set(arrays) == {"Points", "connectivity", "offsets", *POINT_DATA}
+    assert set(arrays) == {"Points", "connectivity", "offsets", *ARRAYS.values()}
     # Every array is point data (a legacy reader's defaults dropped pressure and lifetime).
-    assert {a.get("Name") for a in piece.find("PointData")} == set(POINT_DATA)
+    assert {a.get("Name") for a in piece.find("PointData")} == set(ARRAYS.values())
     np.testing.assert_array_equal(arrays["connectivity"], np.arange(n))
     np.testing.assert_array_equal(arrays["offsets"], np.arange(1, n + 1))
     assert_every_array(state, {"position": arrays["Points"], **arrays})
@@ -87,7 +83,7 @@ def test_vtu_reads_back_with_meshio(tmp_path, state):
     path = write_frame(tmp_path / "a.vtu", state)
     mesh = meshio.read(path)
     assert [(c.type, len(c.data)) for c in mesh.cells] == [("vertex", len(state))]
-    assert set(mesh.point_data) == set(POINT_DATA)
+    assert set(mesh.point_data) == set(ARRAYS.values())
     assert_every_array(state, {"position": mesh.points, **mesh.point_data})
 
 
@@ -97,15 +93,19 @@ def test_ply_reads_back_with_plyfile(tmp_path, state):
     assert ply.text is False and ply.byte_order == "<"
     assert [e.name for e in ply.elements] == ["vertex"]  # a point cloud: no faces
     vertex = ply["vertex"]
-    assert [p.name for p in vertex.properties] == list(PLY_PROPERTIES)
     # Blender's importer wants x y z as float; it keeps the other properties as attributes.
+    assert [p.name for p in vertex.properties][:3] == ["x", "y", "z"]
     assert all(vertex.ply_property(c).val_dtype == "f4" for c in "xyz")
-    arrays = {
-        "position": np.stack([vertex[c] for c in "xyz"], axis=1),
-        "velocity": np.stack([vertex[c] for c in ("vx", "vy", "vz")], axis=1),
-        "force": np.stack([vertex[c] for c in ("fx", "fy", "fz")], axis=1),
-        **{n: vertex[n] for n in ("density", "pressure", "lifetime", "slot")},
-    }
+    arrays = {}
+    for attr in ("position", *ARRAYS):
+        name = ARRAYS.get(attr, attr)
+        if getattr(state, attr).ndim == 2:
+            names = PLY_VECTOR_NAMES.get(name, [f"{name}_{c}" for c in "xyz"])
+            arrays[name] = np.stack([vertex[c] for c in names], axis=1)
+        else:
+            arrays[name] = vertex[name]
+    assert len(vertex.properties) == sum(getattr(state, a).size // len(state)
+                                         for a in ("position", *ARRAYS))
     assert_every_array(state, arrays)
 
 

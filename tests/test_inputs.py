@@ -5,11 +5,11 @@ import dataclasses
 import math
 import subprocess
 import sys
+import tomllib
 import typing
 
 import numpy as np
 import pytest
-import tomllib
 from test_cli import run_cli
 
 from pywgsmoke import SimParams, Simulation, cli, scenefile
@@ -186,7 +186,9 @@ def test_info_memory_range(capsys, n, match):
 
 
 def test_info_memory_beyond_the_adapter(device):
-    too_many = device.limits["max-storage-buffer-binding-size"] // 48 + 1
+    from pywgsmoke.sim.layout import PARTICLE_DTYPE
+
+    too_many = device.limits["max-storage-buffer-binding-size"] // PARTICLE_DTYPE.itemsize + 1
     line = one_line(run_cli("info", "--memory", str(too_many)))
     assert f"--memory={too_many}: this adapter holds at most {too_many - 1}" in line
 

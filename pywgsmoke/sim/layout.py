@@ -33,9 +33,13 @@ PARTICLE_DTYPE = np.dtype(
         ("pressure", "<f4"),
         ("force", *_V3),
         ("lifetime", "<f4"),
+        ("temperature", "<f4"),
+        ("smoke", "<f4"),
+        ("age", "<f4"),
+        ("material", "<u4"),
     ]
 )
-assert PARTICLE_DTYPE.itemsize == 48
+assert PARTICLE_DTYPE.itemsize == 64
 
 # ParticlePoolSorted's record (SortedParticle in wgsl/particle.wgsl): a particle in grid order
 # as the SPH passes use it; its force and lifetime stay in ParticlePool.
@@ -113,6 +117,20 @@ SIM_UNIFORMS_DTYPE = np.dtype(
         ("emit_spacing", "<f4"),
         ("cell_reach", "<u4"),
         ("air_drag", "<f4"),
+        ("emit_temperature", "<f4"),
+        ("emit_cos_spread", "<f4"),
+        ("thermal_expansion", "<f4"),
+        ("air_velocity", *_V3),
+        ("turbulence", "<f4"),
+        ("noise_frequency", "<f4"),
+        ("noise_weight0", "<f4"),
+        ("noise_weight1", "<f4"),
+        ("noise_seed0", "<u4"),
+        ("noise_seed1", "<u4"),
+        ("cooling_factor", "<f4"),
+        ("smoke_factor", "<f4"),
+        ("cooling", "<f4"),
+        ("dissipation", "<f4"),
         ("_pad3", "<f4"),
         ("_pad4", "<f4"),
         ("_pad5", "<f4"),
