@@ -128,10 +128,12 @@ def test_seed_is_range_checked(tmp_path, capsys):
 
 
 def test_a_sphere_covering_the_whole_domain_is_refused():
+    box = dict(domain_min=(-0.6, 0.0, -0.6), domain_max=(0.6, 1.5, 0.6),
+               emitter_position=(0.55, 0.05, 0.55))
     with pytest.raises(ParameterError, match=r"spheres\[0\].*covers the whole domain"):
-        SimParams(spheres=(((0.0, 0.75, 0.0), 1.2),))
+        SimParams(spheres=(((0.0, 0.75, 0.0), 1.2),), **box)
     # One that leaves the corners free is an obstacle like any other.
-    SimParams(spheres=(((0.0, 0.75, 0.0), 1.0),), emitter_position=(0.55, 0.05, 0.55))
+    SimParams(spheres=(((0.0, 0.75, 0.0), 1.0),), **box)
 
 
 def test_scene_check_speaks_in_singulars(tmp_path):
