@@ -5,8 +5,8 @@ Formats (each file holds the living particles of one frame, every array of
 
 - ``vtp``: VTK XML PolyData, one vertex cell a point, raw binary appended data; with a
   ``particles.pvd`` time file that ParaView opens as one time series.
-- ``vtu``: the same as a VTK XML UnstructuredGrid of vertex cells, for readers without
-  PolyData (meshio), also with ``particles.pvd``.
+- ``vtu``: the same as a VTK XML UnstructuredGrid of vertex cells with the arrays inline in
+  base64, for readers without PolyData (meshio), also with ``particles.pvd``.
 - ``ply``: binary little-endian PLY, one vertex a particle, no faces: plyfile reads every
   property, Blender imports a point cloud (its version 4 importer can keep the properties
   past x y z as float attributes).
@@ -24,6 +24,7 @@ existing folder must be empty, or hold only an earlier export that ``overwrite``
 
 from __future__ import annotations
 
+import base64
 import dataclasses
 import re
 from pathlib import Path
@@ -73,22 +74,32 @@ def _vtk_type(a: np.ndarray) -> str:
 
 def vtk_xml(state, kind: str = "PolyData") -> tuple[list[bytes], int]:
     """A VTK XML file (``kind`` "PolyData" or "UnstructuredGrid") of ``state``: its chunks
-    and their total size in bytes. Raw appended data, UInt64 block headers, little-endian."""
+    and their total size in bytes. UInt64 block headers, little-endian.
+
+    PolyData keeps its arrays as raw appended data. The UnstructuredGrid (the file for
+    meshio) holds them inline in base64, header and data encoded together: meshio 5.3's
+    reader of raw appended data finds arrays by offsets it rewrites as it goes, and swaps
+    two arrays whenever a rewritten offset equals one still to come.
+    """
     n = len(state)
     arrays = [(name, a, a.shape[1] if a.ndim == 2 else 1) for name, a in point_data(state)]
     points = np.ascontiguousarray(state.position, dtype="<f4")
     connectivity = np.arange(n, dtype="<i8")
     offsets = np.arange(1, n + 1, dtype="<i8")
+    appended = kind == "PolyData"
     blocks, xml = [], []
     offset = 0
 
     def array(name: str, data: np.ndarray, comps: int) -> str:
         nonlocal offset
-        blocks.append(data)
-        tag = (f'<DataArray type="{_vtk_type(data)}" Name={quoteattr(name)} '
-               f'NumberOfComponents="{comps}" format="appended" offset="{offset}"/>')
-        offset += 8 + data.nbytes
-        return tag
+        head = (f'<DataArray type="{_vtk_type(data)}" Name={quoteattr(name)} '
+                f'NumberOfComponents="{comps}"')
+        block = np.array([data.nbytes], "<u8").tobytes() + data.tobytes()
+        if not appended:
+            return f'{head} format="binary">{base64.b64encode(block).decode()}</DataArray>'
+        blocks.append(block)
+        offset += len(block)
+        return f'{head} format="appended" offset="{offset - len(block)}"/>'
 
     scalars = next(name for name, _, comps in arrays if comps == 1)
     xml.append(f'      <PointData Scalars="{scalars}" Vectors="velocity">')
@@ -108,12 +119,12 @@ def vtk_xml(state, kind: str = "PolyData") -> tuple[list[bytes], int]:
         '<?xml version="1.0"?>',
         f'<VTKFile type="{kind}" version="1.0" byte_order="LittleEndian" '
         'header_type="UInt64">',
-        f"  <{kind}>", f"    <Piece {counts}>", *xml, "    </Piece>", f"  </{kind}>",
-        '  <AppendedData encoding="raw">', "   _"])
-    chunks = [head.encode()]
-    for data in blocks:
-        chunks += [np.array([data.nbytes], "<u8").tobytes(), data.tobytes()]
-    chunks.append(b"\n  </AppendedData>\n</VTKFile>\n")
+        f"  <{kind}>", f"    <Piece {counts}>", *xml, "    </Piece>", f"  </{kind}>", ""])
+    if not appended:
+        chunks = [(head + "</VTKFile>\n").encode()]
+    else:
+        chunks = [(head + '  <AppendedData encoding="raw">\n   _').encode(), *blocks,
+                  b"\n  </AppendedData>\n</VTKFile>\n"]
     return chunks, sum(len(c) for c in chunks)
 
 

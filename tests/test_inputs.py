@@ -201,7 +201,8 @@ def test_info_memory_beyond_the_adapter(device):
 
 @pytest.fixture(scope="module")
 def sim(device):
-    return Simulation(SimParams(max_particles=64, emit_rate=0.0), device=device)
+    # A closed box: particles at the speed limit hit the lid instead of leaving.
+    return Simulation(SimParams(max_particles=64, emit_rate=0.0, open_top=False), device=device)
 
 
 Z3, ONE = np.zeros((1, 3)), np.ones(1)
