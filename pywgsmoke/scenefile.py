@@ -15,7 +15,10 @@ import re
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-import tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10: the same parser as a package
+    import tomli as tomllib
 
 from .sim.params import SimParams
 

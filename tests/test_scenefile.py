@@ -3,11 +3,10 @@
 from pathlib import Path
 
 import pytest
-import tomllib
 from test_cli import run_cli
 
 from pywgsmoke import scenefile
-from pywgsmoke.scenefile import SceneError
+from pywgsmoke.scenefile import SceneError, tomllib
 
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.toml"))
 
