@@ -1,12 +1,14 @@
-"""The desktop window: the simulation live, an orbit camera, keys, an overlay and a panel.
+"""The desktop window: the simulation live, an orbit camera, keys, the title and a panel.
 
 :class:`SmokeApp` holds the viewer's state and logic and works on any rendercanvas canvas
-(a glfw or Qt window, or the offscreen canvas the tests drive with injected events).
+(a glfw or Qt window, a Jupyter widget from :func:`notebook`, or the offscreen canvas the
+tests drive with injected events).
 
 Controls: drag to orbit; right-drag or shift-drag to pan; wheel to zoom. Keys: space pause,
-s single step (while paused), r reset, arrows move the sun, [ and ] fewer / more slices,
-v (or 1-4) the view: final image, shadow map, light buffer, occlusion image; h help;
-Escape closes the window.
+s single step (while paused), r reset the simulation, c reset the camera, arrows move the
+sun, [ and ] fewer / more slices, v (or 1-4) the view: final image, shadow map, light buffer,
+occlusion image; h help (the panel's Help section with the gui extra, else printed to the
+terminal and shown in the title); Escape closes the window.
 """
 
 from __future__ import annotations
@@ -17,19 +19,125 @@ import time
 
 VIEWS = ("final", "shadow_map", "light_buffer", "occlusion")
 
-HELP = (
-    "drag: orbit   right/shift-drag: pan   wheel: zoom\n"
-    "space: pause   s: step   r: reset   arrows: sun   [ ]: slices\n"
-    "v or 1-4: view (final, shadow map, light buffer, occlusion)   h: help   Esc: quit"
+#: (input, what it does) for the help in the terminal and in the panel.
+HELP_ROWS = (
+    ("drag", "orbit"),
+    ("right-drag", "pan (or shift-drag)"),
+    ("wheel", "zoom"),
+    ("space", "pause / resume"),
+    ("s", "one step (pauses)"),
+    ("r", "reset the simulation"),
+    ("c", "reset the camera"),
+    ("arrows", "move the sun"),
+    ("[ ]", "halve / double the slices"),
+    ("v, 1-4", "view: final, shadow map, light buffer, occlusion"),
+    ("h", "help on / off"),
+    ("Escape", "quit"),
 )
+
+HELP = "\n".join(f"{key:11s} {action}" for key, action in HELP_ROWS)
+
+#: The keys in one line, for the title bar while help is on (a title has one line).
+HELP_TITLE = ("pywgsmoke keys: drag orbit, right/shift-drag pan, wheel zoom, space pause, "
+              "s step, r reset, c camera, arrows sun, [ ] slices, v/1-4 view, h help, Esc quit")
+
+#: Wall seconds between refreshes of the figures in the title and the panel (FPS, particle
+#: count, GPU ms): each refresh waits for the GPU, so not every frame, but often enough to
+#: follow a slow adapter (at 3 FPS a frame count would leave them stale for many seconds).
+STATS_INTERVAL = 1.0
+
+#: Below this canvas width (logical px) the panel is narrower and starts with its sections
+#: closed, so it leaves most of a notebook-sized view free.
+COMPACT_WIDTH = 900
 
 #: Most simulated seconds one frame may advance: a slow machine runs slower than real time
 #: instead of spiralling into ever longer frames.
 MAX_SIM_PER_FRAME = 0.05
 
 
+#: The Qt bindings in the order ``--backend qt`` tries them (rendercanvas's order).
+QT_BINDINGS = ("PySide6", "PyQt6", "PySide2", "PyQt5")
+
+#: The names ``open_window`` (and ``pywgsmoke run --backend``) accepts.
+BACKENDS = ("auto", "glfw", "qt", *(b.lower() for b in QT_BINDINGS))
+
+#: The window's size unless asked otherwise, logical px.
+WINDOW_SIZE = (1280, 720)
+
+#: A notebook widget's size until the browser reports the one it shows, logical px.
+NOTEBOOK_SIZE = (640, 360)
+
+
 class NoDisplayError(RuntimeError):
     """No window system is available."""
+
+
+class BackendError(NoDisplayError):
+    """The window toolkit asked for is not installed or does not load."""
+
+
+def backend_module(backend: str = "auto"):
+    """The rendercanvas backend module (with its ``RenderCanvas`` and ``loop``) for ``backend``.
+
+    "glfw": glfw (a dependency of pywgsmoke). "qt": the first Qt binding of QT_BINDINGS that
+    imports. "pyside6", "pyqt6", "pyside2", "pyqt5": that binding. "auto": rendercanvas's own
+    choice, which is glfw unless RENDERCANVAS_BACKEND names another (a Qt name there is
+    treated as above). BackendError names what is missing.
+    """
+    import importlib
+    import os
+
+    name = backend.strip().lower()
+    if name not in BACKENDS:
+        raise ValueError(f"backend={backend!r}: one of {', '.join(BACKENDS)}")
+    if name == "auto":
+        chosen = os.environ.get("RENDERCANVAS_BACKEND", "").strip().lower()
+        if chosen not in BACKENDS[1:]:
+            return importlib.import_module("rendercanvas.auto")
+        # rendercanvas.auto would import rendercanvas.qt before any binding, fail, and fall
+        # back to glfw without a word; pick the binding here instead.
+        name = chosen
+    if name == "glfw":
+        try:
+            return importlib.import_module("rendercanvas.glfw")
+        except ImportError as exc:
+            raise BackendError(f"backend glfw does not load: {exc}") from None
+    if name == "qt":
+        broken = []
+        for binding in QT_BINDINGS:
+            try:
+                return _qt_backend(binding)
+            except BackendError as exc:
+                if _installed(binding):
+                    broken.append(str(exc))
+        if broken:
+            raise BackendError("; ".join(broken))
+        raise BackendError(
+            f"backend qt: no Qt binding installed (tried {', '.join(QT_BINDINGS)}); "
+            'pip install "pywgsmoke[qt]" installs PySide6')
+    binding = {b.lower(): b for b in QT_BINDINGS}[name]
+    return _qt_backend(binding)
+
+
+def _installed(module: str) -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec(module) is not None
+
+
+def _qt_backend(binding: str):
+    import importlib
+
+    if not _installed(binding):
+        raise BackendError(f"backend {binding.lower()}: {binding} is not installed "
+                           f"(pip install {binding})")
+    try:
+        importlib.import_module(f"{binding}.QtWidgets")
+    except ImportError as exc:
+        # Installed but missing a system library: the loader's message names it.
+        raise BackendError(f"backend {binding.lower()}: {binding} does not import ({exc})") \
+            from None
+    return importlib.import_module(f"rendercanvas.{binding.lower()}")
 
 
 class SmokeApp:
@@ -37,10 +145,12 @@ class SmokeApp:
 
     ``config``: a :class:`pywgsmoke.scenefile.SceneConfig`. ``clock``: seconds (monotonic); the
     tests pass a fake one so time is deterministic. ``gui``: use the imgui panel when
-    imgui-bundle is installed (None: when available).
+    imgui-bundle is installed (None: when available; False: never, True: required).
+    ``help_stream``: where ``h`` prints the keys without the panel (None: stdout).
     """
 
-    def __init__(self, canvas, config, device=None, clock=time.perf_counter, gui=None):
+    def __init__(self, canvas, config, device=None, clock=time.perf_counter, gui=None,
+                 help_stream=None):
         from . import gpu
         from .render.renderer import Renderer
         from .render.timing import FrameTimer
@@ -65,14 +175,17 @@ class SmokeApp:
         self.step_once = False
         self.view = "final"
         self.show_help = False
+        self._help_toggled = False  # the panel's Help section follows the h key
+        self.help_stream = help_stream
         self.fps = 0.0
         self.speed = 1.0  # simulated seconds per wall second, last frame
         self.pass_ms: dict[str, float] = {}
-        self.alive = 0  # living particles, as of the last timed frame
+        self.alive = 0  # living particles, as of the last refresh
         self.frames = 0
+        self._stats_time = None  # clock() of the last refresh of the figures
         self._last_time = None
         self._drag = None  # (mode, x, y) while a button is held
-        self._fps_frames, self._fps_since = 0, clock()
+        self._fps_frames = 0  # frames drawn since the last refresh
         self.gui = None
         if gui is not False:
             self.gui = self._make_gui(required=gui is True)
@@ -114,6 +227,8 @@ class SmokeApp:
             self.step_once = True
         elif key == "r":
             self.reset()
+        elif key == "c":
+            self.reset_camera()
         elif key in ("ArrowLeft", "ArrowRight", "ArrowUp", "ArrowDown"):
             turn = {"ArrowLeft": (-10, 0), "ArrowRight": (10, 0), "ArrowUp": (0, 5),
                     "ArrowDown": (0, -5)}[key]
@@ -127,7 +242,7 @@ class SmokeApp:
         elif key in ("1", "2", "3", "4"):
             self.view = VIEWS[int(key) - 1]
         elif key == "h":
-            self.show_help = not self.show_help
+            self.toggle_help()
         elif key == "Escape":
             self.canvas.close()
 
@@ -136,6 +251,24 @@ class SmokeApp:
 
     def reset(self) -> None:
         self.sim.reset()
+
+    def reset_camera(self) -> None:
+        """Back to the scene's camera (after orbits, pans and zooms lost the box)."""
+        self.camera = dataclasses.replace(self.config.camera)
+
+    def toggle_help(self) -> None:
+        """Show or hide the keys: the panel's Help section, or without the panel the title
+        bar (until h again) and the terminal, where a window's title may be cut short."""
+        import sys
+
+        self.show_help = not self.show_help
+        self._help_toggled = True
+        if self.gui is None:
+            if self.show_help:
+                stream = self.help_stream or sys.stdout
+                print("pywgsmoke keys:\n  " + HELP.replace("\n", "\n  "), file=stream,
+                      flush=True)
+            self.canvas.set_title(self.title())
 
     def move_light(self, d_azimuth: float, d_elevation: float) -> None:
         """Turn the sun by degrees around the vertical and up/down (kept 2..88 degrees high)."""
@@ -189,27 +322,30 @@ class SmokeApp:
     def draw(self) -> None:
         self.advance()
         texture = self.context.get_current_texture()
-        timed = self.frames % 30 == 0
+        start = self.clock()
+        timed = self._stats_time is None or start - self._stats_time >= STATS_INTERVAL
         if timed:
             self.timer.begin()
         self.renderer.view = self.view
         self.renderer.render(self.sim, self.camera, target=texture,
                              timer=self.timer if timed else None)
         if timed:
-            # Readbacks wait for the GPU: the overlay's figures refresh every 30th frame only.
+            # Readbacks wait for the GPU: the figures refresh every STATS_INTERVAL only.
             self.pass_ms = self.timer.read()
             self.alive = self.sim.alive_count
+            if self._stats_time is not None and start > self._stats_time:
+                self.fps = self._fps_frames / (start - self._stats_time)
+            self._fps_frames, self._stats_time = 0, start
         if self.gui is not None:
             self.gui.render()
         self.frames += 1
         self._fps_frames += 1
-        now = self.clock()
-        if now - self._fps_since >= 1.0:
-            self.fps = self._fps_frames / (now - self._fps_since)
-            self._fps_frames, self._fps_since = 0, now
+        if timed:
             self.canvas.set_title(self.title())
 
     def title(self) -> str:
+        if self.show_help and self.gui is None:
+            return HELP_TITLE
         state = "paused" if self.paused else f"x{self.speed:.2f} real time"
         gpu_ms = sum(self.pass_ms.values())
         return (f"pywgsmoke - {self.fps:.1f} FPS - {self.alive} particles - "
@@ -231,18 +367,32 @@ class SmokeApp:
         renderer.set_gui(self._panel)
         return renderer
 
+    def panel_width(self) -> float:
+        """The panel's width, logical px: narrower on a small canvas (a notebook's)."""
+        return 230.0 if self.compact else 330.0
+
+    @property
+    def compact(self) -> bool:
+        return self.canvas.get_logical_size()[0] < COMPACT_WIDTH
+
     def _panel(self) -> None:
         imgui = self._imgui
+        width = self.panel_width()
+        height = max(self.canvas.get_logical_size()[1] - 20.0, 50.0)
         imgui.set_next_window_pos((10, 10), imgui.Cond_.once)
-        imgui.set_next_window_size((330, 0), imgui.Cond_.once)
-        imgui.begin("pywgsmoke")
+        # A fixed width and a height that follows the open sections, up to the canvas.
+        imgui.set_next_window_size_constraints((width, 0.0), (width, height))
+        section = 0 if self.compact else imgui.TreeNodeFlags_.default_open
+        imgui.begin("pywgsmoke", None, imgui.WindowFlags_.always_auto_resize)
+        # Sliders share the row with their label; keep the label readable on a narrow panel.
+        imgui.push_item_width(width * (0.5 if self.compact else 0.55))
         imgui.text(f"{self.fps:.1f} FPS, {self.alive} particles")
         imgui.text(f"{'paused' if self.paused else f'x{self.speed:.2f} real time'}, "
                    f"t = {self.sim.time:.2f} s")
         if self.pass_ms and imgui.collapsing_header("GPU ms per pass"):
             for name, ms in self.pass_ms.items():
                 imgui.text(f"{name:24s} {ms:7.3f}")
-        if imgui.collapsing_header("Physics", imgui.TreeNodeFlags_.default_open):
+        if imgui.collapsing_header("Physics", section):
             p = self.sim.params
             changes = {}
             for name, low, high in (("stiffness", 0.1, 20.0), ("viscosity", 0.0, 0.2),
@@ -256,7 +406,7 @@ class SmokeApp:
                 changes["wind"] = tuple(wind)
             if changes:
                 self.set_sim_params(**changes)
-        if imgui.collapsing_header("Rendering", imgui.TreeNodeFlags_.default_open):
+        if imgui.collapsing_header("Rendering", section):
             r = self.render_params
             changes = {}
             moved, slices = imgui.slider_int("slices", r.slices, 1, 256)
@@ -282,31 +432,47 @@ class SmokeApp:
         imgui.same_line()
         if imgui.button("reset"):
             self.reset()
-        if self.show_help:
-            imgui.text_wrapped(HELP)
+        imgui.same_line()
+        if imgui.button("camera"):
+            self.reset_camera()
+        if self._help_toggled:
+            imgui.set_next_item_open(self.show_help)
+            self._help_toggled = False
+        self.show_help = imgui.collapsing_header("Help (h)")
+        if self.show_help and imgui.begin_table("keys", 2):
+            imgui.table_setup_column("input", imgui.TableColumnFlags_.width_fixed,
+                                     imgui.calc_text_size("right-drag").x)
+            imgui.table_setup_column("action", imgui.TableColumnFlags_.width_stretch)
+            for key, action in HELP_ROWS:
+                imgui.table_next_row()
+                imgui.table_next_column()
+                imgui.text(key)
+                imgui.table_next_column()
+                imgui.text_wrapped(action)
+            imgui.end_table()
+        imgui.pop_item_width()
         imgui.end()
 
 
-def open_window(config, title: str = "pywgsmoke", backend: str = "auto"):
-    """Create the window canvas; NoDisplayError without a display.
+def open_window(config, title: str = "pywgsmoke", backend: str = "auto",
+                size: tuple[int, int] = WINDOW_SIZE):
+    """Create the window canvas; NoDisplayError without a display, BackendError without the
+    toolkit.
 
-    ``backend``: "glfw", "qt" (PySide6, PyQt6, ...) or "auto": rendercanvas's choice, glfw when
-    it is installed, else a Qt binding (RENDERCANVAS_BACKEND also selects one).
+    ``backend``: one of BACKENDS (see :func:`backend_module`). ``size``: (width, height),
+    logical px.
     """
     import os
 
-    if backend != "auto":
-        os.environ["RENDERCANVAS_BACKEND"] = backend
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) and \
             os.name == "posix" and not _is_macos():
         raise NoDisplayError(
             "no display: the window needs a desktop session; use `pywgsmoke render` for "
             "offscreen frames and videos")
-    from rendercanvas.auto import RenderCanvas, loop
-
-    canvas = RenderCanvas(size=(1280, 720), title=title, update_mode="continuous",
-                          max_fps=120)
-    return canvas, loop
+    module = backend_module(backend)
+    canvas = module.RenderCanvas(size=tuple(size), title=title, update_mode="continuous",
+                                 max_fps=120)
+    return canvas, module.loop
 
 
 def _is_macos() -> bool:
@@ -315,9 +481,50 @@ def _is_macos() -> bool:
     return sys.platform == "darwin"
 
 
-def run(config, backend: str = "auto") -> int:
-    """Open the window on ``config`` and run until it is closed."""
-    canvas, loop = open_window(config, backend=backend)
-    SmokeApp(canvas, config)
+def run(config, backend: str = "auto", size: tuple[int, int] = WINDOW_SIZE,
+        gui: bool | None = None) -> int:
+    """Open the window on ``config`` and run until it is closed.
+
+    ``size``: the window's (width, height), logical px. ``gui``: the imgui panel (None: when
+    imgui-bundle is installed; False: the title bar only).
+    """
+    canvas, loop = open_window(config, backend=backend, size=size)
+    SmokeApp(canvas, config, gui=gui)
     loop.run()
     return 0
+
+
+def notebook(scene=None, size: tuple[int, int] = NOTEBOOK_SIZE, gui: bool | None = None,
+             device=None, max_fps: float = 30.0) -> SmokeApp:
+    """The viewer in a Jupyter notebook: returns the :class:`SmokeApp`; show ``app.canvas``
+    (the last expression of a cell) for the live widget.
+
+    ``scene``: a scene file's path, a :class:`~pywgsmoke.scenefile.SceneConfig` or None (the
+    default scene). ``size``: the widget's (width, height), logical px; frames have this size
+    from the start and follow the browser once it reports the size it shows.
+    ``app.canvas.snapshot()`` puts the current frame into the cell's output as a still image
+    (kept in a saved notebook). Needs anywidget (``pip install "pywgsmoke[notebook]"``).
+    """
+    from . import scenefile
+
+    try:
+        from rendercanvas.anywidget import RenderCanvas
+    except ImportError as exc:
+        raise ImportError(f'the notebook widget needs anywidget: pip install '
+                          f'"pywgsmoke[notebook]" ({exc})') from None
+    if isinstance(scene, scenefile.SceneConfig):
+        config = scene
+    elif scene is None:
+        config = scenefile.default()
+    else:
+        config = scenefile.load(scene)
+    width, height = (int(v) for v in size)
+    if not (1 <= width <= 8192 and 1 <= height <= 8192):
+        raise ValueError(f"size={tuple(size)}: width and height must be 1..8192 px")
+    canvas = RenderCanvas(size=(width, height), title="pywgsmoke", update_mode="continuous",
+                          max_fps=max_fps)
+    if canvas.get_physical_size()[0] <= 1:
+        # Until the browser's first resize message the widget reports 1 x 1 px, and every
+        # frame (a saved notebook's snapshot too) would be drawn at that size.
+        canvas._size_info.set_physical_size(width, height, 1.0)
+    return SmokeApp(canvas, config, device=device, gui=gui)

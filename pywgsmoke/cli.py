@@ -1,4 +1,4 @@
-"""The command line: ``pywgsmoke info | bench ... | demo``.
+"""The command line: ``pywgsmoke [run] | render | export | scene | info | bench ... | demo``.
 
 Errors a user can cause (bad arguments, no adapter) print one line on stderr and exit 2.
 """
@@ -12,6 +12,8 @@ import os
 import sys
 import tempfile
 from pathlib import Path
+
+from .app import BACKENDS, WINDOW_SIZE
 
 #: bench subcommand -> module with add_arguments(parser) and main(args) -> int
 BENCHES = {
@@ -207,15 +209,17 @@ def cmd_run(args) -> int:
     """The desktop window on the scene."""
     from .app import NoDisplayError, run
 
+    size = parse_size(args.size)
     config = load_scene(args)
     try:
-        return run(config, backend=args.backend)
+        return run(config, backend=args.backend, size=size, gui=False if args.no_gui else None)
     except NoDisplayError as exc:
         raise UserError(str(exc)) from None
 
 
 def cmd_demo(args) -> int:
-    """The built-in default job until the renderer lands: info, then a short sort benchmark."""
+    """A check that the GPU path works, with no display: adapter info, a short sort
+    benchmark."""
     rc = cmd_info(argparse.Namespace(adapter=args.adapter, memory=None))
     if rc:
         return rc
@@ -224,11 +228,28 @@ def cmd_demo(args) -> int:
     return module.main(module.default_args(quick=True))
 
 
+def version_text() -> str:
+    """pywgsmoke's version, with wgpu's and Python's (what a bug report needs)."""
+    import platform
+    from importlib import metadata
+
+    from . import __version__
+
+    try:
+        wgpu_version = metadata.version("wgpu")
+    except metadata.PackageNotFoundError:
+        wgpu_version = "not installed"
+    return (f"pywgsmoke {__version__} (wgpu {wgpu_version}, Python "
+            f"{platform.python_version()}, {platform.system() or 'unknown OS'})")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="pywgsmoke",
-        description="Real-time SPH smoke on the GPU with volumetric shadows (wgpu + WGSL).",
+        description="Real-time SPH smoke on the GPU with volumetric shadows (wgpu + WGSL). "
+        "Without a command: run, the live window.",
     )
+    parser.add_argument("--version", action="version", version=version_text())
     parser.add_argument(
         "--adapter", default=None, help="use the adapter whose name contains this text "
         "(also PYWGSMOKE_ADAPTER)"
@@ -242,7 +263,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     info.set_defaults(func=cmd_info)
 
-    bench = sub.add_parser("bench", help="benchmarks (not tests): sort, sim, render")
+    bench = sub.add_parser("bench", help=f"benchmarks (not tests): {', '.join(BENCHES)}")
     bench_sub = bench.add_subparsers(dest="bench", required=True)
     for name, module_name in BENCHES.items():
         try:
@@ -267,8 +288,16 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="the desktop window, live (the default command)")
     run.add_argument("--scene", default=None, metavar="FILE", help="scene file (TOML)")
     run.add_argument("--seed", type=int, default=None, help="emission seed")
-    run.add_argument("--backend", choices=("auto", "glfw", "qt"), default="auto",
-                     help="window system (auto: glfw when installed, else Qt)")
+    run.add_argument("--backend", choices=BACKENDS, default="auto", metavar="NAME",
+                     help="window toolkit: glfw (installed with pywgsmoke); qt (the first of "
+                     "PySide6, PyQt6, PySide2, PyQt5 that is installed); or a binding by "
+                     "name: pyside6, pyqt6, pyside2, pyqt5. Default auto: rendercanvas's "
+                     "choice, glfw unless RENDERCANVAS_BACKEND names another")
+    run.add_argument("--size", default=f"{WINDOW_SIZE[0]}x{WINDOW_SIZE[1]}", metavar="WxH",
+                     help=f"window size, logical px (default {WINDOW_SIZE[0]}x{WINDOW_SIZE[1]})")
+    run.add_argument("--no-gui", action="store_true",
+                     help="no parameter panel even with imgui-bundle installed; the title bar "
+                     "shows FPS, particles and GPU time")
     run.set_defaults(func=cmd_run)
 
     render = sub.add_parser(
@@ -296,7 +325,8 @@ def build_parser() -> argparse.ArgumentParser:
     group.add_argument("--check", metavar="FILE", help="validate a scene file")
     scene.set_defaults(func=cmd_scene)
 
-    demo = sub.add_parser("demo", help="the default job: adapter info and a quick sort benchmark")
+    demo = sub.add_parser("demo", help="check the GPU path without a display: adapter info "
+                          "and a quick sort benchmark")
     demo.set_defaults(func=cmd_demo)
     return parser
 

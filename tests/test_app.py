@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from pywgsmoke import scenefile
-from pywgsmoke.app import MAX_SIM_PER_FRAME, VIEWS, SmokeApp
+from pywgsmoke.app import HELP_ROWS, HELP_TITLE, MAX_SIM_PER_FRAME, VIEWS, SmokeApp
 
 
 class FakeClock:
@@ -151,3 +151,102 @@ def test_panel_with_imgui(device):
     assert viewer.sim.params.viscosity == 0.05
     assert canvas.draw() is not None
     canvas.close()
+
+
+def test_camera_key_resets_the_view(app):
+    submit(app, event_type="key_down", key=" ")  # paused: only the camera changes the picture
+    start = frame(app)
+    drag(app, 1, 60, 25)
+    drag(app, 2, 40, -30)
+    submit(app, event_type="wheel", dx=0.0, dy=600.0, x=10, y=10, buttons=())
+    moved = frame(app)
+    assert app.camera != app.config.camera
+    assert np.abs(moved.astype(int) - start.astype(int)).mean() > 1
+    submit(app, event_type="key_down", key="c")
+    back = frame(app)
+    assert app.camera == app.config.camera
+    assert app.camera is not app.config.camera  # later drags must not move the scene's camera
+    assert np.array_equal(back, start)
+
+
+def test_help_key_without_panel_prints_and_titles(app):
+    import io
+
+    titles = []
+    app.canvas.set_title = titles.append
+    app.help_stream = io.StringIO()
+    frame(app)
+    submit(app, event_type="key_down", key="h")
+    frame(app)
+    printed = app.help_stream.getvalue()
+    for key, action in HELP_ROWS:
+        assert key in printed and action in printed
+    assert titles[-1] == HELP_TITLE
+    assert "c camera" in HELP_TITLE and "h help" in HELP_TITLE
+    submit(app, event_type="key_down", key="h")
+    frame(app, 1.5)
+    assert "particles" in titles[-1] and titles[-1] != HELP_TITLE
+    assert app.help_stream.getvalue() == printed  # printed once, when it was switched on
+
+
+def test_title_figures_refresh_by_time_at_low_fps(app):
+    titles = []
+    app.canvas.set_title = titles.append
+    for _ in range(7):  # 3 FPS: two seconds of frames
+        frame(app, 1 / 3)
+    assert len(titles) >= 2  # once a second, not every 30th frame
+    assert app.alive > 0 and f"{app.alive} particles" in titles[-1]
+    assert app.fps == pytest.approx(3.0, rel=0.01)
+    assert "3.0 FPS" in titles[-1]
+
+
+def test_backend_names_pick_their_module(monkeypatch):
+    import sys
+    import types
+
+    from pywgsmoke import app as app_module
+
+    fake = types.ModuleType("rendercanvas.pyqt6")
+    monkeypatch.setitem(sys.modules, "PyQt6", types.ModuleType("PyQt6"))
+    monkeypatch.setitem(sys.modules, "PyQt6.QtWidgets", types.ModuleType("PyQt6.QtWidgets"))
+    monkeypatch.setitem(sys.modules, "rendercanvas.pyqt6", fake)
+    # Only PyQt6 installed: "qt" goes past PySide6 to it, and its own name gives it too.
+    monkeypatch.setattr(app_module, "_installed", lambda name: name == "PyQt6")
+    assert app_module.backend_module("qt") is fake
+    assert app_module.backend_module("pyqt6") is fake
+    assert app_module.backend_module("PyQt6") is fake
+    monkeypatch.setenv("RENDERCANVAS_BACKEND", "qt")
+    assert app_module.backend_module("auto") is fake
+    with pytest.raises(app_module.BackendError, match="PySide6 is not installed"):
+        app_module.backend_module("pyside6")
+    monkeypatch.setattr(app_module, "_installed", lambda name: False)
+    with pytest.raises(app_module.BackendError, match=r"no Qt binding installed.*pywgsmoke\[qt\]"):
+        app_module.backend_module("qt")
+    with pytest.raises(ValueError, match="backend='tk'"):
+        app_module.backend_module("tk")
+    monkeypatch.delenv("RENDERCANVAS_BACKEND")
+    import rendercanvas.glfw
+
+    assert app_module.backend_module("glfw") is rendercanvas.glfw
+
+
+def test_compact_panel_on_a_notebook_sized_canvas(device):
+    pytest.importorskip("imgui_bundle")
+    from imgui_bundle import imgui
+    from rendercanvas.offscreen import RenderCanvas
+
+    config = scenefile.replace_sim(scenefile.default(), max_particles=2000)
+    panels = {}
+    for width in (640, 1280):
+        canvas = RenderCanvas(size=(width, 360))
+        viewer = SmokeApp(canvas, config, device=device, clock=FakeClock(), gui=True)
+        for _ in range(3):  # an auto-resized window takes its size from the frames before
+            assert canvas.draw() is not None
+        imgui.set_current_context(viewer.gui.imgui_context)
+        window = imgui.internal.find_window_by_name("pywgsmoke")
+        panels[width] = (window.size.x, window.size.y)
+        canvas.close()
+    # On a notebook-sized view the panel is narrow and its sections start closed: it covers
+    # a fifth of the view (the full panel would cover half). The full-size one opens them.
+    assert panels[640][0] * panels[640][1] < 0.2 * 640 * 360
+    assert panels[1280][0] > panels[640][0] and panels[1280][1] > 300

@@ -104,3 +104,66 @@ def test_bench_growth_bad_input(args, match):
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and match in lines[0], r.stderr
+
+
+def test_version():
+    from pywgsmoke import __version__
+
+    r = run_cli("--version", timeout=60)
+    assert r.returncode == 0, r.stderr
+    line = r.stdout.strip()
+    assert line.startswith(f"pywgsmoke {__version__} (wgpu ") and "Python " in line
+
+
+def test_top_level_help_names_every_command_and_bench():
+    r = run_cli("--help", timeout=60)
+    assert r.returncode == 0
+    for word in ("run", "render", "export", "scene", "info", "bench", "demo", "--version"):
+        assert word in r.stdout
+    assert "sort, sim, render, growth" in r.stdout
+
+
+def test_run_options_reach_the_window(monkeypatch, device):
+    pytest.importorskip("imgui_bundle")
+    from rendercanvas.offscreen import RenderCanvas
+
+    from pywgsmoke import app
+
+    opened, viewers = [], []
+
+    class Loop:
+        def run(self):
+            for _ in range(2):
+                viewers[-1].canvas.draw()
+
+    def open_window(config, backend="auto", size=app.WINDOW_SIZE, **kw):
+        opened.append((backend, size))
+        return RenderCanvas(size=size), Loop()
+
+    class Recorded(app.SmokeApp):
+        def __init__(self, canvas, config, **kw):
+            kw["device"] = device
+            super().__init__(canvas, config, **kw)
+            viewers.append(self)
+
+    monkeypatch.setattr(app, "open_window", open_window)
+    monkeypatch.setattr(app, "SmokeApp", Recorded)
+    assert cli.main(["run", "--size", "320x200", "--no-gui", "--backend", "pyside6"]) == 0
+    assert opened[-1] == ("pyside6", (320, 200))
+    assert viewers[-1].gui is None and viewers[-1].frames == 2
+    assert cli.main(["run", "--size", "320x200"]) == 0
+    assert opened[-1] == ("auto", (320, 200))
+    assert viewers[-1].gui is not None  # the panel, imgui-bundle being installed
+
+
+@pytest.mark.parametrize("size", ["0x200", "320", "320x9000"])
+def test_run_bad_size_one_line_exit_2(size, capsys):
+    assert cli.main(["run", "--size", size]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"--size={size}" in err[0]
+
+
+def test_run_accepts_every_qt_binding_name():
+    parser = cli.build_parser()
+    for name in ("glfw", "qt", "pyside6", "pyqt6", "pyside2", "pyqt5"):
+        assert parser.parse_args(["run", "--backend", name]).backend == name
