@@ -39,39 +39,100 @@ _MATERIALS = {
     "smoke": "smoke_color",
 }
 
-#: Units and meaning of every key, for --dump and error messages.
-HELP = {
-    "simulation.max_particles": "particle pool capacity",
-    "simulation.rest_density": "rho0, kg/m^3",
-    "simulation.particle_mass": "kg",
-    "simulation.smoothing_radius": "h, m (also the grid cell size)",
-    "simulation.stiffness": "k, J",
-    "simulation.viscosity": "mu, Pa s",
-    "simulation.buoyancy": "b: f = b (rho - rho0) g",
-    "simulation.gravity": "m/s^2",
-    "simulation.dt": "largest time step, s",
-    "simulation.domain_min": "box lower corner, m",
-    "simulation.domain_max": "box upper corner, m",
-    "simulation.open_top": "no lid: smoke leaving at the top is removed",
-    "simulation.restitution": "normal velocity kept on a bounce, 0..1",
-    "simulation.clamp_pressure": "p = max(k (rho - rho0), 0)",
-    "simulation.air_drag": "1/s, drag toward still air (0: none, the seed's model)",
-    "simulation.seed": "random seed of the emission",
-    "simulation.grid_sort": '"counting" or "bitonic"',
-    "simulation.sph_path": '"auto" (lanes on a CPU adapter, else plain), "plain" or "lanes"',
-    "simulation.wide_cell": "lane path: particles a cell takes to be searched in wide groups",
-    "emitter.position": "disc centre, m",
-    "emitter.radius": "disc radius, m",
-    "emitter.rate": "particles/s (0: off)",
-    "emitter.velocity": "m/s (the disc faces along it)",
-    "emitter.jitter": "position jitter, fraction of the spacing",
-    "emitter.lifetime": "s",
-    "emitter.lifetime_jitter": "s",
-    "emitter.spacing": "lattice spacing, m (default: rest spacing)",
-    "wind.force": "force density, N/m^3",
-    "light.direction": "toward the sun, world space",
-    "light.color": "sun colour, linear RGB 0..1",
+#: Words that may stand for a unit in HELP: a key with no physical unit says which kind of
+#: number it is instead.
+UNITLESS = ("dimensionless", "count", "switch", "choice", "linear RGB")
+
+#: Every key's unit (or one of UNITLESS) and meaning, for --dump. Camera and sun angles are
+#: degrees; lengths m; colours linear RGB, each channel 0..1.
+HELP: dict[str, tuple[str, str]] = {
+    "simulation.max_particles": ("count", "particle pool capacity"),
+    "simulation.rest_density": ("kg/m^3", "rho0, the density at rest"),
+    "simulation.particle_mass": ("kg", "mass of one particle"),
+    "simulation.smoothing_radius": ("m", "h, the kernels' support radius"),
+    "simulation.stiffness": ("J", "k of the pressure p = k (rho - rho0)"),
+    "simulation.viscosity": ("Pa s", "mu"),
+    "simulation.buoyancy": ("dimensionless", "b of the buoyancy f = b (rho - rho0) g"),
+    "simulation.gravity": ("m/s^2", "g"),
+    "simulation.dt": ("s", "largest time step"),
+    "simulation.domain_min": ("m", "box lower corner"),
+    "simulation.domain_max": ("m", "box upper corner"),
+    "simulation.open_top": ("switch", "no lid: smoke leaving at the top is removed"),
+    "simulation.restitution": ("dimensionless", "normal velocity kept on a bounce, 0..1"),
+    "simulation.clamp_pressure": ("switch", "p = max(k (rho - rho0), 0)"),
+    "simulation.air_drag": ("1/s", "drag toward still air (0: none, the seed's model)"),
+    "simulation.seed": ("count", "random seed of the emission, an integer >= 0"),
+    "simulation.cells_per_h": ("count", "grid cells per smoothing radius along an axis, 1..3"),
+    "simulation.neighbour_list": ("switch", "the density pass lists neighbours for the force "
+                                  "pass (the same sums either way)"),
+    "simulation.grid_sort": ("choice", '"counting" or "bitonic", the grid build'),
+    "simulation.sph_path": ("choice", '"auto" (lanes on a CPU adapter, else plain), "plain" '
+                            'or "lanes"'),
+    "simulation.wide_cell": ("count", "lane path: particles a cell takes to be searched in "
+                             "wide groups"),
+    "emitter.position": ("m", "disc centre"),
+    "emitter.radius": ("m", "disc radius"),
+    "emitter.rate": ("particles/s", "emission rate (0: off)"),
+    "emitter.velocity": ("m/s", "the disc faces along it"),
+    "emitter.jitter": ("dimensionless", "position jitter, a fraction of the spacing"),
+    "emitter.lifetime": ("s", "mean lifetime of a particle"),
+    "emitter.lifetime_jitter": ("s", "lifetimes are uniform in lifetime +- this"),
+    "emitter.spacing": ("m", "lattice spacing (default: the rest spacing)"),
+    "wind.force": ("N/m^3", "force density on the smoke"),
+    "light.direction": ("dimensionless", "toward the sun, world space, any length"),
+    "light.color": ("linear RGB", "the sun's colour, each channel 0..1"),
+    "light.intensity": ("dimensionless", "scales the sun's colour to HDR radiance"),
+    "light.sun_angular_radius": ("degrees", "the sun disc's radius (the real sun: 0.27)"),
+    "light.sun_disc_intensity": ("dimensionless", "the disc's HDR radiance, times the "
+                                 "sun's colour"),
+    "light.sky_zenith": ("linear RGB", "the sky's colour overhead"),
+    "light.sky_horizon": ("linear RGB", "the sky's colour at the horizon"),
+    "light.ambient": ("dimensionless", "sky light on surfaces and smoke, a fraction of the "
+                      "sky's colour"),
+    "materials.ground": ("linear RGB", "the ground plane and the box floor"),
+    "materials.wall": ("linear RGB", "the box walls"),
+    "materials.sphere": ("linear RGB", "the spheres"),
+    "materials.smoke": ("linear RGB", "the smoke's albedo"),
+    "camera.target": ("m", "the point the camera circles, world space"),
+    "camera.distance": ("m", "from the target"),
+    "camera.yaw": ("degrees", "about +y; 0 puts the camera on the +z side"),
+    "camera.pitch": ("degrees", "above the target's horizontal plane, -89..89"),
+    "camera.fov": ("degrees", "vertical field of view, 1..170"),
+    "camera.near": ("m", "near clip plane"),
+    "camera.far": ("m", "far clip plane"),
+    "render.slices": ("count", "half-angle slices a frame, 1..512"),
+    "render.sprite_size": ("smoothing radii", "sprite radius (world size: this times h)"),
+    "render.sprite_alpha": ("dimensionless", "one particle's opacity at its sprite's "
+                            "centre, 0..1"),
+    "render.shadow_alpha": ("dimensionless", "how much one particle darkens the light "
+                            "buffer, 0..1"),
+    "render.color_attenuation": ("dimensionless", "sunlight absorbed by the smoke per "
+                                 "channel (red, green, blue), each 0..1"),
+    "render.fade_start": ("dimensionless", "age fraction where the fade to transparent at "
+                          "the end of life starts, 0..1"),
+    "render.light_buffer_size": ("texels", "side of the light buffer"),
+    "render.shadow_map_size": ("texels", "side of the shadow map"),
+    "render.shaft_scale": ("dimensionless", "sun shafts' occlusion image, a fraction of "
+                           "the output size"),
+    "render.eye_scale": ("dimensionless", "the smoke's eye buffer, a fraction of the "
+                         "output size, 0.25..1"),
+    "render.shaft_samples": ("count", "sun shafts' radial blur samples a pixel"),
+    "render.shaft_density": ("dimensionless", "length of the radial blur, a fraction of "
+                             "the way to the sun"),
+    "render.shaft_weight": ("dimensionless", "weight of a blur sample"),
+    "render.shaft_decay": ("dimensionless", "falloff from one blur sample to the next, "
+                           "0..1"),
+    "render.shaft_exposure": ("dimensionless", "scales the shafts added to the image"),
+    "render.exposure": ("dimensionless", "multiplies the HDR image before tone mapping"),
+    "spheres.center": ("m", "sphere centre, world space"),
+    "spheres.radius": ("m", "sphere radius"),
 }
+
+
+def note(key: str) -> str:
+    """'[unit] meaning' of a TOML key such as "camera.yaw" (KeyError when unknown)."""
+    unit, meaning = HELP[key]
+    return f"[{unit}] {meaning}"
 
 
 @dataclass
@@ -237,21 +298,21 @@ def dump(config: SceneConfig | None = None) -> str:
     objects = {"sim": config.sim, "scene": config.scene, "camera": config.camera,
                "render": config.render}
     lines = ["# pywgsmoke scene. Every key is optional: a missing key keeps the default.",
-             "# Units are SI (m, kg, s); positions are world space, +y up.", ""]
+             "# Units are SI (m, kg, s), angles degrees, colours linear RGB 0..1; positions",
+             "# are world space, +y up. Each key's comment: [its unit] what it sets.", ""]
     for section, keys in _section_map().items():
         lines.append(f"[{section}]")
         for key, (target, name) in keys.items():
             value = getattr(objects[target], name)
+            comment = note(f"{section}.{key}")
             if value is None:
-                lines.append(f"# {key} = (default)  # {HELP.get(f'{section}.{key}', '')}")
+                lines.append(f"# {key} = (default)  # {comment}")
                 continue
-            note = HELP.get(f"{section}.{key}")
-            comment = f"  # {note}" if note else ""
-            lines.append(f"{key} = {_toml_value(value)}{comment}")
+            lines.append(f"{key} = {_toml_value(value)}  # {comment}")
         lines.append("")
     for center, radius in config.sim.spheres:
-        lines += ["[[spheres]]", f"center = {_toml_value(center)}  # m",
-                  f"radius = {_toml_value(radius)}  # m", ""]
+        lines += ["[[spheres]]", f"center = {_toml_value(center)}  # {note('spheres.center')}",
+                  f"radius = {_toml_value(radius)}  # {note('spheres.radius')}", ""]
     return "\n".join(lines)
 
 

@@ -111,3 +111,21 @@ def test_cli_scene_dump_and_check(tmp_path):
 def test_default_example_is_the_current_dump():
     path = Path(__file__).parent.parent / "examples" / "default.toml"
     assert path.read_text() == scenefile.dump(), "regenerate: pywgsmoke scene --dump"
+
+
+def test_dump_gives_every_key_a_unit():
+    import re
+
+    keys = [f"{section}.{key}" for section, names in scenefile._section_map().items()
+            for key in names] + ["spheres.center", "spheres.radius"]
+    assert set(keys) == set(scenefile.HELP)  # none missing, none left from a renamed key
+    for key in keys:
+        unit, meaning = scenefile.HELP[key]
+        assert unit.strip() and meaning.strip(), key
+    for angle in ("camera.yaw", "camera.pitch", "camera.fov", "light.sun_angular_radius"):
+        assert scenefile.HELP[angle][0] == "degrees"
+    lines = [line for line in scenefile.dump().splitlines()
+             if "=" in line and not line.startswith("# pywgsmoke")]
+    assert len(lines) >= len(keys)
+    for line in lines:
+        assert re.search(r"  # \[[^\]]+\] \S", line), line
