@@ -97,6 +97,10 @@ def test_bench_bad_input_one_line_exit_2(device, args, match):
         (("--time-scale", "2"), "--time-scale=2.0"),
         (("--dt", "0.5"), "--dt=0.5"),
         (("--plot", "/no/such/folder/growth.png"), "folder does not exist"),
+        (("--plot", "growth.txt"), "--plot=growth.txt: use a .png"),
+        (("--until", "5"), "--until=5.0"),
+        (("--render-size", "0x5"), "--render-size=0x5"),
+        (("--render-size", "big"), "--render-size=big"),
     ],
 )
 def test_bench_growth_bad_input(args, match):
