@@ -62,6 +62,23 @@ def test_sdist_is_the_checkout_and_its_tests_pass(device, tmp_path):
         assert not missing, f"tracked files missing from the sdist: {sorted(missing)[:10]}"
     assert not [n for n in inside if "__pycache__" in n or n.endswith(".pyc")]
 
+    # The metadata PyPI shows.
+    from email.parser import Parser
+
+    import pywgsmoke
+
+    info = Parser().parsestr((tmp_path / "unpacked" / top / "PKG-INFO").read_text())
+    assert info["Version"] == pywgsmoke.__version__
+    assert info["Author"] == "pywgsmoke developers"
+    assert "sph" in info["Keywords"].split(",")
+    urls = dict(u.split(", ", 1) for u in info.get_all("Project-URL"))
+    assert urls["Homepage"] == "https://github.com/pywgsmoke/pywgsmoke"
+    assert urls["Issues"].startswith("https://github.com/pywgsmoke/pywgsmoke/")
+    classifiers = info.get_all("Classifier")
+    assert "Environment :: GPU" in classifiers and len(classifiers) > 8
+    assert info["Description-Content-Type"] == "text/markdown"
+    assert info.get_payload().startswith("# pywgsmoke")  # README as the long description
+
     src = tmp_path / "unpacked" / top
     where = subprocess.run([sys.executable, "-c", "import pywgsmoke; print(pywgsmoke.__file__)"],
                            cwd=src, capture_output=True, text=True)

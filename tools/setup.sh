@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # One-step set-up on a fresh machine: a WebGPU adapter (Mesa's lavapipe when there is no GPU
-# driver), a virtual environment in .venv, and the package with its test extra.
+# driver), a virtual environment in .venv, and the package with its test and gui extras.
 #   bash tools/setup.sh            # then: .venv/bin/pywgsmoke
-# Environment: PYTHON (default python3), VENV (default .venv), EXTRAS (default test).
+# Environment: PYTHON (default python3), VENV (default .venv), EXTRAS (default test,gui).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3}
