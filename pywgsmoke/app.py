@@ -7,8 +7,8 @@ tests drive with injected events).
 Controls: drag to orbit; right-drag or shift-drag to pan; wheel to zoom. Keys: space pause,
 s single step (while paused), r reset the simulation, c reset the camera, arrows move the
 sun, [ and ] fewer / more slices, v (or 1-4) the view: final image, shadow map, light buffer,
-occlusion image; h help (the panel's Help section with the gui extra, else printed to the
-terminal and shown in the title); Escape closes the window.
+occlusion image; h help (a window of the keys beside the panel with the gui extra, else
+printed to the terminal and shown in the title); Escape closes the window.
 """
 
 from __future__ import annotations
@@ -175,7 +175,6 @@ class SmokeApp:
         self.step_once = False
         self.view = "final"
         self.show_help = False
-        self._help_toggled = False  # the panel's Help section follows the h key
         self.help_stream = help_stream
         self.fps = 0.0
         self.speed = 1.0  # simulated seconds per wall second, last frame
@@ -257,12 +256,11 @@ class SmokeApp:
         self.camera = dataclasses.replace(self.config.camera)
 
     def toggle_help(self) -> None:
-        """Show or hide the keys: the panel's Help section, or without the panel the title
+        """Show or hide the keys: a window beside the panel, or without the panel the title
         bar (until h again) and the terminal, where a window's title may be cut short."""
         import sys
 
         self.show_help = not self.show_help
-        self._help_toggled = True
         if self.gui is None:
             if self.show_help:
                 stream = self.help_stream or sys.stdout
@@ -435,23 +433,33 @@ class SmokeApp:
         imgui.same_line()
         if imgui.button("camera"):
             self.reset_camera()
-        if self._help_toggled:
-            imgui.set_next_item_open(self.show_help)
-            self._help_toggled = False
-        self.show_help = imgui.collapsing_header("Help (h)")
-        if self.show_help and imgui.begin_table("keys", 2):
-            imgui.table_setup_column("input", imgui.TableColumnFlags_.width_fixed,
-                                     imgui.calc_text_size("right-drag").x)
-            imgui.table_setup_column("action", imgui.TableColumnFlags_.width_stretch)
+        _, self.show_help = imgui.checkbox("keys (h)", self.show_help)
+        imgui.pop_item_width()
+        imgui.end()
+        if self.show_help:
+            self._keys_window(imgui, 10.0 + width + 10.0)
+
+    def _keys_window(self, imgui, x: float) -> None:
+        # Its own window beside the panel, sized to the table: never scrolled, whatever the
+        # panel has open; its close button or h hides it.
+        imgui.set_next_window_pos((x, 10), imgui.Cond_.appearing)
+        expanded, keep = imgui.begin("Keys", True, imgui.WindowFlags_.always_auto_resize)
+        if expanded and imgui.begin_table("keys", 2):
+            # Wrap the longer actions so the window ends inside a narrow canvas; a fixed wrap
+            # position, since an auto-resized window has no width of its own to wrap at.
+            key_width = imgui.calc_text_size("right-drag").x
+            room = self.canvas.get_logical_size()[0] - x - key_width - 50.0
             for key, action in HELP_ROWS:
                 imgui.table_next_row()
                 imgui.table_next_column()
                 imgui.text(key)
                 imgui.table_next_column()
-                imgui.text_wrapped(action)
+                imgui.push_text_wrap_pos(imgui.get_cursor_pos_x() + max(room, 120.0))
+                imgui.text(action)
+                imgui.pop_text_wrap_pos()
             imgui.end_table()
-        imgui.pop_item_width()
         imgui.end()
+        self.show_help = bool(keep)
 
 
 def open_window(config, title: str = "pywgsmoke", backend: str = "auto",

@@ -250,3 +250,35 @@ def test_compact_panel_on_a_notebook_sized_canvas(device):
     # a fifth of the view (the full panel would cover half). The full-size one opens them.
     assert panels[640][0] * panels[640][1] < 0.2 * 640 * 360
     assert panels[1280][0] > panels[640][0] and panels[1280][1] > 300
+
+
+@pytest.mark.parametrize("width,height", [(960, 540), (640, 360)])
+def test_help_key_with_panel_opens_the_keys_beside_it(device, width, height):
+    pytest.importorskip("imgui_bundle")
+    from imgui_bundle import imgui
+    from rendercanvas.offscreen import RenderCanvas
+
+    config = scenefile.replace_sim(scenefile.default(), max_particles=2000)
+    canvas = RenderCanvas(size=(width, height))
+    viewer = SmokeApp(canvas, config, device=device, clock=FakeClock(), gui=True)
+
+    def keys_window():
+        for _ in range(3):  # auto-resized windows settle over a frame or two
+            canvas._process_events()
+            assert canvas.draw() is not None
+        imgui.set_current_context(viewer.gui.imgui_context)
+        return imgui.internal.find_window_by_name("Keys")
+
+    assert keys_window() is None  # closed at first
+    canvas.submit_event({"event_type": "key_down", "key": "h", "modifiers": ()})
+    window = keys_window()
+    assert viewer.show_help and window is not None and window.active
+    panel = imgui.internal.find_window_by_name("pywgsmoke")
+    assert window.pos.x >= panel.pos.x + panel.size.x  # beside the panel, not over it
+    # The whole table shows: the window fits the canvas and does not scroll.
+    assert window.pos.x + window.size.x <= width and window.pos.y + window.size.y <= height
+    assert not window.scrollbar_y
+    assert window.size.y > len(HELP_ROWS) * imgui.get_text_line_height()
+    canvas.submit_event({"event_type": "key_down", "key": "h", "modifiers": ()})
+    assert not keys_window().active and not viewer.show_help
+    canvas.close()
