@@ -1,12 +1,13 @@
 """Scene files: every section's bad values and unknown keys are named; examples load."""
 
+import tomllib
 from pathlib import Path
 
 import pytest
 from test_cli import run_cli
 
 from pywgsmoke import scenefile
-from pywgsmoke.scenefile import SceneError, tomllib
+from pywgsmoke.scenefile import SceneError
 
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.toml"))
 
