@@ -124,7 +124,8 @@ def test_top_level_help_names_every_command_and_bench():
     assert r.returncode == 0
     for word in ("run", "render", "export", "scene", "info", "bench", "demo", "--version"):
         assert word in r.stdout
-    assert "sort, sim, render, growth" in r.stdout
+    text = " ".join(r.stdout.split())  # argparse wraps long help lines
+    assert ", ".join(cli.BENCHES) in text and "growth" in cli.BENCHES
 
 
 def test_run_options_reach_the_window(monkeypatch, device):
@@ -171,3 +172,20 @@ def test_run_accepts_every_qt_binding_name():
     parser = cli.build_parser()
     for name in ("glfw", "qt", "pyside6", "pyqt6", "pyside2", "pyqt5"):
         assert parser.parse_args(["run", "--backend", name]).backend == name
+
+
+def test_help_loads_no_gpu_code_and_lists_every_bench():
+    # The argument parser imports the bench modules for their options; none may load wgpu
+    # (a slow import, and a broken GPU stack must not hide a subcommand).
+    code = ("import sys\n"
+            "from pywgsmoke import cli\n"
+            "parser = cli.build_parser()\n"
+            "bench = [a for a in parser._subparsers._group_actions[0].choices['bench']._actions\n"
+            "         if a.dest == 'bench'][0]\n"
+            "print(sorted(bench.choices))\n"
+            "print('wgpu' in sys.modules)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    names, loaded = r.stdout.splitlines()
+    assert names == str(sorted(cli.BENCHES)), names
+    assert loaded == "False"

@@ -130,3 +130,12 @@ def test_dump_gives_every_key_a_unit():
     assert len(lines) >= len(keys)
     for line in lines:
         assert re.search(r"  # \[[^\]]+\] \S", line), line
+
+
+def test_seed_example_is_the_seed_model():
+    from pywgsmoke import SimParams
+
+    root = Path(__file__).resolve().parents[1]
+    config = scenefile.load(root / "examples" / "seed.toml")
+    assert config.sim == SimParams.seed_model()
+    assert config.sim != SimParams()

@@ -1,8 +1,9 @@
 """The seed's growth table reproduced: particles over time, and the ms a step and a frame take.
 
 The seed grew a cloud from 2,500 to 52,000 particles over five minutes and held 60 FPS (16.7
-ms a frame) on a GTX 960 throughout. Here the default scene's emitter runs, between two
-checkpoints, at the rate that gives the seed's count at the next one, with lifetimes longer
+ms a frame) on a GTX 960 throughout. Here the seed's own model and scene run
+(``SimParams.seed_model()``: the closed box, the lattice emitter), the emitter between two
+checkpoints at the rate that gives the seed's count at the next one, with lifetimes longer
 than the run: the particle counts follow the seed's table by construction (whole emitted
 layers: within 1 %), so they are not the result. The result is what each count costs: ms per
 simulation step (median of the 5 steps before each checkpoint) and ms per frame (that step
@@ -90,17 +91,21 @@ def run(time_scale: float, dt: float, device=None, report=None, until: float | N
     until = default_until(device) if until is None else until
     table = rows_until(until)
     final = SEED_TABLE[-1]
-    params = SimParams(
+    # The seed's model: its closed box keeps every particle, so the counts follow the table.
+    params = SimParams.seed_model(
         max_particles=60_000, emit_rate=SEED_TABLE[0][1] / SEED_TABLE[0][0] / time_scale,
         lifetime=final[0] * time_scale * 2, lifetime_jitter=0.0,
     )
     sim = Simulation(params, device=device)
     renderer = camera = None
     if render_size:
+        import dataclasses
+
         from .. import scenefile
         from ..render.renderer import Renderer
 
-        config = scenefile.replace_sim(scenefile.default(), max_particles=params.max_particles)
+        # The default scene's light, materials and camera around the seed's box and spheres.
+        config = scenefile.replace_sim(dataclasses.replace(scenefile.default(), sim=params))
         renderer = Renderer(device, render_size, config.scene, config.render)
         camera = config.camera
     info = gpu.device_adapter_info(device)

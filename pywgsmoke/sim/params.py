@@ -1,8 +1,11 @@
-"""SimParams: every parameter of the simulation, with the seed's values as defaults.
+"""SimParams: every parameter of the simulation.
 
 Units are SI throughout; positions and directions are world space (metres, +y up). The
-defaults are the seed's "steam" parameters (Kelager 2006 / OpenTissue) and the built-in scene:
-a closed box with smoke emitted from a disc near its floor, rising past two spheres.
+defaults are a plume that moves like smoke: SPH with the original report's "steam"
+parameters (Kelager 2006 / OpenTissue), lifted by heat that cools, carried by the air's drag,
+gusts and turbulence, thinning as it ages, from a continuous source near the floor of an open
+box with two spheres in its way. ``SimParams.seed_model()`` is the report's model and scene
+exactly: every extension off, the closed box, the lattice emitter.
 """
 
 from __future__ import annotations
@@ -12,21 +15,42 @@ from dataclasses import asdict, dataclass, field, fields, replace
 
 Vec3 = tuple[float, float, float]
 
-#: Most spheres a scene may hold (they are tested against every particle each step).
-MAX_SPHERES = 64
+#: Most sphere obstacles a scene may hold: the simulation tests every particle against each,
+#: and the renderer's uniform block holds them all (wgsl/sim/common.wgsl and
+#: wgsl/render/frame.wgsl declare the same limit; tests/test_layout.py checks both).
+MAX_SPHERES = 16
 #: Most grid cells (StartIndexList entries, 4 bytes each).
 MAX_CELLS = 1 << 24
 #: Grid build methods (SimParams.grid_sort).
 GRID_SORTS = ("counting", "bitonic")
 #: SPH paths (SimParams.sph_path; pywgsmoke.sim.sph).
 SPH_PATHS = ("auto", "plain", "lanes")
+#: Emission patterns (SimParams.emit_pattern).
+EMIT_PATTERNS = ("lattice", "stream")
 #: Largest accepted time step, s. Above 0.01 s the seed's parameters oscillate and blow apart.
 MAX_DT = 0.1
 
 
 def _default_spheres():
-    # In the plume's way: the rising smoke wraps the lower sphere and splits on the upper one.
-    return (((-0.05, 0.5, 0.03), 0.12), ((0.12, 0.95, -0.06), 0.1))
+    # In the plume's way: the rising smoke wraps the lower sphere, off its axis, and meets the
+    # upper one where it has spread.
+    return (((0.12, 0.85, 0.0), 0.15), ((-0.35, 1.6, 0.2), 0.14))
+
+
+#: The original report's model and scene (SimParams.seed_model): every field a default may
+#: differ in, at the report's value.
+SEED_MODEL = dict(
+    rest_density=0.59, particle_mass=5e-5, smoothing_radius=0.06, stiffness=4.0,
+    viscosity=0.01, buoyancy=5.0, gravity=(0.0, -9.81, 0.0), dt=0.005,
+    domain_min=(-0.6, 0.0, -0.6), domain_max=(0.6, 1.5, 0.6), open_top=False, restitution=0.3,
+    clamp_pressure=True, air_drag=0.0, wind=(0.0, 0.0, 0.0),
+    spheres=(((-0.05, 0.5, 0.03), 0.12), ((0.12, 0.95, -0.06), 0.1)),
+    emitter_position=(0.0, 0.08, 0.0), emitter_radius=0.1, emit_rate=240.0,
+    emit_velocity=(0.0, 0.5, 0.0), emit_jitter=0.1, lifetime=40.0, lifetime_jitter=5.0,
+    emit_spacing=None,
+    emit_temperature=0.0, cooling=0.0, wind_velocity=(0.0, 0.0, 0.0), gust=0.0,
+    turbulence=0.0, emit_pattern="lattice", emit_spread=0.0, dissipation=0.0,
+)
 
 
 @dataclass(frozen=True)
@@ -49,17 +73,19 @@ class SimParams:
     """k of eq. 6, J. Larger values make the simulation fail (seed)."""
     viscosity: float = 0.01
     """mu of eq. 8, Pa s."""
-    buoyancy: float = 5.0
-    """b of eq. 9: f_b = b (rho - rho0) g. Replaces gravity (no rho g term)."""
+    buoyancy: float = 0.0
+    """b of eq. 9: f_b = b (rho - rho0) g. Replaces gravity (no rho g term). The seed's
+    model has 5; the default lifts smoke by its heat instead (emit_temperature), since this
+    term lifts any sparse particle at up to 30 m/s^2, hot or cold (docs/physics.md)."""
     gravity: Vec3 = (0.0, -9.81, 0.0)
     """g, m/s^2; only enters through buoyancy."""
     dt: float = 0.005
     """Default time step, s (the seed's maximum)."""
-    domain_min: Vec3 = (-0.6, 0.0, -0.6)
+    domain_min: Vec3 = (-1.0, 0.0, -1.0)
     """Lower corner of the box, the grid and the domain, world m."""
-    domain_max: Vec3 = (0.6, 1.5, 0.6)
+    domain_max: Vec3 = (1.0, 3.0, 1.0)
     """Upper corner, world m."""
-    open_top: bool = False
+    open_top: bool = True
     """True: the box has no lid and particles rising above domain_max.y are returned to
     DeadList. False: the lid reflects them like the other walls."""
     restitution: float = 0.3
@@ -67,27 +93,59 @@ class SimParams:
     clamp_pressure: bool = True
     """True: p = max(k (rho - rho0), 0), no attraction between sparse particles (see
     docs/physics.md). False: eq. 6 as written, negative pressures included."""
-    air_drag: float = 0.0
-    """Drag toward still air, 1/s: an extra acceleration -air_drag * v. 0 (the seed's model)
+    air_drag: float = 2.0
+    """Drag toward the local air velocity (wind_velocity, gusts and turbulence), 1/s: an extra
+    acceleration air_drag (v_air - v). 0 (the seed's model)
     is none; a few per second calms the fast rise of sparse smoke (docs/physics.md)."""
     wind: Vec3 = (0.0, 0.0, 0.0)
     """External force density added to every particle's force, N/m^3; (0, 0, 0) is none."""
+    # Beyond the seed's model: the default of each field below is the seed's (seed_model()).
+    emit_temperature: float = 60.0
+    """Temperature of emitted smoke above the ambient air, K. Hot smoke rises by Boussinesq
+    buoyancy, a = -g thermal_expansion T', beside the seed's density buoyancy."""
+    cooling: float = 0.5
+    """Rate at which smoke cools toward the ambient air, 1/s: T' decays as exp(-cooling t)."""
+    thermal_expansion: float = 1.0 / 300.0
+    """beta of the Boussinesq buoyancy, 1/K (air: about 1 / T_ambient)."""
+    wind_velocity: Vec3 = (0.0, 0.0, 0.0)
+    """The ambient air's velocity, m/s, toward which air_drag pulls the smoke."""
+    gust: float = 0.15
+    """Amplitude of the gusts added to wind_velocity, m/s: horizontal, smooth in time, the
+    same for a seed."""
+    gust_period: float = 5.0
+    """Typical time from one gust to the next, s."""
+    turbulence: float = 0.3
+    """Speed of the air's turbulence, m/s: a curl-noise field (divergence-free), evolving in
+    time, added to the air velocity air_drag pulls toward; 0 is none."""
+    turbulence_scale: float = 0.35
+    """Size of the turbulence's eddies, m."""
+    turbulence_period: float = 2.0
+    """Time in which the turbulence field changes into a new one, s."""
+    emit_pattern: str = "stream"
+    """"lattice": whole layers of a square lattice over the emitter disc, one layer interval
+    apart (the seed's); "stream": a continuous stream, each particle at a random point of the
+    disc and a random moment of the step, at the same mean rate."""
+    emit_spread: float = 8.0
+    """Half-angle of the cone of emitted velocities around emit_velocity, degrees ("stream")."""
+    dissipation: float = 0.2
+    """Rate at which the visible smoke thins, 1/s: a particle's smoke amount is
+    exp(-dissipation age) (the renderer's opacity)."""
     spheres: tuple = field(default_factory=_default_spheres)
     """Obstacles: ((x, y, z), radius) each, world m."""
-    emitter_position: Vec3 = (0.0, 0.08, 0.0)
+    emitter_position: Vec3 = (0.0, 0.1, 0.0)
     """Centre of the emitter disc, world m."""
-    emitter_radius: float = 0.1
+    emitter_radius: float = 0.2
     """Radius of the emitter disc, m. The disc is perpendicular to emit_velocity."""
-    emit_rate: float = 240.0
+    emit_rate: float = 1300.0
     """Particles per second; 0 switches emission off. The rate that keeps emitted smoke at
     rest spacing is SimParams.rest_emit_rate()."""
-    emit_velocity: Vec3 = (0.0, 0.5, 0.0)
+    emit_velocity: Vec3 = (0.0, 0.8, 0.0)
     """Initial velocity of emitted particles, m/s (must be non-zero while emitting)."""
     emit_jitter: float = 0.1
     """Random position offset of emitted particles, as a fraction of the lattice spacing, 0..1."""
-    lifetime: float = 40.0
+    lifetime: float = 16.0
     """Lifetime of an emitted particle, s."""
-    lifetime_jitter: float = 5.0
+    lifetime_jitter: float = 3.0
     """Emitted lifetimes are uniform in lifetime +- lifetime_jitter, s."""
     emit_spacing: float | None = None
     """Lattice spacing of emitted particles, m; None: the rest spacing (m / rho0)^(1/3)."""
@@ -119,8 +177,8 @@ class SimParams:
 
     def __post_init__(self):
         # Normalise sequences to tuples of floats so params are hashable and printable.
-        for name in ("gravity", "domain_min", "domain_max", "wind", "emitter_position",
-                     "emit_velocity"):
+        for name in ("gravity", "domain_min", "domain_max", "wind", "wind_velocity",
+                     "emitter_position", "emit_velocity"):
             object.__setattr__(self, name, _vec3(name, getattr(self, name)))
         object.__setattr__(self, "spheres", _spheres(self.spheres))
         self._validate()
@@ -137,6 +195,19 @@ class SimParams:
         _range("dt", self.dt, 0.0, MAX_DT, low_open=True)
         _range("restitution", self.restitution, 0.0, 1.0)
         _range("air_drag", self.air_drag, 0.0, 1000.0)
+        _range("emit_temperature", self.emit_temperature, 0.0, 5000.0)
+        _range("cooling", self.cooling, 0.0, 1000.0)
+        _range("thermal_expansion", self.thermal_expansion, 0.0, 1.0)
+        _range("gust", self.gust, 0.0, 100.0)
+        _positive("gust_period", self.gust_period)
+        _range("turbulence", self.turbulence, 0.0, 100.0)
+        _range("turbulence_scale", self.turbulence_scale, 1e-3, 1e3)
+        _positive("turbulence_period", self.turbulence_period)
+        if self.emit_pattern not in EMIT_PATTERNS:
+            raise ValueError(f"emit_pattern={self.emit_pattern!r}: allowed "
+                             f"{', '.join(EMIT_PATTERNS)}")
+        _range("emit_spread", self.emit_spread, 0.0, 90.0)
+        _range("dissipation", self.dissipation, 0.0, 1000.0)
         _range("emitter_radius", self.emitter_radius, 0.0, math.inf, low_open=True)
         _range("emit_rate", self.emit_rate, 0.0, 1e7)
         _range("emit_jitter", self.emit_jitter, 0.0, 1.0)
@@ -186,6 +257,14 @@ class SimParams:
                     f"{self.domain_min}..{self.domain_max}"
                 )
 
+    @classmethod
+    def seed_model(cls, **overrides) -> SimParams:
+        """The original report's model and scene, with every extension beyond it off: SPH by
+        its equations 2-11 with Kelager's "steam" parameters, the closed box with two spheres,
+        the lattice emitter, no heat, air, turbulence or dissipation. ``overrides`` change
+        single fields (validated as usual)."""
+        return cls(**{**SEED_MODEL, **overrides})
+
     # ----------------------------------------------------------------------------------------
     @property
     def cell_size(self) -> float:
@@ -216,11 +295,16 @@ class SimParams:
         return self.emit_spacing if self.emit_spacing is not None else self.rest_spacing
 
     def rest_emit_rate(self) -> float:
-        """The emit_rate (particles/s) at which emitted layers are one lattice spacing apart."""
+        """The emit_rate (particles/s) that puts emitted smoke at rest spacing: layers one
+        lattice spacing apart ("lattice"), or the rest number density rho0 / m times the
+        disc's area times the speed ("stream")."""
+        speed = math.sqrt(sum(c * c for c in self.emit_velocity))
+        if self.emit_pattern == "stream":
+            area = math.pi * self.emitter_radius**2
+            return self.rest_density / self.particle_mass * area * speed
         from .emitter import disc_lattice
 
         points = len(disc_lattice(self.emitter_radius, self.lattice_spacing))
-        speed = math.sqrt(sum(c * c for c in self.emit_velocity))
         return points * speed / self.lattice_spacing
 
     def replace(self, **changes) -> SimParams:

@@ -1,15 +1,16 @@
 // Stage 8 of the seed, simulate_particle, for one particle of ParticlePoolSorted: lifetime,
 // buoyancy (eq. 9) and wind, Euler integration (eqs. 10, 11), collisions with the spheres and
-// the box, and the copy back to the particle's own slot in ParticlePool. The force passes
-// (sph.wgsl) call it as soon as a particle's force is summed: a pass of its own loaded the
-// particle a second time and stored the force only to load it again (on llvmpipe every load
-// and store is a loop over the SIMD lanes; the pass was 10 % of the 50k step). The including
-// file declares `u`.
+// the box, and the copy back to the particle's own slot in ParticlePool; beyond the seed's
+// model, the heat's buoyancy and cooling, the drag toward the air's velocity (wind, gusts,
+// turbulence) and the smoke's dissipation (docs/physics.md). The force passes (sim/sph) call
+// it as soon as a particle's force is summed: a pass of its own loaded the particle a second
+// time and stored the force only to load it again. The including file declares `u`.
 #include "sim/common.wgsl"
 #include "sim/release.wgsl"
 
-// ParticlePool as three vec4 a slot (position|density, velocity|pressure, force|lifetime;
-// tests/test_layout.py checks the layout): three stores instead of one per field.
+// ParticlePool as four vec4 a slot (position|density, velocity|pressure, force|lifetime,
+// temperature|smoke|age|material; tests/test_layout.py checks the layout): four stores
+// instead of one per field.
 @group(0) @binding(1) var<storage, read_write> pool: array<vec4<f32>>;
 // The GridList values: the ParticlePool slot of each sorted particle.
 @group(0) @binding(5) var<storage, read> grid_values: array<u32>;
@@ -17,6 +18,8 @@
 @group(0) @binding(9) var<uniform> spheres: array<vec4<f32>, MAX_SPHERES>;
 // A bit per slot: set when released this step (release.wgsl).
 @group(0) @binding(15) var<storage, read_write> released: array<atomic<u32>>;
+
+#include "sim/noise.wgsl"
 
 // Particles are put back this far (m) inside a wall, so that the next grid_particle_divide
 // sees them inside the half-open domain.
@@ -39,15 +42,26 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
     let density = p.density;
     var velocity = p.velocity;
     let slot = grid_values[i];
-    let lifetime = pool[3u * slot + 2u].w - u.dt;
+    let lifetime = pool[4u * slot + 2u].w - u.dt;
+    let state = pool[4u * slot + 3u];
+    // Newton's cooling toward the ambient air and the smoke's thinning, exactly over the step.
+    let temperature = state.x * u.cooling_factor;
+    let smoke = state.y * u.smoke_factor;
+    let age = state.z + u.dt;
 
     var gone = !(lifetime > 0.0);
     if (!gone) {
         // Buoyancy replaces gravity: f_b = b (rho - rho0) g, upward where rho < rho0.
         let external_force = u.buoyancy * (density - u.rest_density) * u.gravity + u.wind;
-        // Drag toward still air (SimParams.air_drag; 0 in the seed's model) as an
-        // acceleration.
-        let acceleration = (force + external_force) / density - u.air_drag * velocity;
+        // The air the smoke moves in: wind and gusts, and its turbulence where there is any.
+        var air = u.air_velocity;
+        if (TURBULENCE) {
+            air += turbulence_at(position);
+        }
+        // Drag toward the air (SimParams.air_drag; 0 in the seed's model) as an acceleration.
+        var acceleration = (force + external_force) / density + u.air_drag * (air - velocity);
+        // Boussinesq: hot smoke is lighter than the air around it by thermal_expansion T'.
+        acceleration -= u.gravity * (u.thermal_expansion * state.x);
         velocity += u.dt * acceleration;
         position += u.dt * velocity;
 
@@ -82,7 +96,8 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
     if (gone) {
         release_slot(slot);
     }
-    pool[3u * slot] = vec4<f32>(position, density);
-    pool[3u * slot + 1u] = vec4<f32>(velocity, p.pressure);
-    pool[3u * slot + 2u] = vec4<f32>(force, select(lifetime, 0.0, gone));
+    pool[4u * slot] = vec4<f32>(position, density);
+    pool[4u * slot + 1u] = vec4<f32>(velocity, p.pressure);
+    pool[4u * slot + 2u] = vec4<f32>(force, select(lifetime, 0.0, gone));
+    pool[4u * slot + 3u] = vec4<f32>(temperature, smoke, age, state.w);
 }
