@@ -1,6 +1,6 @@
 """The source distribution is complete: it holds every file of the checkout, and pytest run
-from the unpacked archive collects the whole suite and passes tests that read the reference
-images, the examples and the shaders."""
+from the unpacked archive collects the whole suite and passes tests that read the examples,
+the docs README links to and the shaders."""
 
 import shutil
 import subprocess
@@ -89,7 +89,9 @@ def test_sdist_is_the_checkout_and_its_tests_pass(device, tmp_path):
     assert r.returncode == 0, r.stdout[-3000:]
     summary = r.stdout.strip().splitlines()[-1]
     assert " tests collected" in summary and "error" not in summary, summary
-    r = subprocess.run([*pytest, "tests/test_render_reference.py", "tests/test_scenefile.py"],
-                       cwd=src, capture_output=True, text=True, timeout=300)
+    # Tests that read the examples, README's link targets (docs/, examples/) and the shaders.
+    r = subprocess.run([*pytest, "tests/test_scenefile.py", "tests/test_package.py",
+                        "tests/test_layout.py"], cwd=src, capture_output=True, text=True,
+                       timeout=300)
     assert r.returncode == 0, r.stdout[-3000:]
     assert " passed" in r.stdout and "failed" not in r.stdout and "skipped" not in r.stdout
