@@ -37,9 +37,16 @@ def decode(data: str) -> np.ndarray:
 def test_notebook_runs_headless_with_frames_of_the_default_size(device, tmp_path, monkeypatch):
     nb = nbformat.read(NOTEBOOK, as_version=4)
     code = [c for c in nb.cells if c.cell_type == "code"]
-    # The last cell's snapshot is drawn once the kernel's loop runs: let it, as a browser would.
+    # The last cell's snapshot is drawn once the kernel's loop runs: let it, as a browser
+    # would, for as long as a first frame takes on a busy CPU adapter.
     nb.cells.append(nbformat.v4.new_code_cell(
-        "import asyncio\nawait asyncio.sleep(3)\nprint('frames drawn:', app.frames)"))
+        "import asyncio\n"
+        "for _ in range(1200):\n"
+        "    if app.frames:\n"
+        "        break\n"
+        "    await asyncio.sleep(0.1)\n"
+        "await asyncio.sleep(1.0)  # the frame goes out after the draw\n"
+        "print('frames drawn:', app.frames)"))
     NotebookClient(nb, timeout=300, kernel_name=kernel(tmp_path, monkeypatch),
                    resources={"metadata": {"path": str(tmp_path)}}).execute()
 
