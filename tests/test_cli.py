@@ -137,6 +137,12 @@ def test_run_options_reach_the_window(monkeypatch, device):
     opened, viewers = [], []
 
     class Loop:
+        def call_soon(self, callback):  # app.run_loop installs its signal handlers this way
+            callback()
+
+        def stop(self):
+            pass
+
         def run(self):
             for _ in range(2):
                 viewers[-1].canvas.draw()

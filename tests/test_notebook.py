@@ -66,4 +66,6 @@ def test_notebook_runs_headless_with_frames_of_the_default_size(device, tmp_path
     frame = decode(src.replace("\n", ""))
     assert frame.shape[:2] == (360, 640)  # the widget's own frame: not 1 x 1 px
     assert frame.std() > 5
-    assert "frames drawn: 1" in nb.cells[-1].outputs[0]["text"]
+    # (Its stderr may say first that frames go as PNG, simplejpeg being missing.)
+    printed = "".join(o.get("text", "") for o in nb.cells[-1].outputs)
+    assert "frames drawn: 1" in printed, printed

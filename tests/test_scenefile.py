@@ -118,7 +118,8 @@ def test_dump_gives_every_key_a_unit():
     import re
 
     keys = [f"{section}.{key}" for section, names in scenefile._section_map().items()
-            for key in names] + ["spheres.center", "spheres.radius"]
+            for key in names] + ["spheres.center", "spheres.radius"] + [
+        f"emitters.{key}" for key in scenefile.EMITTER_KEYS]
     assert set(keys) == set(scenefile.HELP)  # none missing, none left from a renamed key
     for key in keys:
         unit, meaning = scenefile.HELP[key]
@@ -127,7 +128,7 @@ def test_dump_gives_every_key_a_unit():
         assert scenefile.HELP[angle][0] == "degrees"
     lines = [line for line in scenefile.dump().splitlines()
              if "=" in line and not line.startswith("# pywgsmoke")]
-    assert len(lines) >= len(keys)
+    assert len(lines) >= len(keys) - len(scenefile.EMITTER_KEYS)  # the default has no [[emitters]]
     for line in lines:
         assert re.search(r"  # \[[^\]]+\] \S", line), line
 
