@@ -185,7 +185,10 @@ def _sun_camera():
 
 
 def test_sun_shafts_brighten_toward_the_sun(device):
-    scene = Scene.default()
+    # The seed's box: the camera sees the sun past it, over the open case.
+    from pywgsmoke.sim.params import SimParams
+
+    scene = Scene.from_sim_params(SimParams.seed_model())
     camera = _sun_camera()
     light = np.asarray(scene.validated().light_direction)
     occluder = (tuple(np.asarray(camera.position) + light * 4.0), 0.3)  # hides the sun
