@@ -1,4 +1,4 @@
-"""Bitonic sort of u32 key/value pairs on the GPU, for any length, in place (SPEC section 6).
+"""Bitonic sort of u32 key/value pairs on the GPU, for any length, in place (the report's sort).
 
 Three kernels of ``wgsl/sort.wgsl`` do the work: ``sort_particle_local`` sorts 512-element
 blocks in workgroup memory, ``sort_particle`` does 1 to 4 steps of a longer stage with the
@@ -239,13 +239,10 @@ def _layout_entry(binding: int, kind: str, dynamic: bool = False) -> dict:
     }
 
 
-_layout_cache: dict[int, tuple] = {}
-
-
 def _layouts(device) -> tuple:
     """(sort bind group layout, prepare bind group layout, their pipeline layouts), per device."""
-    cached = _layout_cache.get(id(device))
-    if cached is None or cached[0] is not device:
+
+    def make():
         sort_bgl = device.create_bind_group_layout(
             label="sort",
             entries=[
@@ -265,15 +262,14 @@ def _layouts(device) -> tuple:
                 _layout_entry(8, "uniform"),
             ],
         )
-        cached = (
-            device,
+        return (
             sort_bgl,
             prep_bgl,
             device.create_pipeline_layout(bind_group_layouts=[sort_bgl]),
             device.create_pipeline_layout(bind_group_layouts=[prep_bgl]),
         )
-        _layout_cache[id(device)] = cached
-    return cached[1:]
+
+    return gpu.cached(device, ("sort layouts",), make)
 
 
 def _pipeline(device, entry: str, layout, constants: dict | None = None):

@@ -197,8 +197,11 @@ def _sunlit_camera(scene=None):
 
 
 def test_radial_sun_shafts_brighten_toward_the_sun(device):
-    scene = Scene.default()
-    camera = _sun_camera()
+    # The seed's box: the camera sees the sun past it, over the open case.
+    from pywgsmoke.sim.params import SimParams
+
+    scene = Scene.from_sim_params(SimParams.seed_model())
+    camera = _sun_camera(scene)
     light = np.asarray(scene.validated().light_direction)
     occluder = (tuple(np.asarray(camera.position) + light * 4.0), 0.3)  # hides the sun
     hidden = scene.with_(spheres=(*scene.spheres, occluder))

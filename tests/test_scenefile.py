@@ -114,6 +114,25 @@ def test_default_example_is_the_current_dump():
     assert path.read_text() == scenefile.dump(), "regenerate: pywgsmoke scene --dump"
 
 
+def test_dump_gives_every_key_a_unit():
+    import re
+
+    keys = [f"{section}.{key}" for section, names in scenefile._section_map().items()
+            for key in names] + ["spheres.center", "spheres.radius"] + [
+        f"emitters.{key}" for key in scenefile.EMITTER_KEYS]
+    assert set(keys) == set(scenefile.HELP)  # none missing, none left from a renamed key
+    for key in keys:
+        unit, meaning = scenefile.HELP[key]
+        assert unit.strip() and meaning.strip(), key
+    for angle in ("camera.yaw", "camera.pitch", "camera.fov", "light.sun_angular_radius"):
+        assert scenefile.HELP[angle][0] == "degrees"
+    lines = [line for line in scenefile.dump().splitlines()
+             if "=" in line and not line.startswith("# pywgsmoke")]
+    assert len(lines) >= len(keys) - len(scenefile.EMITTER_KEYS)  # the default has no [[emitters]]
+    for line in lines:
+        assert re.search(r"  # \[[^\]]+\] \S", line), line
+
+
 def test_seed_example_is_the_seed_model():
     from pywgsmoke import SimParams
 

@@ -1,7 +1,7 @@
 """RenderParams: the knobs of the renderer, validated once when the Renderer takes them.
 
 Lengths are in smoothing radii (h) where noted, so the same settings suit any particle scale.
-A bad value raises ValueError naming the field, the value and the allowed range.
+A bad value raises ParameterError (a ValueError) naming the field, the value and the allowed range.
 
 Every technique beyond the seed's renderer has its own field, so it can be compared and timed
 on its own; :meth:`RenderParams.seed_look` turns all of them off at once.
@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+
+from ..errors import ParameterError
+from ..typecheck import field_checks
 
 #: name -> (low, high, integer?) inclusive ranges
 _RANGES: dict[str, tuple[float, float, bool]] = {
@@ -201,40 +204,24 @@ class RenderParams:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
+            name = f"RenderParams.{f.name}"
+            try:
+                value = _FIELD_CHECKS[f.name](name, getattr(self, f.name))
+            except ParameterError as exc:
+                if f.name not in _RANGES:
+                    raise
+                raise ParameterError(f"{exc} in {_RANGES[f.name][0]}..{_RANGES[f.name][1]}") \
+                    from None
             if f.name in _COLOURS:
-                object.__setattr__(self, f.name, _colour(f.name, value))
-                continue
-            if f.name in _SWITCHES:
-                if not isinstance(value, bool):
-                    raise ValueError(f"RenderParams.{f.name}={value!r} must be true or false")
-                continue
-            if f.name in CHOICES:
+                if not all(math.isfinite(x) and 0.0 <= x <= 1.0 for x in value):
+                    raise ParameterError(f"{name}={value!r} must be 3 numbers in 0..1")
+            elif f.name in CHOICES:
                 if value not in CHOICES[f.name]:
-                    raise ValueError(f"RenderParams.{f.name}={value!r}: one of "
-                                     f"{', '.join(CHOICES[f.name])}")
-                continue
-            low, high, integer = _RANGES[f.name]
-            if integer:
-                if isinstance(value, bool) or not isinstance(value, int | float) or (
-                    isinstance(value, float) and not value.is_integer()
-                ):
-                    raise ValueError(
-                        f"RenderParams.{f.name}={value!r} must be an integer in {low}..{high}"
-                    )
-                value = int(value)
-            else:
-                if isinstance(value, bool):
-                    raise ValueError(
-                        f"RenderParams.{f.name}={value!r} must be a number in {low}..{high}")
-                try:
-                    value = float(value)
-                except (TypeError, ValueError):
-                    raise ValueError(
-                        f"RenderParams.{f.name}={value!r} must be a number in {low}..{high}"
-                    ) from None
-            if not (math.isfinite(value) and low <= value <= high):
-                raise ValueError(f"RenderParams.{f.name}={value!r} outside {low}..{high}")
+                    raise ParameterError(f"{name}={value!r}: one of {', '.join(CHOICES[f.name])}")
+            elif f.name not in _SWITCHES:
+                low, high, _ = _RANGES[f.name]
+                if not (math.isfinite(value) and low <= value <= high):
+                    raise ParameterError(f"{name}={value!r} outside {low}..{high}")
             object.__setattr__(self, f.name, value)
 
     def with_(self, **changes) -> RenderParams:
@@ -253,12 +240,5 @@ class RenderParams:
         return -math.log1p(-min(self.sprite_alpha, 0.999))
 
 
-def _colour(name: str, value) -> tuple[float, float, float]:
-    message = f"RenderParams.{name}={value!r} must be 3 numbers in 0..1"
-    try:
-        v = tuple(float(x) for x in value)
-    except (TypeError, ValueError):
-        raise ValueError(message) from None
-    if len(v) != 3 or not all(math.isfinite(x) and 0.0 <= x <= 1.0 for x in v):
-        raise ValueError(message)
-    return v
+# Integers must be ints and numbers real numbers (pywgsmoke.typecheck), before the ranges.
+_FIELD_CHECKS = field_checks(RenderParams)

@@ -13,7 +13,18 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field, fields, replace
 
+import numpy as np
+
+from ..errors import ParameterError
+from ..typecheck import field_checks, is_integer, is_number
+
 Vec3 = tuple[float, float, float]
+#: Obstacles: ((x, y, z), radius) each.
+Spheres = tuple[tuple[Vec3, float], ...]
+#: An emitter's bursts: (time s, count) each.
+Bursts = tuple[tuple[float, int], ...]
+#: An emitter's path: keyframes (time s, x, y, z m).
+Path = tuple[tuple[float, float, float, float], ...]
 
 #: Most sphere obstacles a scene may hold: the simulation tests every particle against each,
 #: and the renderer's uniform block holds them all (wgsl/sim/common.wgsl and
@@ -27,14 +38,112 @@ GRID_SORTS = ("counting", "bitonic")
 SPH_PATHS = ("auto", "plain", "lanes")
 #: Emission patterns (SimParams.emit_pattern).
 EMIT_PATTERNS = ("lattice", "stream")
+#: Most emitters a scene may hold (SimParams.emitters; one emission dispatch serves all).
+MAX_EMITTERS = 16
+#: Emitter shapes (Emitter.shape).
+EMITTER_SHAPES = ("disc", "sphere", "box")
+#: Materials a particle can be made of (Emitter.material; a particle's ``material`` field is
+#: the index): the scene's smoke colour, white steam, dark soot, and fire (glowing while hot,
+#: soot once cool).
+MATERIALS = ("smoke", "steam", "soot", "fire")
 #: Largest accepted time step, s. Above 0.01 s the seed's parameters oscillate and blow apart.
 MAX_DT = 0.1
+#: Largest emission seed: the GPU's random stream takes it as a u32.
+MAX_SEED = (1 << 32) - 1
 
 
 def _default_spheres():
     # In the plume's way: the rising smoke wraps the lower sphere, off its axis, and meets the
     # upper one where it has spread.
     return (((0.12, 0.85, 0.0), 0.15), ((-0.35, 1.6, 0.2), 0.14))
+
+
+@dataclass(frozen=True)
+class Emitter:
+    """One source of smoke (SimParams.emitters; the scene file's ``[[emitters]]``). World
+    space, SI units.
+
+    - ``shape``: "disc" (perpendicular to ``velocity``, of ``radius``), "sphere" (a ball of
+      ``radius``) or "box" (half-extents ``size``), centred on ``position``.
+    - ``velocity`` (m/s) plus ``outward`` (m/s away from the centre: an explosion's burst),
+      then tilted at random within a cone of half-angle ``spread`` (degrees).
+    - ``rate`` particles a second, continuously, and ``bursts``: (time s, count) pairs, each
+      emitting ``count`` particles at once at that simulated time (a burst larger than the free
+      slots is cut; Counters.dropped counts what was dropped).
+    - ``temperature`` (K above ambient; negative: cooler, heavier air), ``material`` (one of
+      MATERIALS), ``lifetime`` +- ``lifetime_jitter`` (s).
+    - Motion: ``path``, keyframes (time s, x, y, z) the centre moves along (linear between,
+      held before the first and after the last), or ``orbit_radius`` (m) and ``orbit_period``
+      (s): a circle around ``position`` in the horizontal plane. A moving source leaves a trail.
+    """
+
+    shape: str = "disc"
+    position: Vec3 = (0.0, 0.1, 0.0)
+    radius: float = 0.2
+    size: Vec3 = (0.2, 0.2, 0.2)
+    velocity: Vec3 = (0.0, 0.8, 0.0)
+    outward: float = 0.0
+    spread: float = 8.0
+    rate: float = 0.0
+    bursts: Bursts = ()
+    temperature: float = 0.0
+    material: str = "smoke"
+    lifetime: float = 16.0
+    lifetime_jitter: float = 3.0
+    path: Path = ()
+    orbit_radius: float = 0.0
+    orbit_period: float = 4.0
+
+    def __post_init__(self):
+        # Checked and normalised by annotation, as SimParams' fields are.
+        for f in fields(self):
+            check = _EMITTER_CHECKS[f.name]
+            object.__setattr__(self, f.name, check(f.name, getattr(self, f.name)))
+        if self.shape not in EMITTER_SHAPES:
+            raise ParameterError(f"shape={self.shape!r}: allowed {', '.join(EMITTER_SHAPES)}")
+        if self.material not in MATERIALS:
+            raise ParameterError(f"material={self.material!r}: allowed {', '.join(MATERIALS)}")
+        _positive("radius", self.radius)
+        for i, c in enumerate(self.size):
+            _positive(f"size[{i}]", c)
+        _range("outward", self.outward, -100.0, 100.0)
+        _range("spread", self.spread, 0.0, 180.0)
+        _range("rate", self.rate, 0.0, 1e7)
+        _range("temperature", self.temperature, -200.0, 5000.0)
+        _positive("lifetime", self.lifetime)
+        _range("lifetime_jitter", self.lifetime_jitter, 0.0, self.lifetime, high_open=True)
+        _range("orbit_radius", self.orbit_radius, 0.0, 1e3)
+        _positive("orbit_period", self.orbit_period)
+        if self.path and self.orbit_radius > 0:
+            raise ParameterError("path and orbit_radius: an emitter moves along one or the "
+                                 "other")
+        if self.shape == "disc" and math.hypot(*self.velocity) == 0:
+            raise ParameterError(f"velocity={self.velocity}: a disc faces along its velocity, "
+                                 "which must be non-zero")
+
+    @property
+    def material_index(self) -> int:
+        return MATERIALS.index(self.material)
+
+    def center_at(self, time: float) -> tuple[float, float, float]:
+        """Where the centre is at ``time`` (s), world m."""
+        if self.path:
+            times = [k[0] for k in self.path]
+            return tuple(float(np.interp(time, times, [k[1 + a] for k in self.path]))
+                         for a in range(3))
+        if self.orbit_radius > 0:
+            angle = 2.0 * math.pi * time / self.orbit_period
+            x, y, z = self.position
+            return (x + self.orbit_radius * math.cos(angle), y,
+                    z + self.orbit_radius * math.sin(angle))
+        return self.position
+
+    def replace(self, **changes) -> Emitter:
+        return replace(self, **changes)
+
+
+#: Several emitters (SimParams.emitters).
+Emitters = tuple[Emitter, ...]
 
 
 #: The original report's model and scene (SimParams.seed_model): every field a default may
@@ -57,8 +166,9 @@ SEED_MODEL = dict(
 class SimParams:
     """Simulation parameters. Construct with keywords; every field has a default.
 
-    Invalid values raise ValueError naming the field, its value and the allowed range, before
-    anything reaches the GPU.
+    Invalid values raise ParameterError (a ValueError) naming the field, its value and the
+    allowed range or type, before anything reaches the GPU. Every field's type is checked from
+    its annotation: booleans must be bools, integers ints, strings strings.
     """
 
     max_particles: int = 32768
@@ -130,8 +240,12 @@ class SimParams:
     dissipation: float = 0.2
     """Rate at which the visible smoke thins, 1/s: a particle's smoke amount is
     exp(-dissipation age) (the renderer's opacity)."""
-    spheres: tuple = field(default_factory=_default_spheres)
-    """Obstacles: ((x, y, z), radius) each, world m."""
+    spheres: Spheres = field(default_factory=_default_spheres)
+    """Obstacles: ((x, y, z), radius) each, world m (at most MAX_SPHERES). A running
+    Simulation can move them (Simulation.move_sphere)."""
+    emitters: Emitters = ()
+    """Several sources (Emitter each, at most MAX_EMITTERS), in place of the single emitter
+    the emitter_* and emit_* fields describe; empty: that single emitter."""
     emitter_position: Vec3 = (0.0, 0.1, 0.0)
     """Centre of the emitter disc, world m."""
     emitter_radius: float = 0.2
@@ -176,11 +290,10 @@ class SimParams:
     changes (docs/benchmarks.md)."""
 
     def __post_init__(self):
-        # Normalise sequences to tuples of floats so params are hashable and printable.
-        for name in ("gravity", "domain_min", "domain_max", "wind", "wind_velocity",
-                     "emitter_position", "emit_velocity"):
-            object.__setattr__(self, name, _vec3(name, getattr(self, name)))
-        object.__setattr__(self, "spheres", _spheres(self.spheres))
+        # Checked and normalised by annotation (tuples of floats, plain ints and floats), so
+        # params are hashable and printable and a new field is checked like the others.
+        for f in fields(self):
+            object.__setattr__(self, f.name, _FIELD_CHECKS[f.name](f.name, getattr(self, f.name)))
         self._validate()
 
     # ----------------------------------------------------------------------------------------
@@ -195,7 +308,7 @@ class SimParams:
         _range("dt", self.dt, 0.0, MAX_DT, low_open=True)
         _range("restitution", self.restitution, 0.0, 1.0)
         _range("air_drag", self.air_drag, 0.0, 1000.0)
-        _range("emit_temperature", self.emit_temperature, 0.0, 5000.0)
+        _range("emit_temperature", self.emit_temperature, -200.0, 5000.0)
         _range("cooling", self.cooling, 0.0, 1000.0)
         _range("thermal_expansion", self.thermal_expansion, 0.0, 1.0)
         _range("gust", self.gust, 0.0, 100.0)
@@ -204,8 +317,8 @@ class SimParams:
         _range("turbulence_scale", self.turbulence_scale, 1e-3, 1e3)
         _positive("turbulence_period", self.turbulence_period)
         if self.emit_pattern not in EMIT_PATTERNS:
-            raise ValueError(f"emit_pattern={self.emit_pattern!r}: allowed "
-                             f"{', '.join(EMIT_PATTERNS)}")
+            raise ParameterError(f"emit_pattern={self.emit_pattern!r}: allowed "
+                                 f"{', '.join(EMIT_PATTERNS)}")
         _range("emit_spread", self.emit_spread, 0.0, 90.0)
         _range("dissipation", self.dissipation, 0.0, 1000.0)
         _range("emitter_radius", self.emitter_radius, 0.0, math.inf, low_open=True)
@@ -215,36 +328,53 @@ class SimParams:
         _range("lifetime_jitter", self.lifetime_jitter, 0.0, self.lifetime, high_open=True)
         _int_range("cells_per_h", self.cells_per_h, 1, 3)
         if self.grid_sort not in GRID_SORTS:
-            raise ValueError(f"grid_sort={self.grid_sort!r}: allowed {', '.join(GRID_SORTS)}")
+            raise ParameterError(
+                f"grid_sort={self.grid_sort!r}: allowed {', '.join(GRID_SORTS)}")
         if self.sph_path not in SPH_PATHS:
-            raise ValueError(f"sph_path={self.sph_path!r}: allowed {', '.join(SPH_PATHS)}")
+            raise ParameterError(f"sph_path={self.sph_path!r}: allowed {', '.join(SPH_PATHS)}")
         # The wide groups' list has room for n / 4 (a cell of s >= 8 particles has
         # ceil(s / 8) <= s / 4 groups).
         _int_range("wide_cell", self.wide_cell, 8, (1 << 31) - 1)
         if self.emit_spacing is not None:
             _positive("emit_spacing", self.emit_spacing)
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
-            raise ValueError(f"seed={self.seed!r}: must be an integer >= 0")
+        _int_range("seed", self.seed, 0, MAX_SEED)
         for axis in range(3):
             lo, hi = self.domain_min[axis], self.domain_max[axis]
             if not lo < hi:
-                raise ValueError(
+                raise ParameterError(
                     f"domain_min={self.domain_min}, domain_max={self.domain_max}: "
                     f"min must be < max on every axis ({'xyz'[axis]}: {lo} >= {hi})"
                 )
         cells = self.grid_dims
         if cells[0] * cells[1] * cells[2] > MAX_CELLS:
-            raise ValueError(
+            raise ParameterError(
                 f"domain / smoothing_radius gives {cells[0]}x{cells[1]}x{cells[2]} grid cells: "
                 f"at most {MAX_CELLS} allowed (enlarge smoothing_radius, lower cells_per_h or "
                 "shrink the domain)"
             )
         if len(self.spheres) > MAX_SPHERES:
-            raise ValueError(f"spheres: {len(self.spheres)} given, at most {MAX_SPHERES}")
-        if self.emit_rate > 0:
+            raise ParameterError(f"spheres: {len(self.spheres)} given, at most {MAX_SPHERES}")
+        for i, (center, radius) in enumerate(self.spheres):
+            # The farthest corner of the box inside the sphere: every particle would be pushed
+            # to the sphere's surface, outside the box, and none could ever move.
+            far = math.sqrt(sum(max(abs(lo - c), abs(hi - c)) ** 2
+                                for c, lo, hi in zip(center, self.domain_min, self.domain_max)))
+            if far <= radius:
+                raise ParameterError(
+                    f"spheres[{i}]: center {center}, radius {radius} covers the whole domain "
+                    f"{self.domain_min}..{self.domain_max}: no particle could stay in it")
+        if len(self.emitters) > MAX_EMITTERS:
+            raise ParameterError(
+                f"emitters: {len(self.emitters)} given, at most {MAX_EMITTERS}")
+        for i, e in enumerate(self.emitters):
+            if not all(lo <= c < hi for c, lo, hi in zip(e.position, self.domain_min,
+                                                         self.domain_max)):
+                raise ParameterError(f"emitters[{i}].position={e.position}: must lie inside the "
+                                     f"domain {self.domain_min}..{self.domain_max}")
+        if self.emit_rate > 0 and not self.emitters:
             speed = math.sqrt(sum(c * c for c in self.emit_velocity))
             if speed == 0:
-                raise ValueError(
+                raise ParameterError(
                     f"emit_velocity={self.emit_velocity}: must be non-zero while emit_rate > 0 "
                     "(emitted layers would stack on each other)"
                 )
@@ -252,7 +382,7 @@ class SimParams:
                 lo <= c < hi for c, lo, hi in zip(self.emitter_position, self.domain_min,
                                                   self.domain_max)
             ):
-                raise ValueError(
+                raise ParameterError(
                     f"emitter_position={self.emitter_position}: must lie inside the domain "
                     f"{self.domain_min}..{self.domain_max}"
                 )
@@ -294,6 +424,18 @@ class SimParams:
         """The spacing emitted particles are laid out with, m."""
         return self.emit_spacing if self.emit_spacing is not None else self.rest_spacing
 
+    @property
+    def emitter_list(self) -> tuple:
+        """The emitters: ``emitters``, or the single emitter of the emitter_* / emit_* fields
+        as a disc Emitter."""
+        if self.emitters:
+            return self.emitters
+        return (Emitter(
+            shape="disc", position=self.emitter_position, radius=self.emitter_radius,
+            velocity=self.emit_velocity, spread=self.emit_spread, rate=self.emit_rate,
+            temperature=self.emit_temperature, lifetime=self.lifetime,
+            lifetime_jitter=self.lifetime_jitter),)
+
     def rest_emit_rate(self) -> float:
         """The emit_rate (particles/s) that puts emitted smoke at rest spacing: layers one
         lattice spacing apart ("lattice"), or the rest number density rho0 / m times the
@@ -324,10 +466,10 @@ class SimParams:
 
 
 def _finite_number(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{name}={value!r}: must be a number")
+    if not is_number(value):
+        raise ParameterError(f"{name}={value!r}: must be a number")
     if not math.isfinite(value):
-        raise ValueError(f"{name}={value!r}: must be finite")
+        raise ParameterError(f"{name}={value!r}: must be finite")
     return float(value)
 
 
@@ -338,7 +480,7 @@ def _range(name, value, lo, hi, *, low_open=False, high_open=False):
     if not (ok_lo and ok_hi):
         left = "(" if low_open else "["
         right = ")" if high_open else "]"
-        raise ValueError(f"{name}={value!r}: allowed range {left}{lo}, {hi}{right}")
+        raise ParameterError(f"{name}={value!r}: allowed range {left}{lo}, {hi}{right}")
 
 
 def _positive(name, value):
@@ -346,34 +488,93 @@ def _positive(name, value):
 
 
 def _int_range(name, value, lo, hi):
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ValueError(f"{name}={value!r}: must be an integer in [{lo}, {hi}]")
+    if not is_integer(value):
+        raise ParameterError(f"{name}={value!r}: must be an integer in [{lo}, {hi}]")
     if not lo <= value <= hi:
-        raise ValueError(f"{name}={value!r}: allowed range [{lo}, {hi}]")
+        raise ParameterError(f"{name}={value!r}: allowed range [{lo}, {hi}]")
 
 
 def _vec3(name, value) -> Vec3:
+    if isinstance(value, str):
+        raise ParameterError(f"{name}={value!r}: must be three numbers (x, y, z)")
     try:
         items = tuple(value)
     except TypeError:
-        raise ValueError(f"{name}={value!r}: must be three numbers (x, y, z)") from None
+        raise ParameterError(f"{name}={value!r}: must be three numbers (x, y, z)") from None
     if len(items) != 3:
-        raise ValueError(f"{name}={value!r}: must be three numbers (x, y, z)")
+        raise ParameterError(f"{name}={value!r}: must be three numbers (x, y, z)")
     return tuple(_finite_number(f"{name}[{i}]", c) for i, c in enumerate(items))
 
 
-def _spheres(value) -> tuple:
+def _spheres(name, value) -> tuple:
+    if isinstance(value, str):
+        raise ParameterError(f"{name}={value!r}: must be a sequence of ((x, y, z), radius)")
     try:
         items = tuple(value)
     except TypeError:
-        raise ValueError(f"spheres={value!r}: must be a sequence of ((x, y, z), radius)") from None
+        raise ParameterError(
+            f"{name}={value!r}: must be a sequence of ((x, y, z), radius)") from None
     out = []
     for i, sphere in enumerate(items):
         try:
             center, radius = sphere
         except (TypeError, ValueError):
-            raise ValueError(f"spheres[{i}]={sphere!r}: must be ((x, y, z), radius)") from None
-        center = _vec3(f"spheres[{i}].center", center)
-        _positive(f"spheres[{i}].radius", radius)
+            raise ParameterError(
+                f"{name}[{i}]={sphere!r}: must be ((x, y, z), radius)") from None
+        center = _vec3(f"{name}[{i}].center", center)
+        _positive(f"{name}[{i}].radius", radius)
         out.append((center, float(radius)))
     return tuple(out)
+
+
+def _bursts(name, value) -> tuple:
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ParameterError(f"{name}={value!r}: must be a sequence of (time, count)") from None
+    out = []
+    for i, burst in enumerate(items):
+        try:
+            time, count = burst
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name}[{i}]={burst!r}: must be (time s, count)") from None
+        _range(f"{name}[{i}].time", time, 0.0, 1e6)
+        _int_range(f"{name}[{i}].count", count, 1, 1 << 26)
+        out.append((float(time), int(count)))
+    return tuple(sorted(out))
+
+
+def _path(name, value) -> tuple:
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ParameterError(f"{name}={value!r}: must be a sequence of (time, x, y, z)") from None
+    out = []
+    for i, key in enumerate(items):
+        try:
+            time, x, y, z = key
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name}[{i}]={key!r}: must be (time s, x, y, z m)") from None
+        out.append((_finite_number(f"{name}[{i}].time", time),
+                    *_vec3(f"{name}[{i}].position", (x, y, z))))
+    times = [k[0] for k in out]
+    if any(b <= a for a, b in zip(times, times[1:])):
+        raise ParameterError(f"{name}: keyframe times {times} must increase")
+    return tuple(out)
+
+
+def _emitters(name, value) -> tuple:
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ParameterError(f"{name}={value!r}: must be a sequence of Emitter") from None
+    for i, e in enumerate(items):
+        if not isinstance(e, Emitter):
+            raise ParameterError(f"{name}[{i}]={e!r}: must be an Emitter")
+    return items
+
+
+# Every field's check, from its annotation (pywgsmoke.typecheck); vectors and spheres also
+# check their components.
+_FIELD_CHECKS = field_checks(SimParams, {Vec3: _vec3, Spheres: _spheres, Emitters: _emitters})
+_EMITTER_CHECKS = field_checks(Emitter, {Vec3: _vec3, Bursts: _bursts, Path: _path})

@@ -28,6 +28,7 @@ import numpy as np
 import wgpu
 
 from .. import gpu
+from ..errors import ParameterError
 from ..scan import PrefixScan
 from .emitter import EmissionStep, disc_lattice, make_clock
 from .grid import GRIDS
@@ -35,6 +36,7 @@ from .kernels import KernelSet, dispatch_size
 from .layout import (
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
+    EMITTER_DTYPE,
     LIST_SLOTS,
     PARTICLE_DTYPE,
     SIM_UNIFORMS_DTYPE,
@@ -42,7 +44,7 @@ from .layout import (
     SPHERE_DTYPE,
     counters_offset,
 )
-from .params import MAX_DT, MAX_SPHERES, SimParams
+from .params import MAX_DT, MAX_EMITTERS, MAX_SPHERES, SimParams
 from .sph import PATHS, resolve_path
 from .uniforms import parameter_block, step_block
 
@@ -50,6 +52,14 @@ from .uniforms import parameter_block, step_block
 #: them one by one with :meth:`Simulation.run_stages`). The seed's simulate_particle_pressure
 #: is done by the density pass and its simulate_particle_force by the pass that integrates
 #: (simulate_particle).
+#: Fastest speed set_particles takes, m/s: the speed of light; far faster than any smoke, and
+#: far below what would overflow float32 in a step.
+MAX_SPEED = 299_792_458.0
+#: Largest finite float32: the particle buffers' type.
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+#: How far inside a wall simulate_particle puts a particle (integrate.wgsl's WALL_GAP), m.
+WALL_GAP = 1e-5
+
 STAGES = (
     "emit_particle",
     "grid_particle_divide",
@@ -110,6 +120,7 @@ class Simulation:
         self.capacity = self.params.max_particles
         self._check_device_limits()
         self._uniform_base = None  # (params, their SimUniforms part); see _uniforms
+        self._fan = None  # (position, velocity, radius, length) while a fan blows
         self._make_buffers()
         self._make_stages()
         self._clock = make_clock(self.params, len(self._emit_points), self.capacity)
@@ -127,13 +138,13 @@ class Simulation:
         limit = min(binding, max_buffer)
         pool_bytes = self.capacity * PARTICLE_DTYPE.itemsize
         if pool_bytes > limit:
-            raise ValueError(
+            raise ParameterError(
                 f"max_particles={self.capacity}: needs {pool_bytes} bytes per particle buffer, "
                 f"the device allows {limit} (at most {limit // PARTICLE_DTYPE.itemsize} particles)"
             )
         cell_bytes = 4 * (self.params.num_cells + 1)
         if cell_bytes > limit:
-            raise ValueError(
+            raise ParameterError(
                 f"grid of {self.params.num_cells} cells needs {cell_bytes} bytes, the device "
                 f"allows {limit}: enlarge smoothing_radius or shrink the domain"
             )
@@ -180,15 +191,20 @@ class Simulation:
         # llvmpipe.
         spheres = np.zeros(MAX_SPHERES, SPHERE_DTYPE)
         for i, (center, radius) in enumerate(p.spheres):
-            spheres[i] = (center, radius)
+            spheres[i] = (center, radius, (0.0, 0.0, 0.0), 0.0)
         b = self.buffers
         b["cell_counts"] = gpu.storage_buffer(dev, 4 * p.num_cells, label="GridCount.cell_counts")
         # The StartIndexList: num_cells + 1 starts (the counting build's prefix sum and its
         # total), so that cell c holds starts[c] .. starts[c + 1].
         b["cell_starts"] = gpu.storage_buffer(dev, 4 * (p.num_cells + 1), label="StartIndexList")
         self.scan = PrefixScan(dev, p.num_cells, b["cell_counts"], b["cell_starts"])
+        self._spheres = spheres
         b["spheres"] = dev.create_buffer_with_data(
-            label="Spheres", data=spheres.tobytes(), usage=wgpu.BufferUsage.UNIFORM)
+            label="Spheres", data=spheres.tobytes(),
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        b["emitters"] = dev.create_buffer(
+            label="Emitters", size=MAX_EMITTERS * EMITTER_DTYPE.itemsize,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         b["emit_points"] = gpu.upload(dev, points4, label="EmitterLattice")
         self._make_lane_buffers(self.sph_path == "lanes")
 
@@ -240,7 +256,8 @@ class Simulation:
                      "NEIGHBOUR_LIST": self.neighbour_list, "SPHERE_COUNT": len(p.spheres),
                      "WIDE_CELL": p.wide_cell, "DENSITY_GROUPS": self.sph.density_groups,
                      "TURBULENCE": p.turbulence > 0,
-                     "EMIT_STREAM": p.emit_pattern == "stream"}
+                     "EMIT_STREAM": p.emit_pattern == "stream" or bool(p.emitters),
+                     "EMITTER_COUNT": len(p.emitter_list)}
         names = ("emit_reserve", "emit_particle", *self.grid.kernels, *self.sph.kernels,
                  "dead_return")
         self.kernels = KernelSet(self.device, self.buffers, names, constants)
@@ -269,7 +286,10 @@ class Simulation:
         p = self.params
         if self._uniform_base is None or self._uniform_base[0] is not p:
             self._uniform_base = (p, parameter_block(p, self.capacity, len(self._emit_points)))
-        return step_block(self._uniform_base[1], p, self.time, dt, emission)
+        u = step_block(self._uniform_base[1], p, self.time, dt, emission)
+        if self._fan is not None:
+            u["fan_position"], u["fan_velocity"], u["fan_radius"], u["fan_length"] = self._fan
+        return u
 
     def set_params(self, params: SimParams) -> None:
         """Change parameters live (a parameter panel, a scripted scene); the particles stay.
@@ -293,14 +313,52 @@ class Simulation:
             raise
         self._make_stages()
         # The emission goes on where it was: the same serial numbers, the time since the last
-        # layer (lattice) or the fraction of a particle owed (stream).
-        since, serial = self._clock.since_layer, self._clock.serial
-        carry = getattr(self._clock, "carry", 0.0)
+        # layer (lattice) or the fractions of a particle owed (stream).
+        old_clock = self._clock
         self._clock = make_clock(params, len(self._emit_points), self.capacity)
-        self._clock.since_layer = min(since, self._clock.interval)
-        self._clock.serial = serial
-        if hasattr(self._clock, "carry"):
-            self._clock.carry = carry
+        self._clock.continue_from(old_clock)
+
+    # ----------------------------------------------------------------------------------------
+    # Obstacles and air the application moves
+
+    @property
+    def spheres(self) -> tuple:
+        """The spheres where they are now: ((x, y, z), radius) each, world m (params.spheres
+        as moved by :meth:`move_sphere`)."""
+        return tuple((tuple(float(c) for c in s["center"]), float(s["radius"]))
+                     for s in self._spheres[:len(self.params.spheres)])
+
+    def move_sphere(self, index: int, center, velocity=(0.0, 0.0, 0.0)) -> None:
+        """Put sphere ``index`` (of params.spheres) at ``center`` (world m), moving at
+        ``velocity`` (m/s): from the next step particles it meets are pushed out with the
+        sphere's velocity, so a sphere moved through smoke pushes the smoke instead of
+        passing through it. Give the velocity the sphere really has (its displacement over
+        the time since the last move), or 0 for a sphere put somewhere at rest."""
+        count = len(self.params.spheres)
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < count:
+            raise ValueError(f"index={index!r}: the scene has spheres 0..{count - 1}"
+                             if count else f"index={index!r}: the scene has no spheres")
+        center = _as_array("center", center, (3,))
+        velocity = _as_array("velocity", velocity, (3,))
+        self._spheres[index]["center"] = center
+        self._spheres[index]["velocity"] = velocity
+        self.device.queue.write_buffer(self.buffers["spheres"], 0, self._spheres.tobytes())
+
+    def set_fan(self, position=None, velocity=(0.0, 0.0, 0.0), radius: float = 0.15,
+                length: float = 1.0) -> None:
+        """Blow air from ``position`` (world m) along ``velocity`` (m/s on the jet's axis) in a
+        jet ``radius`` m across, ``length`` m long (fading out over its last two fifths);
+        ``set_fan()`` turns it off. The smoke follows through its air drag."""
+        if position is None:
+            self._fan = None
+            return
+        position = _as_array("position", position, (3,))
+        velocity = _as_array("velocity", velocity, (3,))
+        for name, value in (("radius", radius), ("length", length)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value) or value <= 0:
+                raise ValueError(f"{name}={value!r}: must be a number > 0 (m)")
+        self._fan = (position, velocity, float(radius), float(length))
 
     # ----------------------------------------------------------------------------------------
     # State
@@ -315,25 +373,36 @@ class Simulation:
 
         ``position`` and ``velocity`` are (n, 3) (world m, m/s), ``lifetime`` (n,) seconds > 0;
         n <= max_particles. ``temperature`` (n,) K above the ambient air (default 0) and
-        ``smoke`` (n,) the visible amount 0..1 (default 1). Resets the emission clock.
+        ``smoke`` (n,) the visible amount 0..1 (default 1). Real numbers only (no complex, bool
+        or string arrays), finite in float32, speeds at most MAX_SPEED. A particle on an upper
+        face of the domain is moved just inside, as the walls do (the grid holds
+        [domain_min, domain_max)); one outside the domain returns to the DeadList at the
+        first step. Resets the emission clock.
         """
         pos = _as_array("position", position, (None, 3))
         n = len(pos)
         vel = _as_array("velocity", velocity, (n, 3))
         life = _as_array("lifetime", lifetime, (n,))
         if n > self.capacity:
-            raise ValueError(f"set_particles: {n} particles, max_particles is {self.capacity}")
+            raise ParameterError(
+                f"set_particles: {n} particles, max_particles is {self.capacity}")
         if n and not (life > 0).all():
             bad = life[~(life > 0)][0]
-            raise ValueError(f"lifetime contains {bad}: every lifetime must be > 0 s")
+            raise ParameterError(f"lifetime contains {bad}: every lifetime must be > 0 s")
+        speed = np.sqrt((vel.astype(np.float64) ** 2).sum(axis=1)) if n else np.zeros(0)
+        if n and speed.max() > MAX_SPEED:
+            i = int(np.argmax(speed))
+            raise ParameterError(f"velocity[{i}]: speed {speed[i]:.4g} m/s, at most "
+                                 f"{MAX_SPEED:.4g} m/s (the speed of light)")
         extra = {}
         if temperature is not None:
             extra["temperature"] = _as_array("temperature", temperature, (n,))
         if smoke is not None:
             extra["smoke"] = _as_array("smoke", smoke, (n,))
             if n and not ((extra["smoke"] >= 0) & (extra["smoke"] <= 1)).all():
-                raise ValueError("smoke: every amount must be in [0, 1]")
-        self._write_state(n, pos, vel, life, **extra)
+                raise ParameterError("smoke: every amount must be in [0, 1]")
+        self._write_state(n, _inside_upper_faces(pos, self.params.domain_max), vel, life,
+                          **extra)
 
     def _write_state(self, n, pos, vel, life, **extra) -> None:
         pool = np.zeros(self.capacity, PARTICLE_DTYPE)
@@ -451,10 +520,13 @@ class Simulation:
 
     def _submit(self, dt, timer, emitting: bool, record) -> None:
         dt = self._check_dt(dt)
-        self._emission = self._clock.advance(dt) if emitting else EmissionStep(
+        self._emission = self._clock.advance(dt, self.time) if emitting else EmissionStep(
             0, self._clock.serial, 0.0, math.inf)
-        self.device.queue.write_buffer(
-            self.buffers["uniforms"], 0, self._uniforms(dt, self._emission).tobytes())
+        queue = self.device.queue
+        uniforms = self._uniforms(dt, self._emission)
+        queue.write_buffer(self.buffers["uniforms"], 0, uniforms.tobytes())
+        if self._emission.emitters is not None and self._emission.count:
+            queue.write_buffer(self.buffers["emitters"], 0, self._emission.emitters.tobytes())
         encoder = self.device.create_command_encoder(label="simulation step")
         rec = gpu.PassRecorder(encoder, timer)
         # The lists this step fills start empty (Counters, from `groups` on).
@@ -496,15 +568,45 @@ def _args_buffer(device, label: str):
 
 
 def _as_array(name: str, value, shape) -> np.ndarray:
+    """``value`` as float32 of ``shape`` (None: any length); ParameterError unless it holds
+    real numbers that stay finite in float32 (1e39 would become inf there)."""
     try:
-        arr = np.asarray(value, dtype=np.float64)
+        raw = np.asarray(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}: must be an array of numbers") from None
+        raise ParameterError(f"{name}: must be an array of numbers") from None
+    if raw.dtype.kind == "O":
+        # Mixed Python objects: numbers only, converted one by one (a complex refuses).
+        try:
+            raw = np.asarray(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name}: must be an array of real numbers") from None
+    if raw.dtype.kind not in "iuf":
+        what = {"c": "complex numbers", "b": "booleans", "U": "strings", "S": "bytes"}.get(
+            raw.dtype.kind, f"{raw.dtype} values")
+        raise ParameterError(f"{name}: holds {what}, must be real numbers")
+    arr = raw.astype(np.float64)
     expected = tuple(len(arr) if s is None and arr.ndim else s for s in shape)
     if arr.ndim != len(shape) or arr.shape != expected:
         want = "x".join("n" if s is None else str(s) for s in shape)
-        raise ValueError(f"{name}: shape {arr.shape}, expected ({want})"
-                         + (f" with n={expected[0]}" if shape[0] is not None else ""))
+        raise ParameterError(f"{name}: shape {arr.shape}, expected ({want})"
+                             + (f" with n={expected[0]}" if shape[0] is not None else ""))
     if not np.isfinite(arr).all():
-        raise ValueError(f"{name}: contains NaN or inf")
+        raise ParameterError(f"{name}: contains NaN or inf")
+    big = np.abs(arr) > FLOAT32_MAX
+    if big.any():
+        raise ParameterError(f"{name}: {arr[big][0]:.4g} is outside the float32 range "
+                             f"(+-{FLOAT32_MAX:.4g})")
     return arr.astype(np.float32)
+
+
+def _inside_upper_faces(pos: np.ndarray, domain_max) -> np.ndarray:
+    """Positions on an upper face of the box (domain_max, in float32) moved WALL_GAP inside,
+    as the walls of simulate_particle place them, so the half-open grid keeps them."""
+    top = np.asarray(domain_max, np.float32)
+    on_face = pos == top
+    if not on_face.any():
+        return pos
+    # Where the gap is below float32's resolution (a large box), the next float down.
+    below = np.minimum(top - np.float32(WALL_GAP), np.nextafter(top, np.float32(-np.inf)))
+    inside = np.broadcast_to(below, pos.shape)
+    return np.where(on_face, inside, pos).astype(np.float32)
