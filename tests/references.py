@@ -31,10 +31,13 @@ class RenderState:
     scene: Scene
     params: RenderParams
     camera: OrbitCamera
-    source: str  # "plume", "cloud", "floor_cloud" or "empty"
+    source: str  # "plume", "seed_plume", "cloud", "floor_cloud" or "empty"
 
     def make_source(self, device) -> ParticleSet:
-        if self.source == "plume":
+        if self.source == "plume":  # the default scene's plume, about
+            return ParticleSet.column(device, 4000, (0.0, 0.1, 0.0), 0.25, 2.2, seed=7,
+                                      lifetime=16.0)
+        if self.source == "seed_plume":  # the seed's, in its 1.2 x 1.5 x 1.2 m box
             return ParticleSet.column(device, 3000, (0.0, 0.1, 0.0), 0.12, 1.1, seed=7)
         if self.source == "cloud":
             return ParticleSet.cloud(device, 2000, (0.1, 0.9, 0.0), 0.18, seed=3)
@@ -62,7 +65,8 @@ def states() -> dict[str, RenderState]:
             RenderState("plume_default", default, RenderParams(), OrbitCamera(), "plume"),
             RenderState(
                 "plume_front_lit", default, RenderParams(slices=32),
-                OrbitCamera(yaw=245.0, pitch=10.0), "plume",
+                OrbitCamera(yaw=255.0, pitch=10.0, distance=5.0, target=(0.0, 1.2, 0.0)),
+                "plume",
             ),
             RenderState(
                 "cloud_high_sun", high_sun, RenderParams(slices=32),
@@ -75,11 +79,11 @@ def states() -> dict[str, RenderState]:
             RenderState("empty_scene", default, RenderParams(slices=8), OrbitCamera(), "empty"),
             RenderState(
                 "seed_plume_default", Scene.seed(), RenderParams.seed_look(slices=24),
-                OrbitCamera(**SEED_CAMERA), "plume",
+                OrbitCamera(**SEED_CAMERA), "seed_plume",
             ),
             RenderState(
                 "seed_plume_toward_sun", Scene.seed(), RenderParams.seed_look(slices=16),
-                toward_sun, "plume",
+                toward_sun, "seed_plume",
             ),
         )
     }

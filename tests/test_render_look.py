@@ -523,7 +523,7 @@ def test_the_default_shot_is_back_lit_against_a_dark_backdrop(default_frames):
     ys, xs = np.ogrid[: img.shape[0], : img.shape[1]]
     near_corner = (np.abs(ys - wall_px[0]) < 15) & (np.abs(xs - wall_px[1]) < 30) & clear
     assert near_corner.sum() > 20
-    assert np.median(luma(img)[smoke]) > luma(img)[near_corner].mean() + 60
+    assert np.median(luma(img)[smoke]) > luma(img)[near_corner].mean() + 45
 
 
 def test_the_floor_is_plain_unless_tiles_are_asked_for(device):
@@ -536,10 +536,17 @@ def test_the_floor_is_plain_unless_tiles_are_asked_for(device):
 
 
 def test_inscattering_shows_the_shadows_in_the_air(default_frames, device):
-    # The default shot: the light in the air varies (shafts), not a uniform veil.
-    _, _, frames = default_frames
-    air = frames[0][2][..., :3].mean(axis=2)
-    assert air.max() > 0.01 and np.percentile(air, 90) > 1.5 * np.percentile(air, 10)
+    # The default shot: beside the plume (where no smoke covers the pixel), the air in its
+    # shadow scatters clearly less light than with no smoke at all.
+    config, renderer, frames = default_frames
+    img, eye_buffer, air, _ = frames[0]
+    renderer.render(ParticleSet(device, np.zeros((0, 3)), capacity=4), config.camera)
+    clear_air = read_texture(device, renderer.graph.inscatter[0])[..., :3].mean(axis=2)
+    air = air[..., :3].mean(axis=2)
+    open_ = (eye_buffer[..., 3] < 0.01) & (clear_air > 0.2 * clear_air.max())
+    assert open_.sum() > 100
+    ratio = air[open_] / clear_air[open_]
+    assert np.percentile(ratio, 5) < 0.7 and np.median(ratio) > 0.5
     # A cloud between the sun and the air in front of the camera: the air it shadows, off the
     # cloud itself, scatters less light than with no cloud.
     sun = (0.0, 1.0, 0.0)

@@ -174,7 +174,7 @@ class RenderParams:
     eye_scale: float = 0.5
     depth_upsample: bool = True
     shafts: str = "march"
-    haze: float = 0.015
+    haze: float = 0.04
     haze_g: float = 0.55
     shaft_scale: float = 0.5
     shaft_samples: int = 48

@@ -1,7 +1,8 @@
 // Sunlight scattered toward the eye by the air around the smoke (RenderParams.shafts =
 // "march"), at the eye buffer's size. Each pixel's ray is marched up to the opaque scene
-// through a haze that thins away from the box (a Gaussian of the distance to its centre, as
-// the smoke's own thinnest part lingers around it); at each step the sunlight left by the
+// through a haze that thins away from the box's centre (a Gaussian of 0.3 box diagonals, as
+// the smoke's own thinnest part lingers around it, so the haze has no edge and veils the
+// backdrop little); at each step the sunlight left by the
 // opaque scene (shadow map) and by the smoke (light buffer) is summed, dimmed by the smoke
 // between the step and the eye (the smoke volume's extinction). So the shadows of the smoke
 // and the spheres show as darker shafts in the air from any view, with the sun on screen or
@@ -41,7 +42,7 @@ fn fs_inscatter(v: Fullscreen) -> @location(0) vec4<f32> {
     // The haze: density haze.x at the box's centre, exp(-(d / radius)^2) around it; marched
     // where it is above 2 % (d < 2 radius).
     let centre = 0.5 * (frame.box_min.xyz + frame.box_max.xyz);
-    let radius = 0.5 * length(frame.box_max.xyz - frame.box_min.xyz);
+    let radius = 0.3 * length(frame.box_max.xyz - frame.box_min.xyz);
     let oc = ray[0] - centre;
     let b = dot(oc, ray[1]);
     let c = dot(oc, oc) - 4.0 * radius * radius;
