@@ -5,10 +5,15 @@ A frame has 2 S slice passes (128 at 64 slices), each ``begin / set_pipeline / s
 ``begin_render_pass``, about 20 us a pass on the 2-core CI machine: most of a frame's Python
 time. The slices begin the same four descriptors every frame, so :class:`FastPass` builds each
 C descriptor once, with wgpu-py's own converters, and records a pass with five calls straight
-into wgpu-native (still through wgpu-py's error-capturing ``libf``).
+into wgpu-native. The first pass of each (descriptor, pipeline, bind group) goes through
+wgpu-py's error-capturing ``libf``, so a mistake raises; the same three again cannot fail
+differently, and go through the plain ``lib``: the capture around each call was about a sixth
+of a 64-slice frame's encode (``bench render --particles 10000 --size 640x360 --slices 64``,
+lavapipe on the 2-core machine, 2026-12-17: 3.43 -> 2.82-2.90 ms, median of 9 frames). The
+full-screen passes (FullscreenPass) use it too.
 
 This leans on wgpu-py internals of the pinned 0.32 series (``_api.new_struct_p``, ``libf``,
-``._internal``). :func:`available` checks they are there; otherwise, or when a timer is
+``lib``, ``._internal``). :func:`available` checks they are there; otherwise, or when a timer is
 given (timestamp writes live in the descriptor), the renderer uses the public API.
 ``tests/test_render.py`` checks both paths draw the same image.
 """
@@ -21,7 +26,7 @@ try:  # pragma: no cover - depends on the installed wgpu
 
     if all(
         hasattr(_wgpu_api, name)
-        for name in ("libf", "ffi", "new_struct_p", "new_array", "to_c_string_view")
+        for name in ("libf", "lib", "ffi", "new_struct_p", "new_array", "to_c_string_view")
     ) and hasattr(_wgpu_api.GPUCommandEncoder, "_create_render_pass_color_attachment"):
         _api = _wgpu_api
 except ImportError:  # pragma: no cover
@@ -58,10 +63,23 @@ class FastPass:
             occlusionQuerySet=_api.ffi.NULL,
         )
         self._keep = (colors, c_colors, depth, desc)
+        self._checked: dict[tuple, tuple] = {}
+
+    def _lib(self, *objects):
+        """wgpu-py's error-capturing calls the first time these objects are recorded with
+        this descriptor, the plain library's after that."""
+        key = tuple(id(o) for o in objects)
+        held = self._checked.get(key)
+        if held is not None and all(a is b for a, b in zip(held, objects)):
+            return _api.lib
+        if len(self._checked) > 16:
+            self._checked.clear()
+        self._checked[key] = objects  # kept: their ids cannot be reused while they are here
+        return _api.libf
 
     def draw_indirect(self, encoder, pipeline, group, args, offset: int) -> None:
         """begin, set_pipeline, set_bind_group(0), draw_indirect(args, offset), end."""
-        libf = _api.libf
+        libf = self._lib(pipeline, group, args)
         raw = libf.wgpuCommandEncoderBeginRenderPass(encoder._internal, self._struct)
         try:
             libf.wgpuRenderPassEncoderSetPipeline(raw, pipeline._internal)
@@ -74,7 +92,7 @@ class FastPass:
 
     def draw(self, encoder, pipeline, group, vertex_count: int) -> None:
         """begin, set_pipeline, set_bind_group(0), draw(vertex_count), end."""
-        libf = _api.libf
+        libf = self._lib(pipeline, group)
         raw = libf.wgpuCommandEncoderBeginRenderPass(encoder._internal, self._struct)
         try:
             libf.wgpuRenderPassEncoderSetPipeline(raw, pipeline._internal)

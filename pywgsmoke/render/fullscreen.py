@@ -10,6 +10,7 @@ resize), and records with :meth:`draw`.
 from __future__ import annotations
 
 from .. import gpu
+from . import fastpass
 
 
 class FullscreenPass:
@@ -20,6 +21,9 @@ class FullscreenPass:
         self.graph = graph
         self.module = gpu.shader_module(device, self.SHADER)
         self._generation = -1
+        self._fast: dict[int, tuple] = {}  # id(desc) -> (desc, FastPass)
+        #: Record through :mod:`.fastpass` (Renderer(fast_encode=False) turns it off).
+        self.fast = True
 
     def pipeline(self, fragment: str, targets: list, depth: dict | None = None,
                  constants: dict | None = None, label: str = ""):
@@ -54,7 +58,17 @@ class FullscreenPass:
 
     def draw(self, encoder, timer, name: str, desc: dict, pipeline, group) -> None:
         """One render pass ``desc`` drawing the triangle with ``pipeline`` and ``group``,
-        timed under ``name`` when ``timer`` is given."""
+        timed under ``name`` when ``timer`` is given. Untimed, a descriptor drawn before is
+        recorded through :mod:`.fastpass` (its C struct made once)."""
+        if self.fast and timer is None and fastpass.available():
+            hit = self._fast.get(id(desc))
+            if hit is None or hit[0] is not desc:
+                if len(self._fast) > 16:
+                    self._fast.clear()
+                hit = (desc, fastpass.FastPass(encoder, desc))
+                self._fast[id(desc)] = hit
+            hit[1].draw(encoder, pipeline, group, 3)
+            return
         rp = gpu.begin_render_pass(encoder, timer, name, desc)
         rp.set_pipeline(pipeline)
         rp.set_bind_group(0, group)

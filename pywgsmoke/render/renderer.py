@@ -78,7 +78,7 @@ class Renderer:
 
     ``size``: (width, height) px of the image. ``scene``: :class:`pywgsmoke.scene.Scene`
     (default ``Scene.default()``). ``params``: :class:`RenderParams` (default settings).
-    ``fast_encode``: record the slices' passes through pre-built C descriptors
+    ``fast_encode``: record the render passes through pre-built C descriptors
     (:mod:`.fastpass`); False uses wgpu-py's public API only.
     """
 
@@ -104,6 +104,9 @@ class Renderer:
         self.shafts = SunShaftsPass(device, self.graph, params.shaft_samples)
         self.inscatter = InScatterPass(device, self.graph, params.shaft_samples)
         self.composite = CompositePass(device, self.graph, params.exposure, params.tone_map)
+        for full_screen in (self.shadow, self.opaque, self.shafts, self.inscatter,
+                            self.composite, self.slices.blur):
+            full_screen.fast = fast_encode
         self._sorts: dict[int, HalfVectorSort] = {}
         self._scene_key = None
         self._frame_dirty = True
