@@ -1,0 +1,60 @@
+"""Every example scene loads and steps; the gallery's scenes do what they are for (the cheap
+part of their targets; tools/targets.py prints the full ones)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pywgsmoke import Simulation, scenefile
+
+EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
+
+
+def test_the_gallery_is_there():
+    names = {p.stem for p in EXAMPLES}
+    assert {"explosion", "fog", "campfire", "steam", "chimney", "windy", "seed"} <= names
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_example_loads_and_steps(device, path):
+    config = scenefile.load(path)
+    sim = Simulation(config.sim, device=device)
+    sim.advance(0.05)
+    s = sim.read_particles()
+    for name in ("position", "velocity", "density", "temperature", "smoke"):
+        assert np.isfinite(getattr(s, name)).all(), name
+    bursts_later = all(e.rate == 0 for e in config.sim.emitter_list)
+    assert (len(s) == 0) == bursts_later, len(s)
+
+
+def rms_radius(s) -> float:
+    return float(np.sqrt(((s.position - s.position.mean(0)) ** 2).sum(1).mean()))
+
+
+@pytest.mark.slow
+def test_explosion_bursts_and_spreads(device):
+    config = scenefile.load(EXAMPLES[[p.stem for p in EXAMPLES].index("explosion")])
+    burst = config.sim.emitters[0].bursts[0][0]
+    sim = Simulation(config.sim, device=device)
+    sim.advance(burst + 0.1)
+    early = sim.read_particles()
+    sim.advance(0.1)
+    assert len(sim.read_particles()) >= 20_000  # within 0.2 s of the burst
+    sim.advance(0.8)
+    late = sim.read_particles()
+    assert rms_radius(late) >= 3.0 * rms_radius(early)
+    assert late.position[:, 1].mean() > early.position[:, 1].mean()  # the hot cloud rises
+    assert int(sim.read_counters()["dropped"]) == 0
+
+
+@pytest.mark.slow
+def test_fog_stays_low_and_spreads(device):
+    config = scenefile.load(EXAMPLES[[p.stem for p in EXAMPLES].index("fog")])
+    sim = Simulation(config.sim, device=device)
+    sim.advance(3.0)
+    s = sim.read_particles()
+    assert len(s) > 3000
+    assert np.mean(s.position[:, 1] < 0.35) >= 0.9
+    xz = s.position[:, [0, 2]]
+    assert (np.percentile(xz, 95, axis=0) - np.percentile(xz, 5, axis=0)).max() >= 1.0
