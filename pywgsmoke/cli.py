@@ -232,6 +232,12 @@ def parse_size(text: str) -> tuple[int, int]:
     return w, h
 
 
+def follow_spheres(renderer, sim) -> None:
+    """Draw the spheres where the simulation has moved them (paths, a drag)."""
+    if sim.spheres != renderer.scene.spheres:
+        renderer.set_scene(renderer.scene.with_(spheres=sim.spheres))
+
+
 def cmd_render(args) -> int:
     """Offscreen frames of the scene into a PNG, a PNG pattern or a video."""
     from . import gpu
@@ -269,6 +275,7 @@ def cmd_render(args) -> int:
                 if stop.requested:
                     break
                 sim.advance(1.0 / fps)
+                follow_spheres(renderer, sim)
                 sink.add(renderer.render(sim, config.camera))
                 progress(frame + 1)
             # Still inside StopRequests: a second Ctrl-C cannot cut the file's finishing.

@@ -145,6 +145,7 @@ HELP: dict[str, tuple[str, str]] = {
     "render.exposure": ("dimensionless", "multiplies the HDR image before tone mapping"),
     "spheres.center": ("m", "sphere centre, world space"),
     "spheres.radius": ("m", "sphere radius"),
+    "spheres.path": ("s, m", "[[time, x, y, z], ...]: keyframes of a moving sphere"),
     "emitters.shape": ("choice", '"disc", "sphere" or "box"'),
     "emitters.position": ("m", "centre, world space"),
     "emitters.radius": ("m", "disc or sphere radius"),
@@ -186,7 +187,7 @@ def _section_map() -> dict[str, dict[str, tuple[str, str]]]:
     from .render.params import RenderParams
 
     taken = (set(_EMITTER.values()) | set(_WIND.values()) | set(_TURBULENCE.values())
-             | {"spheres", "emitters"})
+             | {"spheres", "sphere_paths", "emitters"})
     sections = {
         "simulation": {f.name: ("sim", f.name) for f in fields(SimParams) if f.name not in taken},
         "emitter": {k: ("sim", v) for k, v in _EMITTER.items()},
@@ -261,21 +262,26 @@ def _clean(exc: Exception) -> str:
     return str(exc).strip().splitlines()[0]
 
 
-def _spheres(items, source: str) -> tuple:
+def _spheres(items, source: str) -> tuple[tuple, tuple]:
+    """(spheres, their paths) of [[spheres]] tables (center, radius, and a path for one that
+    moves)."""
     if not isinstance(items, list):
         raise SceneError(f"{source}: spheres: use [[spheres]] tables with center and radius")
-    out = []
+    out, paths = [], []
     for i, item in enumerate(items):
         if not isinstance(item, dict):
             raise SceneError(f"{source}: spheres[{i}]: must be a table with center and radius")
-        unknown = set(item) - {"center", "radius"}
+        unknown = set(item) - {"center", "radius", "path"}
         if unknown:
             raise SceneError(f"{source}: spheres[{i}].{sorted(unknown)[0]}: unknown key "
-                             "(known: center, radius)")
+                             "(known: center, radius, path)")
         if "center" not in item or "radius" not in item:
             raise SceneError(f"{source}: spheres[{i}]: needs both center and radius")
         out.append((item["center"], item["radius"]))
-    return tuple(out)
+        paths.append(_from_toml(item.get("path", [])))
+    while paths and not paths[-1]:
+        paths.pop()
+    return tuple(out), tuple(paths)
 
 
 #: The keys of an [[emitters]] table: Emitter's fields, with the same names (units in HELP).
@@ -316,7 +322,10 @@ def parse(data: dict, source: str = "<scene>") -> SceneConfig:
                          "[emitter] or a list of [[emitters]], not both")
     for section, content in data.items():
         if section == "spheres":
-            values["sim"]["spheres"] = ("spheres", _spheres(content, source))
+            spheres, paths = _spheres(content, source)
+            values["sim"]["spheres"] = ("spheres", spheres)
+            if paths:
+                values["sim"]["sphere_paths"] = ("spheres", paths)
             continue
         if section == "emitters":
             values["sim"]["emitters"] = ("emitters", _emitters(content, source))
@@ -413,9 +422,13 @@ def dump(config: SceneConfig | None = None) -> str:
                 continue
             lines.append(f"{key} = {_toml_value(value)}  # {note(f'emitters.{key}')}")
         lines.append("")
-    for center, radius in config.sim.spheres:
+    paths = config.sim.sphere_paths
+    for i, (center, radius) in enumerate(config.sim.spheres):
         lines += ["[[spheres]]", f"center = {_toml_value(center)}  # {note('spheres.center')}",
-                  f"radius = {_toml_value(radius)}  # {note('spheres.radius')}", ""]
+                  f"radius = {_toml_value(radius)}  # {note('spheres.radius')}"]
+        if i < len(paths) and paths[i]:
+            lines.append(f"path = {_toml_value(paths[i])}  # {note('spheres.path')}")
+        lines.append("")
     return "\n".join(lines)
 
 

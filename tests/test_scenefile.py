@@ -118,7 +118,7 @@ def test_dump_gives_every_key_a_unit():
     import re
 
     keys = [f"{section}.{key}" for section, names in scenefile._section_map().items()
-            for key in names] + ["spheres.center", "spheres.radius"] + [
+            for key in names] + ["spheres.center", "spheres.radius", "spheres.path"] + [
         f"emitters.{key}" for key in scenefile.EMITTER_KEYS]
     assert set(keys) == set(scenefile.HELP)  # none missing, none left from a renamed key
     for key in keys:

@@ -128,9 +128,7 @@ class Emitter:
     def center_at(self, time: float) -> tuple[float, float, float]:
         """Where the centre is at ``time`` (s), world m."""
         if self.path:
-            times = [k[0] for k in self.path]
-            return tuple(float(np.interp(time, times, [k[1 + a] for k in self.path]))
-                         for a in range(3))
+            return path_point(self.path, time)
         if self.orbit_radius > 0:
             angle = 2.0 * math.pi * time / self.orbit_period
             x, y, z = self.position
@@ -140,6 +138,22 @@ class Emitter:
 
     def replace(self, **changes) -> Emitter:
         return replace(self, **changes)
+
+
+def path_point(path, time: float) -> tuple[float, float, float]:
+    """The point (world m) keyframes ``path`` ((time s, x, y, z) each) give at ``time``: linear
+    between keyframes, the first before them and the last after."""
+    times = [k[0] for k in path]
+    return tuple(float(np.interp(time, times, [k[1 + a] for k in path])) for a in range(3))
+
+
+def path_velocity(path, time: float) -> tuple[float, float, float]:
+    """The velocity (m/s) along ``path`` at ``time``: that of the segment it is in, 0 outside
+    the keyframes."""
+    for (t0, *p0), (t1, *p1) in zip(path, path[1:]):
+        if t0 <= time < t1:
+            return tuple((b - a) / (t1 - t0) for a, b in zip(p0, p1))
+    return (0.0, 0.0, 0.0)
 
 
 #: Several emitters (SimParams.emitters).
@@ -243,6 +257,10 @@ class SimParams:
     spheres: Spheres = field(default_factory=_default_spheres)
     """Obstacles: ((x, y, z), radius) each, world m (at most MAX_SPHERES). A running
     Simulation can move them (Simulation.move_sphere)."""
+    sphere_paths: tuple[Path, ...] = ()
+    """Keyframes (time s, x, y, z m) a sphere's centre moves along, index by index with
+    ``spheres`` (an empty path, or none: the sphere stays); the sphere pushes the smoke with
+    its velocity along the path (linear between keyframes, held outside them)."""
     emitters: Emitters = ()
     """Several sources (Emitter each, at most MAX_EMITTERS), in place of the single emitter
     the emitter_* and emit_* fields describe; empty: that single emitter."""
@@ -363,6 +381,9 @@ class SimParams:
                 raise ParameterError(
                     f"spheres[{i}]: center {center}, radius {radius} covers the whole domain "
                     f"{self.domain_min}..{self.domain_max}: no particle could stay in it")
+        if len(self.sphere_paths) > len(self.spheres):
+            raise ParameterError(f"sphere_paths: {len(self.sphere_paths)} paths for "
+                                 f"{len(self.spheres)} spheres")
         if len(self.emitters) > MAX_EMITTERS:
             raise ParameterError(
                 f"emitters: {len(self.emitters)} given, at most {MAX_EMITTERS}")
@@ -576,5 +597,6 @@ def _emitters(name, value) -> tuple:
 
 # Every field's check, from its annotation (pywgsmoke.typecheck); vectors and spheres also
 # check their components.
-_FIELD_CHECKS = field_checks(SimParams, {Vec3: _vec3, Spheres: _spheres, Emitters: _emitters})
+_FIELD_CHECKS = field_checks(SimParams, {Vec3: _vec3, Spheres: _spheres, Emitters: _emitters,
+                                         Path: _path})
 _EMITTER_CHECKS = field_checks(Emitter, {Vec3: _vec3, Bursts: _bursts, Path: _path})

@@ -44,7 +44,7 @@ from .layout import (
     SPHERE_DTYPE,
     counters_offset,
 )
-from .params import MAX_DT, MAX_EMITTERS, MAX_SPHERES, SimParams
+from .params import MAX_DT, MAX_EMITTERS, MAX_SPHERES, SimParams, path_point, path_velocity
 from .sph import PATHS, resolve_path
 from .uniforms import parameter_block, step_block
 
@@ -199,6 +199,8 @@ class Simulation:
         b["cell_starts"] = gpu.storage_buffer(dev, 4 * (p.num_cells + 1), label="StartIndexList")
         self.scan = PrefixScan(dev, p.num_cells, b["cell_counts"], b["cell_starts"])
         self._spheres = spheres
+        # Where each sphere is, exactly as given (the GPU's copy is float32).
+        self._sphere_centers = [tuple(center) for center, _ in p.spheres]
         b["spheres"] = dev.create_buffer_with_data(
             label="Spheres", data=spheres.tobytes(),
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
@@ -325,8 +327,8 @@ class Simulation:
     def spheres(self) -> tuple:
         """The spheres where they are now: ((x, y, z), radius) each, world m (params.spheres
         as moved by :meth:`move_sphere`)."""
-        return tuple((tuple(float(c) for c in s["center"]), float(s["radius"]))
-                     for s in self._spheres[:len(self.params.spheres)])
+        return tuple((center, radius) for center, (_, radius) in
+                     zip(self._sphere_centers, self.params.spheres))
 
     def move_sphere(self, index: int, center, velocity=(0.0, 0.0, 0.0)) -> None:
         """Put sphere ``index`` (of params.spheres) at ``center`` (world m), moving at
@@ -340,8 +342,21 @@ class Simulation:
                              if count else f"index={index!r}: the scene has no spheres")
         center = _as_array("center", center, (3,))
         velocity = _as_array("velocity", velocity, (3,))
+        self._sphere_centers[index] = tuple(float(c) for c in center)
         self._spheres[index]["center"] = center
         self._spheres[index]["velocity"] = velocity
+        self.device.queue.write_buffer(self.buffers["spheres"], 0, self._spheres.tobytes())
+
+    def _follow_sphere_paths(self, dt: float) -> None:
+        """Spheres on a path (params.sphere_paths) where the path has them at this step's end,
+        moving at its velocity over the step."""
+        paths = [(i, path) for i, path in enumerate(self.params.sphere_paths) if path]
+        if not paths:
+            return
+        for i, path in paths:
+            self._sphere_centers[i] = path_point(path, self.time + dt)
+            self._spheres[i]["center"] = self._sphere_centers[i]
+            self._spheres[i]["velocity"] = path_velocity(path, self.time + 0.5 * dt)
         self.device.queue.write_buffer(self.buffers["spheres"], 0, self._spheres.tobytes())
 
     def set_fan(self, position=None, velocity=(0.0, 0.0, 0.0), radius: float = 0.15,
@@ -525,6 +540,7 @@ class Simulation:
         queue = self.device.queue
         uniforms = self._uniforms(dt, self._emission)
         queue.write_buffer(self.buffers["uniforms"], 0, uniforms.tobytes())
+        self._follow_sphere_paths(dt)
         if self._emission.emitters is not None and self._emission.count:
             queue.write_buffer(self.buffers["emitters"], 0, self._emission.emitters.tobytes())
         encoder = self.device.create_command_encoder(label="simulation step")

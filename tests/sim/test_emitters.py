@@ -164,3 +164,24 @@ def test_a_fan_blows_the_smoke_along_its_jet(device):
     sim.step(dt=0.005)
     v2 = by_slot(sim.read_particles())["velocity"]
     assert v2[0, 0] < v[0, 0]  # no fan, still air: drag slows it
+
+
+def test_a_sphere_on_a_path_follows_it_and_pushes_the_smoke(device):
+    from pywgsmoke.sim.params import path_point
+
+    path = ((0.0, -0.4, 0.7, 0.0), (1.0, 0.4, 0.7, 0.0))
+    sphere = ((-0.4, 0.7, 0.0), 0.12)
+    sim = make(device, max_particles=4096, spheres=(sphere,), sphere_paths=(path,),
+               **quiet(air_drag=2.0))
+    rng = np.random.default_rng(3)
+    pos = rng.uniform([-0.3, 0.55, -0.15], [0.5, 0.85, 0.15], (1500, 3)).astype(np.float32)
+    pos = pos[np.linalg.norm(pos - sphere[0], axis=1) > sphere[1]]
+    sim.set_particles(pos, np.zeros_like(pos), np.full(len(pos), 10.0, np.float32))
+    sim.advance(0.5)
+    center, radius = sim.spheres[0]
+    np.testing.assert_allclose(center, path_point(path, sim.time), atol=1e-9)
+    s = by_slot(sim.read_particles())
+    r = np.linalg.norm(s["position"] - center, axis=1)
+    assert (r >= radius * (1 - 1e-4)).all()
+    ahead = (r < radius + 0.04) & (s["position"][:, 0] > center[0] + 0.05)
+    assert ahead.sum() > 10 and s["velocity"][ahead, 0].mean() > 0.2
