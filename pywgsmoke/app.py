@@ -4,7 +4,9 @@
 (a glfw or Qt window, a Jupyter widget from :func:`notebook`, or the offscreen canvas the
 tests drive with injected events).
 
-Controls: drag to orbit; right-drag or shift-drag to pan; wheel to zoom. Keys: space pause,
+Controls: drag to orbit; right-drag or shift-drag to pan; wheel to zoom; ctrl-drag a sphere to
+move it through the smoke (it pushes the smoke); hold the middle button (or alt-drag) for a fan
+blowing air where the cursor points. Keys: space pause,
 s single step (while paused), r reset the simulation, c reset the camera, arrows move the
 sun, [ and ] fewer / more slices, v (or 1-4) the view: final image, shadow map, light buffer,
 occlusion image; h help (a window of the keys beside the panel with the gui extra, else
@@ -24,6 +26,8 @@ HELP_ROWS = (
     ("drag", "orbit"),
     ("right-drag", "pan (or shift-drag)"),
     ("wheel", "zoom"),
+    ("ctrl-drag", "move a sphere: it pushes the smoke"),
+    ("alt-drag", "a fan blowing where you point (or middle)"),
     ("space", "pause / resume"),
     ("s", "one step (pauses)"),
     ("r", "reset the simulation"),
@@ -38,8 +42,17 @@ HELP_ROWS = (
 HELP = "\n".join(f"{key:11s} {action}" for key, action in HELP_ROWS)
 
 #: The keys in one line, for the title bar while help is on (a title has one line).
-HELP_TITLE = ("pywgsmoke keys: drag orbit, right/shift-drag pan, wheel zoom, space pause, "
-              "s step, r reset, c camera, arrows sun, [ ] slices, v/1-4 view, h help, Esc quit")
+HELP_TITLE = ("pywgsmoke keys: drag orbit, right/shift-drag pan, wheel zoom, ctrl-drag a sphere, "
+              "middle/alt-drag fan, space pause, s step, r reset, c camera, arrows sun, "
+              "[ ] slices, v/1-4 view, h help, Esc quit")
+
+#: The fan of the window (middle button or alt-drag): the air's speed on its axis (m/s), its
+#: radius (m), and how far it blows beyond the point under the cursor (m).
+FAN_SPEED = 3.0
+FAN_RADIUS = 0.25
+FAN_REACH = 1.5
+#: Fastest a dragged sphere moves through the smoke, m/s (a fast flick would fling it).
+MAX_SPHERE_SPEED = 6.0
 
 #: Wall seconds between refreshes of the figures in the title and the panel (FPS, particle
 #: count, GPU ms): each refresh waits for the GPU, so not every frame, but often enough to
@@ -184,6 +197,8 @@ class SmokeApp:
         self._stats_time = None  # clock() of the last refresh of the figures
         self._last_time = None
         self._drag = None  # (mode, x, y) while a button is held
+        self._grab = None  # (sphere index, its depth along the view axis) while dragged
+        self._sphere_target = None  # where the cursor has the dragged sphere, world m
         self._fps_frames = 0  # frames drawn since the last refresh
         self.gui = None
         if gui is not False:
@@ -198,17 +213,34 @@ class SmokeApp:
     def handle_event(self, event: dict) -> None:
         kind = event["event_type"]
         if kind == "pointer_down":
-            shift = "Shift" in event.get("modifiers", ())
-            mode = "pan" if event.get("button") == 2 or shift else "orbit"
-            if event.get("button") in (1, 2):
+            modifiers = event.get("modifiers", ())
+            button = event.get("button")
+            if button == 3 or (button == 1 and "Alt" in modifiers):
+                self._drag = ("fan", event["x"], event["y"])
+                self.aim_fan(event["x"], event["y"])
+            elif button == 1 and "Control" in modifiers:
+                picked = self.pick_sphere(event["x"], event["y"])
+                if picked is not None:
+                    self._drag = ("sphere", event["x"], event["y"])
+                    self._grab = picked
+            elif button in (1, 2):
+                mode = "pan" if button == 2 or "Shift" in modifiers else "orbit"
                 self._drag = (mode, event["x"], event["y"])
         elif kind == "pointer_up":
+            if self._drag is not None and self._drag[0] == "fan":
+                self.sim.set_fan()
+            if self._drag is not None and self._drag[0] == "sphere":
+                self.release_sphere()
             self._drag = None
         elif kind == "pointer_move" and self._drag is not None:
             mode, x0, y0 = self._drag
             dx, dy = event["x"] - x0, event["y"] - y0
             self._drag = (mode, event["x"], event["y"])
-            if mode == "orbit":
+            if mode == "fan":
+                self.aim_fan(event["x"], event["y"])
+            elif mode == "sphere":
+                self.drag_sphere(event["x"], event["y"])
+            elif mode == "orbit":
                 self.camera.orbit(-0.3 * dx, 0.3 * dy)
             else:
                 height = max(self.canvas.get_logical_size()[1], 1.0)
@@ -244,6 +276,75 @@ class SmokeApp:
             self.toggle_help()
         elif key == "Escape":
             self.canvas.close()
+
+    # ----------------------------------------------------------------------------------------
+    # Pushing the smoke around
+
+    def _ray(self, x: float, y: float):
+        """(camera position, unit direction) through logical pixel (x, y), world."""
+        width, height = self.canvas.get_logical_size()
+        return self.camera.position, self.camera.ray(x, y, max(width, 1.0), max(height, 1.0))
+
+    def pick_sphere(self, x: float, y: float):
+        """(index, distance along the view axis) of the nearest sphere under (x, y), or None."""
+        origin, ray = self._ray(x, y)
+        best = None
+        for i, (center, radius) in enumerate(self.sim.spheres):
+            to_center = [c - o for c, o in zip(center, origin)]
+            along = sum(a * b for a, b in zip(to_center, ray))
+            miss2 = sum(a * a for a in to_center) - along * along
+            if along > 0 and miss2 <= radius * radius and (best is None or along < best[1]):
+                best = (i, along)
+        if best is None:
+            return None
+        i, _ = best
+        depth = sum(a * b for a, b in zip([c - o for c, o in zip(self.sim.spheres[i][0],
+                                                                 origin)], self.camera.forward))
+        return i, depth
+
+    def drag_sphere(self, x: float, y: float) -> None:
+        """The grabbed sphere to the point under (x, y), at its depth from the camera; it
+        moves there over the next frame (advance)."""
+        i, depth = self._grab
+        origin, ray = self._ray(x, y)
+        along = depth / max(sum(a * b for a, b in zip(ray, self.camera.forward)), 1e-6)
+        p = self.sim.params
+        radius = p.spheres[i][1]
+        target = [o + r * along for o, r in zip(origin, ray)]
+        # Kept inside the box (the floor included), where the smoke is.
+        self._sphere_target = tuple(min(max(t, lo + radius), hi - radius)
+                                    for t, lo, hi in zip(target, p.domain_min, p.domain_max))
+
+    def release_sphere(self) -> None:
+        """The dragged sphere stays where it is, at rest."""
+        i, _ = self._grab
+        self.sim.move_sphere(i, self.sim.spheres[i][0], (0.0, 0.0, 0.0))
+        self._grab = self._sphere_target = None
+
+    def aim_fan(self, x: float, y: float) -> None:
+        """A fan at the camera blowing along the ray through (x, y), as far as the target's
+        distance and FAN_REACH beyond."""
+        origin, ray = self._ray(x, y)
+        velocity = [FAN_SPEED * r for r in ray]
+        self.sim.set_fan(tuple(origin), tuple(velocity), radius=FAN_RADIUS,
+                         length=self.camera.distance + FAN_REACH)
+
+    def _move_grabbed_sphere(self, seconds: float) -> None:
+        """Move the dragged sphere to where the cursor has it, at the speed that takes it
+        there in this frame's simulated ``seconds`` (at most MAX_SPHERE_SPEED)."""
+        if self._grab is None or self._sphere_target is None:
+            return
+        i, _ = self._grab
+        here = self.sim.spheres[i][0]
+        step = [t - h for t, h in zip(self._sphere_target, here)]
+        distance = math.sqrt(sum(s * s for s in step))
+        if distance == 0 or seconds <= 0:
+            return
+        reach = min(distance, MAX_SPHERE_SPEED * seconds)
+        center = tuple(h + s * reach / distance for h, s in zip(here, step))
+        velocity = tuple(s * reach / distance / seconds for s in step)
+        self.sim.move_sphere(i, center, velocity)
+        self.set_scene(spheres=self.sim.spheres)
 
     # ----------------------------------------------------------------------------------------
     # Changes
@@ -313,8 +414,11 @@ class SmokeApp:
             self.speed = 0.0
             return
         seconds = min(elapsed, MAX_SIM_PER_FRAME)
+        self._move_grabbed_sphere(seconds)
         if seconds > 0:
             self.sim.advance(seconds)
+        if self.sim.params.sphere_paths and self.sim.spheres != self.scene.spheres:
+            self.set_scene(spheres=self.sim.spheres)
         self.speed = seconds / elapsed if elapsed > 0 else 1.0
 
     def draw(self) -> None:

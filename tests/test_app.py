@@ -282,3 +282,47 @@ def test_help_key_with_panel_opens_the_keys_beside_it(device, width, height):
     canvas.submit_event({"event_type": "key_down", "key": "h", "modifiers": ()})
     assert not keys_window().active and not viewer.show_help
     canvas.close()
+
+
+def pixel_of(app, point):
+    """Logical pixel (x, y) of a world point in the app's view."""
+    from pywgsmoke.render.frame import world_to_pixel
+
+    u, v, _ = world_to_pixel(app.camera, app.canvas.get_logical_size(), tuple(point))
+    return u, v
+
+
+def test_ctrl_drag_moves_a_sphere_through_the_smoke(app):
+    frame(app)
+    center, radius = app.sim.spheres[0]
+    x, y = pixel_of(app, center)
+    submit(app, event_type="pointer_down", x=x, y=y, button=1, modifiers=("Control",))
+    yaw = app.camera.yaw
+    submit(app, event_type="pointer_move", x=x + 12, y=y, button=1, modifiers=("Control",))
+    frame(app, 1 / 30)
+    moved, _ = app.sim.spheres[0]
+    assert app.camera.yaw == yaw  # a sphere was dragged, the camera did not orbit
+    assert moved[0] - center[0] > 0.02  # to the right of the view, toward +x here
+    # It moves at the speed that got it there within the frame, and the drawn scene follows.
+    velocity = app.sim._spheres[0]["velocity"]
+    assert 0 < np.linalg.norm(velocity) <= 6.0
+    assert app.scene.spheres[0][0] == moved
+    submit(app, event_type="pointer_up", x=x + 12, y=y, button=1)
+    frame(app)
+    assert not app.sim._spheres[0]["velocity"].any()  # put down at rest
+    # A ctrl-click off every sphere orbits nothing and moves nothing.
+    submit(app, event_type="pointer_down", x=2, y=2, button=1, modifiers=("Control",))
+    assert app._drag is None
+
+
+def test_middle_button_blows_a_fan_while_held(app):
+    frame(app)
+    w, h = app.canvas.get_logical_size()
+    submit(app, event_type="pointer_down", x=w / 2, y=h / 2, button=3)
+    frame(app)
+    position, velocity, radius, length = app.sim._fan
+    np.testing.assert_allclose(np.linalg.norm(velocity), 3.0, rtol=1e-5)
+    np.testing.assert_allclose(velocity / 3.0, np.asarray(app.camera.forward), atol=1e-3)
+    submit(app, event_type="pointer_up", x=w / 2, y=h / 2, button=3)
+    frame(app)
+    assert app.sim._fan is None

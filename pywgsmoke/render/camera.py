@@ -86,6 +86,18 @@ class OrbitCamera:
         """World -> clip space."""
         return self.projection_matrix(aspect) * self.view_matrix()
 
+    def ray(self, x: float, y: float, width: float, height: float) -> glm.vec3:
+        """Unit direction (world) from the camera through point (x, y) of a width x height
+        view (pixels, +Y down)."""
+        tan_half = math.tan(math.radians(self.fov) / 2.0)
+        ndc_x = 2.0 * x / width - 1.0
+        ndc_y = 1.0 - 2.0 * y / height
+        forward = self.forward
+        right = glm.normalize(glm.cross(forward, glm.vec3(0.0, 1.0, 0.0)))
+        up = glm.cross(right, forward)
+        return glm.normalize(forward + right * (ndc_x * tan_half * width / height)
+                             + up * (ndc_y * tan_half))
+
     # ---------------------------------------------------------------------------------------
     # Interaction (for the desktop window)
 
