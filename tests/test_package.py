@@ -41,3 +41,14 @@ def test_readme_links_survive_on_pypi():
     images = re.findall(r"!\[[^\]]*\]\(([^)\s]+)\)", text)
     assert images and all(i.startswith(f"https://raw.githubusercontent.com/{REPO}/main/")
                           for i in images)
+
+
+def test_readme_scene_files_are_valid():
+    import tomllib
+
+    from pywgsmoke import scenefile
+
+    blocks = re.findall(r"```toml\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+    assert len(blocks) >= 2
+    for block in blocks:
+        scenefile.parse(tomllib.loads(block), "README.md")
