@@ -60,6 +60,8 @@ def wrong_values(hint):
         return ["x", ((1.0,),), ((1.0, 2.5),), (("1", 3),)]
     if hint == Path:
         return ["x", ((0.0, 1.0, 2.0),), ((0.0, "a", 0.0, 0.0),)]
+    if hint == tuple[Path, ...]:
+        return ["x", ("x",), (((0.0, 1.0, 2.0),),)]
     args = typing.get_args(hint)
     if type(None) in args:  # X | None: None is fine, the rest of X's wrong values are not
         return [v for v in wrong_values(next(a for a in args if a is not type(None)))
