@@ -50,7 +50,9 @@ def test_default_stops_early_on_a_cpu_adapter(monkeypatch):
 
 
 def test_ctrl_c_keeps_a_plot_of_the_rows_done(device, tmp_path):
-    pytest.importorskip("matplotlib")
+    # pyplot here first: a fresh matplotlib builds its font cache on its first import, which
+    # must not count against the interrupted run's time to write its plot.
+    pytest.importorskip("matplotlib.pyplot")
     plot = tmp_path / "growth.png"
     proc = subprocess.Popen(
         [sys.executable, "-m", "pywgsmoke", "bench", "growth", "--time-scale", "0.02",
@@ -63,7 +65,7 @@ def test_ctrl_c_keeps_a_plot_of_the_rows_done(device, tmp_path):
             if line.split()[:1] == ["10"]:  # the first row is done
                 break
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=120)
+        out, err = proc.communicate(timeout=300)
     finally:
         proc.kill()
     assert proc.returncode == 130, err
