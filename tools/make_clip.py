@@ -26,7 +26,8 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--fps", type=float, default=15.0, help="frames a second (15)")
     parser.add_argument("--size", default="640x360", help="WIDTHxHEIGHT (640x360)")
     parser.add_argument("--output", default=str(ROOT / "docs" / "images" / "smoke.webp"))
-    parser.add_argument("--quality", type=int, default=80, help="WebP quality (80)")
+    parser.add_argument("--quality", type=int, default=None,
+                        help="lossy WebP of this quality (default: lossless)")
     args = parser.parse_args(argv)
 
     import numpy as np
@@ -54,8 +55,13 @@ def main(argv: list[str]) -> int:
         loop[i] = w * frames[i] + (1.0 - w) * frames[count + i]
     images = [Image.fromarray(np.round(f).astype(np.uint8)) for f in loop]
     out = Path(args.output)
+    # Lossless by default: a lossy encoder's keyframes every few frames changed the whole
+    # picture's artefacts at once, a flicker the frames themselves do not have; lossy, the
+    # first frame is the only keyframe.
+    options = dict(lossless=True) if args.quality is None else dict(
+        quality=args.quality, kmin=len(images), kmax=len(images) + 1)
     images[0].save(out, save_all=True, append_images=images[1:], loop=0,
-                   duration=int(round(1000.0 / args.fps)), quality=args.quality, method=6)
+                   duration=int(round(1000.0 / args.fps)), method=6, **options)
     print(f"wrote {out}: {len(images)} frames, {out.stat().st_size / 1e6:.2f} MB")
     return 0
 

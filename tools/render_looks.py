@@ -33,6 +33,9 @@ class Look:
     crop: tuple[tuple[float, float, float], float] | None = None
     camera: dict = dataclasses.field(default_factory=dict)  # OrbitCamera changes
     on: dict = dataclasses.field(default_factory=dict)  # changes for the "on" side
+    # Instead of the simulated state: a dense cloud lying on the floor around the lower
+    # sphere (where the smoke meets surfaces at many places).
+    floor_cloud: bool = False
 
 
 #: The comparisons; "seed" (the seed's renderer and scene against the default) is apart.
@@ -42,17 +45,18 @@ UPPER_SPHERE_EDGE = ((-0.45, 1.6, 0.2), 0.125)
 LOOKS = [
     Look("sprites", dict(smooth_falloff=False, noise_erosion=0.0, sprite_growth=0.0),
          crop=PLUME),
-    Look("soft_particles", dict(soft_particles=False), crop=LOWER_SPHERE),
+    Look("soft_particles", dict(soft_particles=False), floor_cloud=True,
+         camera=dict(target=(0.1, 0.35, 0.0), distance=2.6, pitch=18.0)),
     Look("per_pixel_light", dict(per_pixel_light=False), crop=PLUME),
-    Look("phase", dict(phase_g=0.0, phase_back=0.0)),
-    Look("multiple_scattering", dict(scattering_octaves=1)),
-    Look("ambient_occlusion", dict(ambient_occlusion=False)),
+    Look("phase", dict(phase_g=0.0, phase_back=0.0), crop=PLUME),
+    Look("multiple_scattering", dict(scattering_octaves=1), crop=PLUME),
+    Look("ambient_occlusion", dict(ambient_occlusion=False), crop=PLUME),
     Look("one_extinction", dict(unified_extinction=False)),
     Look("depth_upsample", dict(depth_upsample=False), crop=UPPER_SPHERE_EDGE),
     Look("tone_map", dict(tone_map="aces")),
     Look("shafts", dict(shafts="off")),
-    Look("light_blur", dict(light_blur=0.0), on=dict(light_blur=2.0)),
-    Look("slices", dict(slices=32)),
+    Look("light_blur", dict(light_blur=0.0), on=dict(light_blur=2.0), crop=PLUME),
+    Look("slices", dict(slices=32), crop=PLUME),
     # The default shutter (1/60 s) stretches this slow smoke by a few mm: shown at 1/8 s.
     Look("motion", dict(shutter=0.0), crop=PLUME, on=dict(shutter=0.125)),
 ]
@@ -116,17 +120,25 @@ def main(argv: list[str]) -> int:
     print(f"{sim.alive_count} particles at t = {sim.time:.2f} s "
           f"({gpu.describe_adapter(gpu.choose_adapter())})")
 
-    def frame(params, scene=None, camera=None):
+    from pywgsmoke.render.particles import ParticleSet
+
+    (sx, sy, sz), sr = config.scene.spheres[0]
+    floor_cloud = ParticleSet.cloud(device, 3000, (sx, 0.15, sz), max(0.45, sy + sr), seed=5,
+                                    lifetime=config.sim.lifetime,
+                                    smoothing_radius=config.sim.smoothing_radius)
+
+    def frame(params, scene=None, camera=None, source=None):
         renderer = Renderer(device, size, scene or config.scene, params)
-        return renderer.render(sim, camera or config.camera)
+        return renderer.render(source or sim, camera or config.camera)
 
     OUT.mkdir(parents=True, exist_ok=True)
     for look in LOOKS:
         if look.name not in names:
             continue
         camera = dataclasses.replace(config.camera, **look.camera)
-        on = frame(config.render.with_(**look.on), camera=camera)
-        off = frame(config.render.with_(**look.off), camera=camera)
+        source = floor_cloud if look.floor_cloud else None
+        on = frame(config.render.with_(**look.on), camera=camera, source=source)
+        off = frame(config.render.with_(**look.off), camera=camera, source=source)
         if look.crop:
             halves = [_crop(img, look.crop, size, camera) for img in (off, on)]
         else:

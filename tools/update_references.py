@@ -2,7 +2,9 @@
 
 Run on lavapipe only (the comparisons run only there):
     .venv/bin/python tools/update_references.py [NAME ...]
-Look at the images before committing them.
+Without names it takes every reference but the seed's (``seed_*``): those are the pictures
+the seed's renderer drew, which ``RenderParams.seed_look()`` must still draw; name one to take
+it again on purpose. Look at the images before committing them.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ def main(argv: list[str]) -> int:
               "references are taken on lavapipe (llvmpipe)", file=sys.stderr)
         return 2
     states = references.states()
-    names = argv or list(states)
+    names = argv or [n for n in states if not n.startswith("seed_")]
     unknown = [n for n in names if n not in states]
     if unknown:
         print(f"unknown state(s) {unknown}; known: {list(states)}", file=sys.stderr)

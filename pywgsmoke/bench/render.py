@@ -172,14 +172,25 @@ def _base_params(args):
 
 
 def techniques(device, particles, size, slices, frames, fast, eye_scale, base) -> list[dict]:
-    """The default, then each technique of TECHNIQUES off on its own: GPU total per frame."""
-    rows = [("(all on)", measure(device, particles, size, slices, frames, fast, eye_scale,
-                                 base))]
+    """Each technique of TECHNIQUES off on its own, measured between two measurements with
+    everything on (the machine's speed drifts; the pair's mean is its reference): GPU total
+    per frame, and what switching it off saves."""
+
+    def total(params) -> dict:
+        return measure(device, particles, size, slices, frames, fast, eye_scale, params)
+
+    rows = []
+    before = total(base)
     for name, off in TECHNIQUES.items():
-        rows.append((f"{name}={off}", measure(device, particles, size, slices, frames, fast,
-                                              eye_scale, base.with_(**{name: off}))))
-    return [{"setting": label, "gpu_total_ms": r["gpu_total_ms"], "encode_ms": r["encode_ms"],
-             "gpu_ms": r["gpu_ms"]} for label, r in rows]
+        off_result = total(base.with_(**{name: off}))
+        after = total(base)
+        reference = 0.5 * (before["gpu_total_ms"] + after["gpu_total_ms"])
+        rows.append({"setting": f"{name}={off}", "gpu_total_ms": off_result["gpu_total_ms"],
+                     "reference_ms": reference,
+                     "saved_ms": reference - off_result["gpu_total_ms"],
+                     "encode_ms": off_result["encode_ms"], "gpu_ms": off_result["gpu_ms"]})
+        before = after
+    return rows
 
 
 def main(args) -> int:
@@ -198,12 +209,12 @@ def main(args) -> int:
             return 0
         print(f"adapter: {adapter}")
         print(f"{particles} particles, {size[0]}x{size[1]}, {slice_counts[0]} slices, GPU ms "
-              f"per frame (median of {frames}), each technique off on its own:")
-        full = rows[0]["gpu_total_ms"]
+              f"per frame (median of {frames}); each technique off on its own, between two "
+              "runs with all on:")
         for row in rows:
-            saved = full - row["gpu_total_ms"]
-            note = "" if row is rows[0] else f"  ({saved:+.1f} ms saved)"
-            print(f"  {row['setting']:28s} {row['gpu_total_ms']:9.1f}{note}")
+            print(f"  {row['setting']:28s} {row['gpu_total_ms']:9.1f} (all on "
+                  f"{row['reference_ms']:.1f}: {row['saved_ms']:+.1f} ms saved, "
+                  f"{100.0 * row['saved_ms'] / row['reference_ms']:+.0f} %)")
         return 0
     results = [measure(device, particles, size, s, frames, fast, args.eye_scale, base)
                for s in slice_counts]
