@@ -647,7 +647,8 @@ def test_consecutive_default_frames_change_only_as_the_smoke_moves(default_frame
 
 SWITCHES = {
     "smooth_falloff": False, "noise_erosion": 0.0, "sprite_growth": 0.0, "fade_in": 0.0,
-    "smoke_amount": False, "shutter": 0.0, "soft_particles": False, "unified_extinction": False,
+    "top_fade": 0.0, "smoke_amount": False, "shutter": 0.0, "soft_particles": False,
+    "unified_extinction": False,
     "per_pixel_light": False, "phase_g": 0.0, "scattering_octaves": 1,
     "ambient_occlusion": False, "light_blur": 2.0, "depth_upsample": False, "shafts": "off",
     "tone_map": "aces",
