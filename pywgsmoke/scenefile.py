@@ -38,10 +38,11 @@ _LIGHT = {
     "direction": "light_direction", "color": "light_color", "intensity": "sun_intensity",
     "sun_angular_radius": "sun_angular_radius", "sun_disc_intensity": "sun_disc_intensity",
     "sky_zenith": "sky_zenith", "sky_horizon": "sky_horizon", "ambient": "ambient",
+    "fog_start": "fog_start",
 }
 _MATERIALS = {
     "ground": "ground_color", "wall": "wall_color", "sphere": "sphere_color",
-    "smoke": "smoke_color",
+    "smoke": "smoke_color", "floor_tiles": "ground_tiles",
 }
 
 #: Words that may stand for a unit in HELP: a key with no physical unit says which kind of
@@ -163,6 +164,56 @@ HELP: dict[str, tuple[str, str]] = {
     "emitters.orbit_radius": ("m", "a circle around position, horizontal (0: none)"),
     "emitters.orbit_period": ("s", "one turn of the orbit"),
 }
+
+# The renderer's keys beyond the seed's, and those whose meaning changed with them
+# (pywgsmoke.render: Scene, RenderParams; docs/rendering.md).
+HELP.update({
+    "light.fog_start": ("m", "from the camera, where the ground starts fading into the "
+                        "horizon"),
+    "materials.wall": ("linear RGB", "the box walls, the smoke's backdrop"),
+    "materials.floor_tiles": ("switch", "10 cm tiles on the box's floor (to measure "
+                              "shadows)"),
+    "render.sprite_size": ("smoothing radii", "a newborn particle's sprite radius (world "
+                           "size: this times h)"),
+    "render.sprite_alpha": ("dimensionless", "a newborn particle's opacity at its sprite's "
+                            "centre, 0..1; with unified_extinction also the light's"),
+    "render.shadow_alpha": ("dimensionless", "how much one particle darkens the light "
+                            "buffer (unified_extinction = false only)"),
+    "render.color_attenuation": ("dimensionless", "sunlight absorbed per channel, each 0..1 "
+                                 "(unified_extinction = false only)"),
+    "render.fade_in": ("s", "a newborn particle fades in over this"),
+    "render.top_fade": ("m", "sprites fade out over this below an open box's top"),
+    "render.sprite_growth": ("dimensionless", "the radius grows to 1 + this over a life"),
+    "render.smooth_falloff": ("switch", "(1 - r^2)^2 across a sprite; false: 1 - r^2"),
+    "render.noise_erosion": ("dimensionless", "0..0.95, how much noise eats the sprites' "
+                             "thin parts"),
+    "render.noise_scale": ("dimensionless", "noise periods across a sprite radius"),
+    "render.noise_speed": ("1/s", "noise periods a second the wisps drift"),
+    "render.smoke_amount": ("switch", "opacity follows the simulation's smoke amount"),
+    "render.shutter": ("s", "sprites are stretched by their motion over this (0: off)"),
+    "render.soft_particles": ("switch", "spherical billboards fading into surfaces"),
+    "render.unified_extinction": ("switch", "one extinction for the eye and the light"),
+    "render.extinction_tint": ("dimensionless", "per-channel factor of the light's "
+                               "extinction, each 0..1"),
+    "render.per_pixel_light": ("switch", "light looked up per fragment; false: per "
+                               "particle"),
+    "render.phase_g": ("dimensionless", "Henyey-Greenstein asymmetry, -0.95..0.95 (> 0 "
+                       "forward)"),
+    "render.phase_back_g": ("dimensionless", "asymmetry of the second lobe"),
+    "render.phase_back": ("dimensionless", "weight of the second lobe, 0..1"),
+    "render.scattering_octaves": ("count", "multiple-scattering octaves, 1..4"),
+    "render.ambient_occlusion": ("switch", "sky light dimmed by the smoke around"),
+    "render.volume_resolution": ("count", "smoke volume cells along the box's longest side"),
+    "render.light_blur": ("texels", "light-buffer blur after each slice (0: off)"),
+    "render.depth_upsample": ("switch", "depth-aware upsampling of the eye buffer"),
+    "render.shafts": ("choice", '"march" (in-scattering), "radial" (screen-space) or "off"'),
+    "render.haze": ("1/m", "the air's in-scattering at the box's centre"),
+    "render.haze_g": ("dimensionless", "the air's phase asymmetry"),
+    "render.shaft_scale": ("dimensionless", "radial shafts' occlusion image, a fraction of "
+                           "the output size"),
+    "render.shaft_samples": ("count", "steps of the in-scattering march or the radial blur"),
+    "render.tone_map": ("choice", '"agx" or "aces"'),
+})
 
 
 def note(key: str) -> str:
@@ -438,6 +489,6 @@ def replace_sim(config: SceneConfig, **changes) -> SceneConfig:
     from .render.scene import Scene
 
     keep = {f.name: getattr(config.scene, f.name) for f in fields(Scene)
-            if f.name not in ("box_min", "box_max", "spheres")}
+            if f.name not in ("box_min", "box_max", "spheres", "open_top")}
     scene = Scene.from_sim_params(sim, **keep).validated()
     return dataclasses.replace(config, sim=sim, scene=scene)
