@@ -37,6 +37,19 @@ def decode(data: str) -> np.ndarray:
 def test_notebook_runs_headless_with_frames_of_the_default_size(device, tmp_path, monkeypatch):
     nb = nbformat.read(NOTEBOOK, as_version=4)
     code = [c for c in nb.cells if c.cell_type == "code"]
+    # The snapshot's image replaces its placeholder when the kernel's loop draws the next
+    # frame; the kernel sends that update as the snapshot cell's output, which nbclient only
+    # takes while that cell runs. A browser takes it whenever it comes: here the cell waits
+    # for the frame (on a slow adapter it may come after the cell would have ended).
+    assert code[4].source.strip() == "app.canvas.snapshot()"
+    code[4].source = ("frames_before = app.frames\n"
+                      "app.canvas.snapshot()\n"
+                      "import asyncio\n"
+                      "for _ in range(1200):\n"
+                      "    if app.frames > frames_before:\n"
+                      "        break\n"
+                      "    await asyncio.sleep(0.1)\n"
+                      "await asyncio.sleep(0.5)")
     # The last cell's snapshot is drawn once the kernel's loop runs: let it, as a browser
     # would, for as long as a first frame takes on a busy CPU adapter.
     nb.cells.append(nbformat.v4.new_code_cell(
