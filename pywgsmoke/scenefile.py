@@ -42,7 +42,8 @@ _LIGHT = {
 }
 _MATERIALS = {
     "ground": "ground_color", "wall": "wall_color", "sphere": "sphere_color",
-    "smoke": "smoke_color", "floor_tiles": "ground_tiles",
+    "smoke": "smoke_color", "floor_tiles": "ground_tiles", "steam": "steam_color",
+    "soot": "soot_color",
 }
 
 #: Words that may stand for a unit in HELP: a key with no physical unit says which kind of
@@ -113,6 +114,8 @@ HELP: dict[str, tuple[str, str]] = {
     "materials.wall": ("linear RGB", "the box walls"),
     "materials.sphere": ("linear RGB", "the spheres"),
     "materials.smoke": ("linear RGB", "the smoke's albedo"),
+    "materials.steam": ("linear RGB", "the steam material's albedo"),
+    "materials.soot": ("linear RGB", "soot's albedo (and cooled fire's)"),
     "camera.target": ("m", "the point the camera circles, world space"),
     "camera.distance": ("m", "from the target"),
     "camera.yaw": ("degrees", "about +y; 0 puts the camera on the +z side"),
@@ -213,6 +216,9 @@ HELP.update({
                            "the output size"),
     "render.shaft_samples": ("count", "steps of the in-scattering march or the radial blur"),
     "render.tone_map": ("choice", '"agx" or "aces"'),
+    "render.materials": ("switch", "particles drawn as their material (steam, soot, fire)"),
+    "render.fire_temperature": ("K", "above ambient, where a fire particle glows fully"),
+    "render.fire_brightness": ("dimensionless", "a fully glowing particle's radiance, HDR"),
 })
 
 

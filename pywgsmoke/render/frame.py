@@ -56,6 +56,8 @@ FRAME_DTYPE = np.dtype(
         ("volume_dims", *_V4),
         ("haze", *_V4),
         ("fades", *_V4),
+        ("materials", "<f4", (4, 4)),
+        ("fire", *_V4),
         ("spheres", "<f4", (MAX_SPHERES, 4)),
     ]
 )
@@ -75,12 +77,17 @@ FLAG_DEPTH_UPSAMPLE = 64
 FLAG_GROUND_TILES = 128
 FLAG_SHAFTS_MARCH = 256
 FLAG_SHAFTS_RADIAL = 512
+FLAG_MATERIALS = 1024
+
+#: Each material's extinction over the smoke's (params.MATERIALS order): steam is thinner,
+#: soot much thicker, fire (once cool) soot.
+MATERIAL_EXTINCTION = (1.0, 0.75, 2.5, 2.5)
 
 _PARAM_FLAGS = (
     ("smooth_falloff", FLAG_SMOOTH_FALLOFF), ("smoke_amount", FLAG_SMOKE_AMOUNT),
     ("soft_particles", FLAG_SOFT_PARTICLES), ("unified_extinction", FLAG_UNIFIED_EXTINCTION),
     ("per_pixel_light", FLAG_PER_PIXEL_LIGHT), ("ambient_occlusion", FLAG_AMBIENT_OCCLUSION),
-    ("depth_upsample", FLAG_DEPTH_UPSAMPLE),
+    ("depth_upsample", FLAG_DEPTH_UPSAMPLE), ("materials", FLAG_MATERIALS),
 )
 
 
@@ -264,6 +271,10 @@ class FrameState:
         r["volume_dims"] = (*dims, 0.0)
         r["haze"] = (params.haze, params.haze_g, 0.0, 0.0)
         r["fades"] = (params.top_fade if scene.open_top else 0.0, scene.fog_start, 0.0, 0.0)
+        albedos = (scene.smoke_color, scene.steam_color, scene.soot_color, scene.soot_color)
+        for i, (albedo, extinction) in enumerate(zip(albedos, MATERIAL_EXTINCTION)):
+            r["materials"][i] = (*albedo, extinction)
+        r["fire"] = (params.fire_temperature, params.fire_brightness, 0.6, 0.0)
         self.light_dir = glm.vec3(*scene.light_direction)
 
     def set_view(self, camera, size: tuple[int, int], light_size: int,

@@ -47,6 +47,8 @@ _RANGES: dict[str, tuple[float, float, bool]] = {
     "haze_g": (-0.95, 0.95, False),
     "shutter": (0.0, 1.0, False),
     "exposure": (0.0, 100.0, False),
+    "fire_temperature": (1.0, 5000.0, False),
+    "fire_brightness": (0.0, 1000.0, False),
 }
 
 #: name -> allowed strings
@@ -57,7 +59,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
 
 #: on/off switches
 _SWITCHES = ("smooth_falloff", "smoke_amount", "soft_particles", "per_pixel_light",
-             "ambient_occlusion", "unified_extinction", "depth_upsample")
+             "ambient_occlusion", "unified_extinction", "depth_upsample", "materials")
 
 _COLOURS = ("color_attenuation", "extinction_tint")
 
@@ -128,6 +130,12 @@ class RenderParams:
       walls) is darkened by the smoke above and around it, from a coarse volume of the
       smoke's extinction (``volume_resolution`` cells along the box's longest side); False
       lights every particle by the whole sky.
+    - ``materials``: each particle drawn as its material (the emitter's: the scene's smoke,
+      white steam, dark soot of high extinction, fire); False draws every one as the scene's
+      smoke. A fire particle glows while it is hot, with a blackbody-like colour and the
+      radiance ``fire_brightness`` (HDR, times the sun's scale) at ``fire_temperature`` K
+      above the ambient air (falling as the fourth power of its temperature below that), and
+      turns into soot as it cools.
 
     Post:
 
@@ -184,6 +192,9 @@ class RenderParams:
     shaft_exposure: float = 0.12
     tone_map: str = "agx"
     exposure: float = 1.0
+    materials: bool = True
+    fire_temperature: float = 150.0
+    fire_brightness: float = 3.0
 
     @classmethod
     def seed_look(cls, **changes) -> RenderParams:
@@ -198,7 +209,7 @@ class RenderParams:
             shutter=0.0, soft_particles=False, unified_extinction=False,
             per_pixel_light=False, phase_g=0.0, phase_back=0.0, scattering_octaves=1,
             ambient_occlusion=False, light_blur=0.0, depth_upsample=False, shafts="radial",
-            shaft_samples=64, tone_map="aces", exposure=1.0,
+            shaft_samples=64, tone_map="aces", exposure=1.0, materials=False,
         )
         return cls(**{**seed, **changes})
 

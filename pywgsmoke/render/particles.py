@@ -37,7 +37,7 @@ class ParticleSet:
 
     def __init__(self, device, positions, lifetimes=None, *, capacity: int | None = None,
                  lifetime: float = 10.0, smoothing_radius: float = 0.06, ages=None,
-                 velocities=None, smoke=None):
+                 velocities=None, smoke=None, materials=None, temperatures=None):
         positions = np.asarray(positions, dtype=np.float32).reshape(-1, 3)
         n = len(positions)
         if lifetimes is None:
@@ -60,6 +60,10 @@ class ParticleSet:
         pool["age"][:n] = np.asarray(ages, np.float32).reshape(-1)
         if velocities is not None:
             pool["velocity"][:n] = np.asarray(velocities, np.float32).reshape(-1, 3)
+        if materials is not None:  # indices of pywgsmoke.sim.params.MATERIALS
+            pool["material"][:n] = np.asarray(materials, np.uint32).reshape(-1)
+        if temperatures is not None:  # K above the ambient air
+            pool["temperature"][:n] = np.asarray(temperatures, np.float32).reshape(-1)
         pool["density"][:n] = 0.59
         self.particles = pool[:capacity]
         self.particle_buffer = gpu.upload(device, pool, label="particle set")

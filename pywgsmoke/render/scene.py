@@ -74,6 +74,8 @@ class Scene:
     wall_color: Vec3 = (0.13, 0.14, 0.16)
     sphere_color: Vec3 = (0.75, 0.30, 0.22)
     smoke_color: Vec3 = (0.85, 0.85, 0.88)
+    steam_color: Vec3 = (0.95, 0.96, 0.98)  # the steam material's albedo: white vapour
+    soot_color: Vec3 = (0.07, 0.065, 0.06)  # soot's (and cooled fire's): dark, absorbing
     ground_tiles: bool = False  # 10 cm tiles on the box's floor: shadows are easy to measure
     # The box has no lid (SimParams.open_top): the simulation removes smoke rising through
     # the top, so the sprites fade out below it (RenderParams.top_fade) instead of vanishing.
@@ -157,6 +159,8 @@ class Scene:
             wall_color=_vec3("wall_color", self.wall_color, low=0.0, high=1.0),
             sphere_color=_vec3("sphere_color", self.sphere_color, low=0.0, high=1.0),
             smoke_color=_vec3("smoke_color", self.smoke_color, low=0.0, high=1.0),
+            steam_color=_vec3("steam_color", self.steam_color, low=0.0, high=1.0),
+            soot_color=_vec3("soot_color", self.soot_color, low=0.0, high=1.0),
             ground_tiles=_switch("ground_tiles", self.ground_tiles),
             open_top=_switch("open_top", self.open_top),
         )

@@ -51,6 +51,12 @@ struct Frame {
     haze: vec4<f32>,                  // x air scattering 1/m, y its phase g
     fades: vec4<f32>,                 // x band below an open box's top where sprites fade, m;
                                       // y distance where the ground's aerial fog starts, m
+    // Per particle material (params.MATERIALS: smoke, steam, soot, fire): rgb albedo, w its
+    // extinction over the smoke's
+    materials: array<vec4<f32>, 4>,
+    // x temperature (K above ambient) of a fully glowing fire particle, y the glow's HDR
+    // radiance there, z the extinction of a glowing particle over the smoke's
+    fire: vec4<f32>,
     spheres: array<vec4<f32>, 16>,    // xyz centre world m, w radius m
 }
 
@@ -75,6 +81,7 @@ const FLAG_DEPTH_UPSAMPLE: u32 = 64u;
 const FLAG_GROUND_TILES: u32 = 128u;
 const FLAG_SHAFTS_MARCH: u32 = 256u;
 const FLAG_SHAFTS_RADIAL: u32 = 512u;
+const FLAG_MATERIALS: u32 = 1024u;
 
 fn has_flag(frame: Frame, bit: u32) -> bool {
     return (frame.flags.x & bit) != 0u;

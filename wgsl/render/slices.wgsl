@@ -51,6 +51,9 @@ struct Sprite {
     @location(4) @interpolate(flat) noise_origin: vec4<f32>,
     // the noise's mip level: noise texels per target texel across the sprite, as log2
     @location(5) @interpolate(flat) noise_lod: f32,
+    // eye: the particle's albedo (rgb) and emitted light (HDR rgb, particle_look)
+    @location(6) @interpolate(flat) albedo: vec3<f32>,
+    @location(7) @interpolate(flat) emission: vec3<f32>,
 }
 
 // Vertex vi of the sprites: its particle (sorted entry vi / 6), its corner (sprite units), its
@@ -175,18 +178,20 @@ fn vs_eye(@builtin(vertex_index) vi: u32) -> Sprite {
     let c = sprite_corner(vi, frame.camera_right.xyz, frame.camera_up.xyz,
                           frame.camera_forward.xyz);
     let p = c.particle;
+    let look = particle_look(frame, p);
     var opacity = frame.smoke_color.w * c.amount;
     if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
         opacity = frame.sprite_motion.z * c.amount;  // optical depth at the centre
     }
+    opacity = opacity * look.extinction;
     var rgb = vec3<f32>(0.0);
     if (!has_flag(frame, FLAG_PER_PIXEL_LIGHT)) {
-        rgb = frame.smoke_color.rgb * smoke_light(p.position);  // lit once, at the centre
+        rgb = look.albedo * smoke_light(p.position);  // lit once, at the centre
     }
     let lod = noise_lod(c, frame.view_proj, frame.camera_up.xyz, frame.eye_viewport.y);
     return Sprite(frame.view_proj * vec4<f32>(c.world, 1.0), c.corner, c.world,
                   vec4<f32>(rgb, opacity), vec4<f32>(p.position, c.radius), noise_varying(c),
-                  lod);
+                  lod, look.albedo, look.emission);
 }
 
 @fragment
@@ -202,24 +207,27 @@ fn fs_eye(v: Sprite) -> @location(0) vec4<f32> {
     }
     var rgb = v.color.rgb;
     if (has_flag(frame, FLAG_PER_PIXEL_LIGHT)) {
-        rgb = frame.smoke_color.rgb * smoke_light(v.world);
+        rgb = v.albedo * smoke_light(v.world);
     }
-    return vec4<f32>(rgb * a, a);
+    // The light the particle emits (fire) comes through its own opacity too.
+    return vec4<f32>((rgb + v.emission) * a, a);
 }
 
 @vertex
 fn vs_light(@builtin(vertex_index) vi: u32) -> Sprite {
     let c = sprite_corner(vi, frame.light_right.xyz, frame.light_up.xyz, -frame.light_dir.xyz);
     let depth = light_uvz(frame, c.particle.position).z;
+    let look = particle_look(frame, c.particle);
     var rgb = frame.color_attenuation.rgb * (frame.color_attenuation.w * c.amount);
     if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
         // The eye's extinction, per channel times the (near grey) tint.
         rgb = frame.extinction_tint.rgb * (frame.sprite_motion.z * c.amount);
     }
+    rgb = rgb * look.extinction;
     let lod = noise_lod(c, frame.light_view_proj, frame.light_up.xyz, frame.viewport.w);
     return Sprite(frame.light_view_proj * vec4<f32>(c.world, 1.0), c.corner, c.world,
                   vec4<f32>(rgb, depth), vec4<f32>(c.particle.position, c.radius),
-                  noise_varying(c), lod);
+                  noise_varying(c), lod, look.albedo, vec3<f32>(0.0));
 }
 
 @fragment

@@ -58,6 +58,37 @@ fn sprite_erode(frame: Frame, density: f32, n: f32) -> f32 {
     return d * d * (3.0 - 2.0 * d);
 }
 
+// What a particle is made of (RenderParams.materials; Frame.materials and Frame.fire): its
+// albedo, its extinction over the smoke's, and the light it emits (HDR rgb, before its
+// opacity). A fire particle glows while hot, from deep red to yellow with its
+// temperature (heat h = T' / fire temperature), at a radiance rising as h^4 (Stefan-Boltzmann),
+// and is thinner while it glows; cool, it is soot.
+struct ParticleLook {
+    albedo: vec3<f32>,
+    extinction: f32,
+    emission: vec3<f32>,
+}
+
+fn particle_look(frame: Frame, p: Particle) -> ParticleLook {
+    if (!has_flag(frame, FLAG_MATERIALS)) {
+        return ParticleLook(frame.smoke_color.rgb, 1.0, vec3<f32>(0.0));
+    }
+    let m = frame.materials[min(p.material, 3u)];
+    var look = ParticleLook(m.rgb, m.w, vec3<f32>(0.0));
+    if (p.material == 3u) {
+        let h = clamp(p.temperature / max(frame.fire.x, 1e-3), 0.0, 1.5);
+        // Deep red (h 0.4), orange (0.7), yellow (1): a blackbody's colours from about 1000 K
+        // to 1800 K, kept short of white so a flame still reads as one.
+        let colour = vec3<f32>(clamp(2.0 * h, 0.0, 1.0),
+                               0.7 * pow(clamp((h - 0.25) / 0.75, 0.0, 1.0), 1.5),
+                               0.3 * pow(clamp((h - 0.5) / 0.5, 0.0, 1.0), 2.0));
+        let glow = h * h * h * h;
+        look.emission = colour * (frame.fire.y * frame.light_color.w * glow);
+        look.extinction = mix(m.w, frame.fire.z, clamp(h * 1.5, 0.0, 1.0));
+    }
+    return look;
+}
+
 // A well-mixed 32-bit hash (PCG), for per-particle constants.
 fn pcg_hash(v: u32) -> u32 {
     let state = v * 747796405u + 2891336453u;

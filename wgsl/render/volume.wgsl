@@ -55,7 +55,7 @@ fn splat(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
         tau = frame.sprite_motion.z;
     }
-    tau = tau * sprite_amount(frame, p, growth);
+    tau = tau * sprite_amount(frame, p, growth) * particle_look(frame, p).extinction;
     let radius = frame.sprite.x * growth;
     let cell = frame.volume_min.w;
     // Extinction (1/m) the whole particle adds to one cell's volume.
