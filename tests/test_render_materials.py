@@ -8,7 +8,7 @@ import pytest
 from test_render_look import FACE_ON, OPEN_AIR, PLAIN, draw, luma
 
 from pywgsmoke import Simulation, scenefile
-from pywgsmoke.render import ParticleSet, RenderParams
+from pywgsmoke.render import ParticleSet
 from pywgsmoke.render.camera import OrbitCamera
 from pywgsmoke.render.frame import world_to_pixel
 from pywgsmoke.sim.params import MATERIALS

@@ -116,7 +116,7 @@ def fma_gflops(device, invocations: int = 64 * 2048, iterations: int = 512) -> f
 def copy_gbps(device, mib: int) -> tuple[float, float]:
     """(shader copy, copy_buffer_to_buffer) in GB/s of bytes read + written."""
     from pywgsmoke import gpu
-    from pywgsmoke.sim import dispatch_size
+    from pywgsmoke.sim.kernels import dispatch_size
 
     size = mib * 2**20
     src = gpu.upload(device, np.ones(size // 4, np.float32))
