@@ -446,7 +446,9 @@ def main(argv: list[str] | None = None) -> int:
         os.environ[ADAPTER_ENV] = args.adapter
 
     try:
-        return int(args.func(args) or 0)
+        rc = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe raises here, not at the interpreter's exit
+        return rc
     except (ParameterError, NoAdapterError) as exc:
         print(f"pywgsmoke: error: {exc}", file=sys.stderr)
         return 2
@@ -459,6 +461,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("pywgsmoke: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (`pywgsmoke info | head`): stop quietly, as `cat` does, and keep
+        # the interpreter's final flush of stdout from raising again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

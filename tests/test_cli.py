@@ -27,6 +27,17 @@ def test_info_lists_the_chosen_adapter(device):
     assert "timestamp-query" in r.stdout
 
 
+def test_a_reader_that_stops_early_gets_no_traceback(device):
+    # `pywgsmoke info | head -0`: the reader is gone before info prints.
+    proc = subprocess.Popen([sys.executable, "-m", "pywgsmoke", "info"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    proc.wait(timeout=120)
+    assert "Traceback" not in err and "BrokenPipeError" not in err, err
+    assert proc.returncode == 141
+
+
 def test_info_memory_reports_bytes_per_particle_and_cell(device):
     from pywgsmoke.sim.memory import simulation_bytes
 
