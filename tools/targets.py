@@ -53,14 +53,15 @@ def fog(sim, config) -> list[str]:
 
 
 def plume(sim, config) -> list[str]:
-    from pywgsmoke.bench.plume import measure
+    from pywgsmoke.bench.plume import figure_text, measure
 
     sim.advance(8.0)
     m = measure(sim.read_particles(), sim.params)
     return [f"after 8 s: {m['particles']} particles; speed p95 {m['speed_p95']:.2f}, max "
             f"{m['speed_max']:.2f} m/s; fastest band {m['max_band_vertical_speed']:.2f} m/s; "
             f"{100 * m['near_top_fraction']:.1f} % near the top; rms radius "
-            f"{m['rms_radius_near_source']:.2f} -> {m['rms_radius_mid_height']:.2f} m"]
+            f"{figure_text(m['rms_radius_near_source'], 2)} -> "
+            f"{figure_text(m['rms_radius_mid_height'], 2)} m"]
 
 
 CHECKS = {"explosion": explosion, "fog": fog}

@@ -44,6 +44,11 @@ def _column_radius(xz: np.ndarray) -> float:
     return float(np.sqrt(((xz - xz.mean(axis=0)) ** 2).sum(axis=1).mean()))
 
 
+def figure_text(value: float, digits: int = 3) -> str:
+    """A figure, or "n/a" where too few particles were there to measure it."""
+    return f"{value:.{digits}f}" if math.isfinite(value) else "n/a"
+
+
 def measure(state, params) -> dict:
     """The plume's figures from a ParticleState of a Simulation with ``params``."""
     pos, vel = state.position.astype(np.float64), state.velocity.astype(np.float64)
@@ -53,7 +58,8 @@ def measure(state, params) -> dict:
     speed = np.linalg.norm(vel, axis=1)
     y = pos[:, 1]
     bottom, top = params.domain_min[1], params.domain_max[1]
-    source = params.emitter_position[1]
+    # The lowest source: a scene's smoke column starts at its lowest emitter.
+    source = min(e.position[1] for e in params.emitter_list)
     mid = 0.5 * (source + top)
     bands = []
     for lo in np.arange(bottom, top, BAND):
@@ -128,13 +134,13 @@ def main(args) -> int:
         print(f"  {b['from']:4.2f} - {b['to']:4.2f}   {b['particles']:9d}  "
               f"{b['mean_vertical_speed']:25.2f}  {b['rms_radius']:14.3f}")
     print(f"within 2 h of the top: {100 * still['near_top_fraction']:.1f} % of the particles")
-    print(f"rms radius: {still['rms_radius_near_source']:.3f} m near the source, "
-          f"{still['rms_radius_mid_height']:.3f} m at mid-height "
-          f"({still['mid_height']:.2f} m): {still['radius_ratio']:.2f}x")
-    print(f"half-width growth: {still['half_width_growth']:.3f} m a metre of height "
+    print(f"rms radius: {figure_text(still['rms_radius_near_source'])} m near the source, "
+          f"{figure_text(still['rms_radius_mid_height'])} m at mid-height "
+          f"({still['mid_height']:.2f} m): {figure_text(still['radius_ratio'], 2)}x")
+    print(f"half-width growth: {figure_text(still['half_width_growth'])} m a metre of height "
           f"(Morton-Taylor-Turner: {MTT_GROWTH[0]}-{MTT_GROWTH[1]})")
     if "downwind_shift" in result:
         print(f"with the air at {tuple(args.wind)} m/s: the plume at mid-height "
-              f"{result['downwind_shift']:.2f} m downwind")
+              f"{figure_text(result['downwind_shift'], 2)} m downwind")
     sys.stdout.flush()
     return 0

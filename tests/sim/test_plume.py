@@ -6,6 +6,7 @@ import pytest
 
 from pywgsmoke import SimParams, Simulation
 from pywgsmoke.bench.plume import measure
+from pywgsmoke.sim.params import Emitter
 
 
 def plume(device, seconds=3.0, **kw):
@@ -28,16 +29,22 @@ def test_the_default_plume(device):
     assert abs(windy["mid_height_z"] - still["mid_height_z"]) < 0.15
 
 
-def test_measure_reads_a_known_column():
-    # A cone of particles: radius 0.1 m at the source growing 0.2 m a metre, rising 0.5 m/s.
+@pytest.mark.parametrize("source_y", [None, 0.75])
+def test_measure_reads_a_known_column(source_y):
+    # A cone of particles: radius 0.1 m at the source growing 0.2 m a metre, rising 0.5 m/s;
+    # the source the default emitter, or one of a scene's emitters list higher up.
     class State:
         pass
 
     p = SimParams()
+    if source_y is not None:
+        p = p.replace(emitters=(Emitter(position=(0.3, source_y, 0.0), radius=0.1,
+                                        velocity=(0.0, 0.8, 0.0), rate=100.0),))
+    source = min(e.position[1] for e in p.emitter_list)
     rng = np.random.default_rng(1)
     n = 20000
-    y = rng.uniform(p.emitter_position[1], 2.9, n)
-    radius = 0.1 + 0.2 * (y - p.emitter_position[1])
+    y = rng.uniform(source, 2.9, n)
+    radius = 0.1 + 0.2 * (y - source)
     angle = rng.uniform(0, 2 * np.pi, n)
     r = radius * np.sqrt(rng.random(n))
     s = State()
