@@ -20,7 +20,7 @@ EXAMPLES = ROOT / "examples"
 
 #: example -> (simulated seconds of the still, of the clip's start); the clip lasts CLIP_S.
 MOMENTS = {
-    "default": (8.0, 5.0), "explosion": (0.9, 0.3), "fog": (8.0, 4.0),
+    "default": (8.0, 5.0), "explosion": (1.5, 0.3), "fog": (8.0, 4.0),
     "campfire": (6.0, 3.0), "steam": (4.0, 2.0), "chimney": (6.0, 3.0), "windy": (6.0, 3.0),
     "sunset": (8.0, 5.0), "seed": (8.0, 5.0),
 }
