@@ -186,6 +186,8 @@ HELP.update({
                                  "(unified_extinction = false only)"),
     "render.fade_in": ("s", "a newborn particle fades in over this"),
     "render.top_fade": ("m", "sprites fade out over this below an open box's top"),
+    "render.lone_fade": ("dimensionless", "a particle is drawn whole once its density exceeds "
+                         "a lone particle's by this fraction (0: no fade)"),
     "render.sprite_growth": ("dimensionless", "the radius grows to 1 + this over a life"),
     "render.smooth_falloff": ("switch", "(1 - r^2)^2 across a sprite; false: 1 - r^2"),
     "render.noise_erosion": ("dimensionless", "0..0.95, how much noise eats the sprites' "

@@ -139,6 +139,59 @@ def test_opacity_follows_the_smoke_amount_and_the_fades(device):
     assert depth(fading, ages=[0.3]) == pytest.approx(full, rel=1e-3)
 
 
+def lone_factor(density, self_density, lone_fade):
+    """The lone fade in float64: smoothstep of the neighbours' share of the density."""
+    x = np.clip((density / self_density - 1.0) / lone_fade, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+def test_a_particle_alone_fades_and_one_among_neighbours_does_not(device):
+    from pywgsmoke.render.particles import ParticleSetParams
+
+    p = ParticleSetParams()
+    alone = p.particle_mass * 315.0 / (64.0 * np.pi * p.smoothing_radius ** 3)
+    fade = PLAIN.lone_fade
+    assert fade > 0.0
+
+    def depth(density, params=PLAIN):
+        _, r = draw(device, one_particle(device, densities=[density]), FACE_ON, params=params)
+        return optical_depth(eye(r)[..., 3])
+
+    full = depth(0.59)
+    assert full > 1.0
+    for share in (0.0, 0.25, 0.5, 0.75, 1.0, 1.5):
+        density = alone * (1.0 + share * fade)
+        expected = full * lone_factor(density, alone, fade)
+        assert depth(density) == pytest.approx(expected, rel=0.02, abs=1e-3), share
+    assert depth(alone) == 0.0  # a particle with no neighbours is not drawn
+    assert depth(alone, PLAIN.with_(lone_fade=0.0)) == pytest.approx(full, rel=1e-3)
+    # A state whose densities are not known yet (0: set from outside, not stepped): drawn.
+    assert depth(0.0) == pytest.approx(full, rel=1e-3)
+
+
+def test_the_lone_fade_takes_particles_with_few_neighbours_and_keeps_the_plume(device):
+    # The default scene after 2 s: the particles the fade takes below half opacity are those
+    # with fewer neighbours within h, and most of the smoke is still drawn.
+    from pywgsmoke import scenefile
+    from pywgsmoke.render.renderer import _check_source
+    from pywgsmoke.sim import Simulation
+
+    config = scenefile.default()
+    sim = Simulation(config.sim.replace(max_particles=6000), device=device)
+    sim.advance(2.0)
+    s = sim.read_particles()
+    alone = _check_source(device, sim)[3]
+    assert alone == pytest.approx(s.density.min(), rel=1e-4)  # the loneliest has only itself
+    factor = lone_factor(s.density.astype(np.float64), alone, RenderParams().lone_fade)
+    pos = s.position.astype(np.float64)
+    near = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(-1) < config.sim.smoothing_radius ** 2
+    neighbours = near.sum(1) - 1
+    faded, whole = factor < 0.5, factor > 0.99
+    assert faded.any() and whole.any()
+    assert neighbours[faded].mean() < 0.7 * neighbours[whole].mean()
+    assert factor.mean() > 0.75
+
+
 def test_sprites_fade_out_below_an_open_top(device):
     top = OPEN_AIR.box_max[1]
     params = PLAIN.with_(top_fade=0.5)
@@ -450,7 +503,7 @@ def test_default_render_params():
     for name in ("smooth_falloff", "smoke_amount", "soft_particles", "per_pixel_light",
                  "ambient_occlusion", "unified_extinction", "depth_upsample"):
         assert getattr(p, name) is True and getattr(seed, name) is False, name
-    for name in ("noise_erosion", "sprite_growth", "fade_in", "top_fade", "shutter",
+    for name in ("noise_erosion", "sprite_growth", "fade_in", "top_fade", "lone_fade", "shutter",
                  "phase_g", "phase_back", "light_blur"):
         assert getattr(seed, name) == 0.0, name
     assert seed.scattering_octaves == 1
@@ -647,7 +700,8 @@ def test_consecutive_default_frames_change_only_as_the_smoke_moves(default_frame
 
 SWITCHES = {
     "smooth_falloff": False, "noise_erosion": 0.0, "sprite_growth": 0.0, "fade_in": 0.0,
-    "top_fade": 0.0, "smoke_amount": False, "shutter": 0.0, "soft_particles": False,
+    "top_fade": 0.0, "lone_fade": 0.0, "smoke_amount": False, "shutter": 0.0,
+    "soft_particles": False,
     "unified_extinction": False,
     "per_pixel_light": False, "phase_g": 0.0, "scattering_octaves": 1,
     "ambient_occlusion": False, "light_blur": 2.0, "depth_upsample": False, "shafts": "off",
@@ -665,7 +719,8 @@ def switch_scene(device):
     pos[:, 1] = np.abs(pos[:, 1] - 0.55) * 3 + 0.05  # reaching the floor and the top
     ages = rng.uniform(0.0, 9.0, n)
     src = ParticleSet(device, pos, lifetimes=10.0 - ages, ages=ages, lifetime=10.0,
-                      velocities=rng.normal(0.0, 1.0, (n, 3)), smoke=rng.uniform(0.3, 1.0, n))
+                      velocities=rng.normal(0.0, 1.0, (n, 3)), smoke=rng.uniform(0.3, 1.0, n),
+                      densities=rng.uniform(0.36, 0.7, n))  # some alone, some among others
     camera = OrbitCamera(target=(0.0, 0.6, 0.0), yaw=20.0, pitch=5.0, distance=2.6)
     return scene, src, camera
 

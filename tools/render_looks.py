@@ -57,6 +57,7 @@ LOOKS = [
     Look("shafts", dict(shafts="off")),
     Look("light_blur", dict(light_blur=0.0), on=dict(light_blur=2.0), crop=PLUME),
     Look("slices", dict(slices=32), crop=PLUME),
+    Look("lone_fade", dict(lone_fade=0.0), crop=((0.0, 1.9, 0.0), 0.25)),
     # The default shutter (1/60 s) stretches this slow smoke by a few mm: shown at 1/8 s.
     Look("motion", dict(shutter=0.0), crop=PLUME, on=dict(shutter=0.125)),
 ]

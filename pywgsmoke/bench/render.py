@@ -79,7 +79,8 @@ def _parse(args) -> tuple[int, tuple[int, int], list[int], int]:
 #: What --techniques switches off, one at a time: RenderParams field -> its "off" value.
 TECHNIQUES = {
     "smooth_falloff": False, "noise_erosion": 0.0, "sprite_growth": 0.0, "fade_in": 0.0,
-    "top_fade": 0.0, "smoke_amount": False, "shutter": 0.0, "soft_particles": False,
+    "top_fade": 0.0, "lone_fade": 0.0, "smoke_amount": False, "shutter": 0.0,
+    "soft_particles": False,
     "unified_extinction": False, "per_pixel_light": False, "phase_g": 0.0,
     "scattering_octaves": 1, "ambient_occlusion": False, "depth_upsample": False,
     "shafts": "off", "tone_map": "aces",

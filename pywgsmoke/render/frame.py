@@ -270,7 +270,8 @@ class FrameState:
         _put(r["volume_min"], origin, cell)
         r["volume_dims"] = (*dims, 0.0)
         r["haze"] = (params.haze, params.haze_g, 0.0, 0.0)
-        r["fades"] = (params.top_fade if scene.open_top else 0.0, scene.fog_start, 0.0, 0.0)
+        r["fades"][:3] = (params.top_fade if scene.open_top else 0.0, scene.fog_start,
+                          params.lone_fade)
         albedos = (scene.smoke_color, scene.steam_color, scene.soot_color, scene.soot_color)
         for i, (albedo, extinction) in enumerate(zip(albedos, MATERIAL_EXTINCTION)):
             r["materials"][i] = (*albedo, extinction)
@@ -303,10 +304,12 @@ class FrameState:
         u, v, vis = sun_screen(vp, self.light_dir, forward)
         r["sun_screen"] = (u, v, vis, SHADOW_BIAS)
 
-    def set_source(self, capacity: int, lifetime: float) -> None:
-        """The particle pool's size and the particles' initial lifetime (s)."""
+    def set_source(self, capacity: int, lifetime: float, self_density: float = 0.0) -> None:
+        """The particle pool's size, the particles' initial lifetime (s) and the density a
+        particle alone has (its kernel's self term, kg/m^3; 0: unknown, no lone fade)."""
         self.record["counts"][2] = capacity
         self.record["sprite"][1] = lifetime
+        self.record["fades"][3] = self_density
 
     def tobytes(self) -> bytes:
         return self.record.tobytes()

@@ -24,6 +24,7 @@ _RANGES: dict[str, tuple[float, float, bool]] = {
     "fade_start": (0.0, 1.0, False),
     "fade_in": (0.0, 100.0, False),
     "top_fade": (0.0, 100.0, False),
+    "lone_fade": (0.0, 10.0, False),
     "sprite_growth": (0.0, 20.0, False),
     "noise_erosion": (0.0, 0.95, False),
     "noise_scale": (0.05, 20.0, False),
@@ -103,7 +104,11 @@ class RenderParams:
       linear fade to zero at the end of life. ``fade_in``: seconds over which a newborn
       particle fades in (0: it appears at once). ``top_fade``: below an open box's top
       (``Scene.open_top``), where the simulation removes the smoke, sprites fade out over this
-      many m instead of vanishing there (0: they vanish).
+      many m instead of vanishing there (0: they vanish). ``lone_fade``: a particle with
+      few neighbours stands for a wisp thinner than the simulation resolves, and drawn whole
+      its sprite is a lone ball beside the plume: its opacity fades in with its SPH density's
+      excess over its own kernel's self term (a particle alone), reaching full opacity at
+      ``1 + lone_fade`` times that self term (0: every particle drawn whole).
     - ``shutter``: sprites are stretched along their velocity across the view (and the sun's
       view) by the distance they move in this many seconds, their opacity spread over the
       longer sprite: motion blur for moving smoke; 0 is off.
@@ -159,6 +164,7 @@ class RenderParams:
     fade_start: float = 0.85
     fade_in: float = 0.3
     top_fade: float = 0.5
+    lone_fade: float = 0.35
     sprite_growth: float = 1.2
     smooth_falloff: bool = True
     noise_erosion: float = 0.75
@@ -205,7 +211,8 @@ class RenderParams:
         seed = dict(
             slices=32, sprite_size=1.6, sprite_alpha=0.12, shadow_alpha=0.08,
             color_attenuation=(0.5, 0.75, 1.0), fade_start=0.5, fade_in=0.0, top_fade=0.0,
-            sprite_growth=0.0, smooth_falloff=False, noise_erosion=0.0, smoke_amount=False,
+            lone_fade=0.0, sprite_growth=0.0, smooth_falloff=False, noise_erosion=0.0,
+            smoke_amount=False,
             shutter=0.0, soft_particles=False, unified_extinction=False,
             per_pixel_light=False, phase_g=0.0, phase_back=0.0, scattering_octaves=1,
             ambient_occlusion=False, light_blur=0.0, depth_upsample=False, shafts="radial",

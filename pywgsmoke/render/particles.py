@@ -2,7 +2,7 @@
 
 It has what the renderer reads from a Simulation: ``device``, ``particle_buffer``
 (``capacity`` records of ``layout.PARTICLE_DTYPE``), ``capacity`` and ``params`` with
-``lifetime`` (s) and ``smoothing_radius`` (m).
+``lifetime`` (s), ``smoothing_radius`` (m) and ``particle_mass`` (kg).
 """
 
 from __future__ import annotations
@@ -19,11 +19,15 @@ from ..sim.layout import PARTICLE_DTYPE
 class ParticleSetParams:
     lifetime: float = 10.0  # s: a particle with this much left is newborn
     smoothing_radius: float = 0.06  # m
+    particle_mass: float = 5e-5  # kg: with the radius, the density of a particle alone
 
 
 #: Seconds in the air a fixed state's particles have beyond the life they spent: past the
 #: renderer's fade-in, as smoke that has been there a while.
 SETTLED_AGE = 1.0
+
+#: kg/m^3: the default scene's rest density, what a particle among neighbours has.
+DENSITY = 0.59
 
 
 class ParticleSet:
@@ -32,12 +36,14 @@ class ParticleSet:
     ``capacity`` (default N) may exceed N: the extra slots are dead. ``lifetimes`` defaults to
     the full ``lifetime`` (fully opaque). ``ages`` (s since emission) default to the life spent
     plus ``SETTLED_AGE``; ``velocities`` (m/s, N x 3) to 0; ``smoke`` (the visible amount,
-    0..1) to 1.
+    0..1) to 1; ``densities`` (kg/m^3, the SPH density the renderer's lone fade reads) to
+    ``DENSITY``, a particle among neighbours at rest.
     """
 
     def __init__(self, device, positions, lifetimes=None, *, capacity: int | None = None,
                  lifetime: float = 10.0, smoothing_radius: float = 0.06, ages=None,
-                 velocities=None, smoke=None, materials=None, temperatures=None):
+                 velocities=None, smoke=None, materials=None, temperatures=None,
+                 densities=None):
         positions = np.asarray(positions, dtype=np.float32).reshape(-1, 3)
         n = len(positions)
         if lifetimes is None:
@@ -64,7 +70,8 @@ class ParticleSet:
             pool["material"][:n] = np.asarray(materials, np.uint32).reshape(-1)
         if temperatures is not None:  # K above the ambient air
             pool["temperature"][:n] = np.asarray(temperatures, np.float32).reshape(-1)
-        pool["density"][:n] = 0.59
+        pool["density"][:n] = DENSITY if densities is None else np.asarray(
+            densities, np.float32).reshape(-1)
         self.particles = pool[:capacity]
         self.particle_buffer = gpu.upload(device, pool, label="particle set")
 

@@ -31,8 +31,9 @@ from .sorting import HalfVectorSort
 from .volume import SmokeVolumePass
 
 
-def _check_source(device, source) -> tuple[int, float, float]:
-    """(capacity, lifetime s, smoothing radius m) of a particle source, or ValueError."""
+def _check_source(device, source) -> tuple[int, float, float, float]:
+    """(capacity, lifetime s, smoothing radius m, a lone particle's density kg/m^3 or 0 where
+    the source's params have no ``particle_mass``) of a particle source, or ValueError."""
     for name in ("device", "particle_buffer", "capacity", "params"):
         if not hasattr(source, name):
             raise ValueError(f"particle source {type(source).__name__} has no .{name}")
@@ -54,7 +55,15 @@ def _check_source(device, source) -> tuple[int, float, float]:
         raise ValueError(f"source params.lifetime={lifetime!r} must be finite and > 0")
     if not (math.isfinite(radius) and radius > 0):
         raise ValueError(f"source params.smoothing_radius={radius!r} must be finite and > 0")
-    return int(capacity), lifetime, radius
+    mass = getattr(source.params, "particle_mass", None)
+    self_density = 0.0
+    if mass is not None:
+        mass = float(mass)
+        if not (math.isfinite(mass) and mass > 0):
+            raise ValueError(f"source params.particle_mass={mass!r} must be finite and > 0")
+        # The poly6 kernel's value at 0 (eq. 2's self term), as the density pass sums it.
+        self_density = mass * 315.0 / (64.0 * math.pi * radius**3)
+    return int(capacity), lifetime, radius, self_density
 
 
 def _target_view(target) -> tuple[object, tuple[int, int], str]:
@@ -176,7 +185,7 @@ class Renderer:
         """Record one frame into ``encoder`` (the frame's uniforms are written at once)."""
         if self.view not in VIEWS:
             raise ValueError(f"Renderer.view={self.view!r}: one of {', '.join(VIEWS)}")
-        capacity, lifetime, radius = _check_source(self.device, source)
+        capacity, lifetime, radius, self_density = _check_source(self.device, source)
         # What the light's frustum (and so the shadow map) and the smoke volume's cells depend
         # on besides the scene.
         params = self.params
@@ -191,7 +200,7 @@ class Renderer:
             self._frame_dirty = False
         self.frame.set_view(camera, self.graph.size, params.light_buffer_size,
                             self.graph.eye_size)
-        self.frame.set_source(capacity, lifetime)
+        self.frame.set_source(capacity, lifetime, self_density)
         self.last_front_to_back = self.frame.front_to_back
         self.device.queue.write_buffer(self.graph.uniforms, 0, self.frame.tobytes())
 

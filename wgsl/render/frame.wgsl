@@ -50,7 +50,9 @@ struct Frame {
     volume_dims: vec4<f32>,           // xyz cells
     haze: vec4<f32>,                  // x air scattering 1/m, y its phase g
     fades: vec4<f32>,                 // x band below an open box's top where sprites fade, m;
-                                      // y distance where the ground's aerial fog starts, m
+                                      // y distance where the ground's aerial fog starts, m;
+                                      // z lone_fade; w a lone particle's density kg/m^3
+                                      // (0: unknown)
     // Per particle material (params.MATERIALS: smoke, steam, soot, fire): rgb albedo, w its
     // extinction over the smoke's
     materials: array<vec4<f32>, 4>,

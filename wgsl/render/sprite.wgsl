@@ -16,8 +16,8 @@ fn sprite_growth(frame: Frame, p: Particle) -> f32 {
 
 // How much of a newborn particle's opacity a particle has, before its sprite's falloff: the
 // fades at both ends of life and below an open box's top (where the simulation removes it),
-// the simulation's smoke amount, and the growth's spreading (the same smoke over a larger
-// sprite: 1 / growth^2). Off switches skip their factor, so the seed's look computes exactly
+// the fade of a particle with few neighbours, the simulation's smoke amount, and the
+// growth's spreading (the same smoke over a larger sprite: 1 / growth^2). Off switches skip their factor, so the seed's look computes exactly
 // what the seed computed.
 fn sprite_amount(frame: Frame, p: Particle, growth: f32) -> f32 {
     var amount = age_fade(frame, p);
@@ -28,6 +28,15 @@ fn sprite_amount(frame: Frame, p: Particle, growth: f32) -> f32 {
     let band = frame.fades.x;
     if (band > 0.0) {
         amount = amount * clamp((frame.box_max.y - p.position.y) / band, 0.0, 1.0);
+    }
+    // A particle alone has its kernel's self term as its density: it stands for a wisp
+    // thinner than the simulation resolves, and drawn whole it would be a ball beside the
+    // plume. Its opacity fades in with the neighbours' share of its density. A density of 0
+    // (a state set from outside and not yet stepped) is not known: no fade.
+    let lone = frame.fades.z;
+    if (lone > 0.0 && frame.fades.w > 0.0 && p.density > 0.0) {
+        let x = clamp((p.density / frame.fades.w - 1.0) / lone, 0.0, 1.0);
+        amount = amount * x * x * (3.0 - 2.0 * x);
     }
     if (has_flag(frame, FLAG_SMOKE_AMOUNT)) {
         amount = amount * clamp(p.smoke, 0.0, 1.0);
