@@ -41,7 +41,7 @@ def test_gif(tmp_path, device):
 def test_same_seed_same_frames(tmp_path, device):
     def render(name, seed):
         out = tmp_path / name
-        r = run_cli("render", "--frames", "2", "--start", "1.0", "--seed", str(seed),
+        r = run_cli("render", "--frames", "2", "--start", "0.3", "--seed", str(seed),
                     "--output", str(out), *SMALL)
         assert r.returncode == 0, r.stderr
         return imageio.imread(out).astype(int)
