@@ -221,14 +221,16 @@ def cmd_export(args) -> int:
 MAX_SIZE = 8192
 
 
-def parse_size(text: str) -> tuple[int, int]:
-    """'WxH' -> (W, H), each 1..8192."""
+def parse_size(text: str, option: str = "--size", alternative: str = "") -> tuple[int, int]:
+    """'WxH' -> (W, H), each 1..8192; errors name ``option`` and offer ``alternative`` (a
+    value the option also takes) beside the form."""
     try:
-        w, h = (int(v) for v in text.lower().split("x"))
+        w, h = (int(v) for v in str(text).lower().split("x"))
     except ValueError:
-        raise UserError(f"--size={text}: expected WIDTHxHEIGHT, e.g. 640x360") from None
+        raise UserError(f"{option}={text}: expected WIDTHxHEIGHT, e.g. 640x360"
+                        + (f", or {alternative}" if alternative else "")) from None
     if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
-        raise UserError(f"--size={text}: width and height must be 1..{MAX_SIZE}")
+        raise UserError(f"{option}={text}: width and height must be 1..{MAX_SIZE}")
     return w, h
 
 

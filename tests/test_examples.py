@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from pywgsmoke import Simulation, scenefile
+from pywgsmoke.bench.plume import rms_radius
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
 
@@ -28,10 +29,6 @@ def test_example_loads_and_steps(device, path):
     assert (len(s) == 0) == bursts_later, len(s)
 
 
-def rms_radius(s) -> float:
-    return float(np.sqrt(((s.position - s.position.mean(0)) ** 2).sum(1).mean()))
-
-
 @pytest.mark.slow
 def test_explosion_bursts_and_spreads(device):
     config = scenefile.load(EXAMPLES[[p.stem for p in EXAMPLES].index("explosion")])
@@ -43,7 +40,7 @@ def test_explosion_bursts_and_spreads(device):
     assert len(sim.read_particles()) >= 20_000  # within 0.2 s of the burst
     sim.advance(0.8)
     late = sim.read_particles()
-    assert rms_radius(late) >= 3.0 * rms_radius(early)
+    assert rms_radius(late.position) >= 3.0 * rms_radius(early.position)
     assert late.position[:, 1].mean() > early.position[:, 1].mean()  # the hot cloud rises
     assert int(sim.read_counters()["dropped"]) == 0
 

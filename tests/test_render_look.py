@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from pywgsmoke.bench.render import TECHNIQUES
 from pywgsmoke.render import ParticleSet, Renderer, RenderParams
 from pywgsmoke.render.camera import OrbitCamera
 from pywgsmoke.render.frame import world_to_pixel
@@ -698,15 +699,8 @@ def test_consecutive_default_frames_change_only_as_the_smoke_moves(default_frame
 # 10. Every technique a switch; one sort a frame
 
 
-SWITCHES = {
-    "smooth_falloff": False, "noise_erosion": 0.0, "sprite_growth": 0.0, "fade_in": 0.0,
-    "top_fade": 0.0, "lone_fade": 0.0, "smoke_amount": False, "shutter": 0.0,
-    "soft_particles": False,
-    "unified_extinction": False,
-    "per_pixel_light": False, "phase_g": 0.0, "scattering_octaves": 1,
-    "ambient_occlusion": False, "light_blur": 2.0, "depth_upsample": False, "shafts": "off",
-    "tone_map": "aces",
-}
+#: bench render --techniques' switches, and the light blur (off by default: switched on).
+SWITCHES = {**TECHNIQUES, "light_blur": 2.0}
 
 
 @pytest.fixture(scope="module")

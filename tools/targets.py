@@ -22,21 +22,19 @@ import numpy as np
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def rms_radius(state) -> float:
-    return float(np.sqrt(((state.position - state.position.mean(0)) ** 2).sum(1).mean()))
-
-
 def explosion(sim, config) -> list[str]:
+    from pywgsmoke.bench.plume import rms_radius
+
     burst = config.sim.emitters[0].bursts[0][0]
     seen = {}
     for after in (0.1, 0.2, 1.0, 4.0):
         sim.advance(burst + after - sim.time)
         seen[after] = sim.read_particles()
-    ratio = rms_radius(seen[1.0]) / rms_radius(seen[0.1])
+    ratio = rms_radius(seen[1.0].position) / rms_radius(seen[0.1].position)
     rise = seen[4.0].position[:, 1].mean() - seen[1.0].position[:, 1].mean()
     return [f"alive 0.2 s after the burst: {len(seen[0.2])} (target >= 20,000)",
-            f"rms radius 0.1 s / 1 s after: {rms_radius(seen[0.1]):.2f} / "
-            f"{rms_radius(seen[1.0]):.2f} m: {ratio:.2f}x (target >= 3x)",
+            f"rms radius 0.1 s / 1 s after: {rms_radius(seen[0.1].position):.2f} / "
+            f"{rms_radius(seen[1.0].position):.2f} m: {ratio:.2f}x (target >= 3x)",
             f"mean height 1 s / 4 s after: {seen[1.0].position[:, 1].mean():.2f} / "
             f"{seen[4.0].position[:, 1].mean():.2f} m: {rise:+.2f} m (target: higher)"]
 

@@ -241,16 +241,11 @@ def plot(result: dict, path: str) -> None:
 
 
 def _parse_render_size(text: str) -> tuple[int, int] | None:
+    from ..cli import parse_size
+
     if text.strip() == "0":
         return None
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise ValueError(f"--render-size={text}: expected WIDTHxHEIGHT, e.g. 640x360, "
-                         "or 0") from None
-    if not (1 <= w <= 8192 and 1 <= h <= 8192):
-        raise ValueError(f"--render-size={text}: width and height must be 1..8192")
-    return w, h
+    return parse_size(text, "--render-size", alternative="0")
 
 
 class _RowProgress:

@@ -44,6 +44,12 @@ def _column_radius(xz: np.ndarray) -> float:
     return float(np.sqrt(((xz - xz.mean(axis=0)) ** 2).sum(axis=1).mean()))
 
 
+def rms_radius(position: np.ndarray) -> float:
+    """rms distance of points (N x 3, m) from their centroid, m."""
+    p = np.asarray(position, np.float64)
+    return float(np.sqrt(((p - p.mean(axis=0)) ** 2).sum(axis=1).mean()))
+
+
 def figure_text(value: float, digits: int = 3) -> str:
     """A figure, or "n/a" where too few particles were there to measure it."""
     return f"{value:.{digits}f}" if math.isfinite(value) else "n/a"

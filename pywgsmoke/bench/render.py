@@ -59,10 +59,9 @@ def default_args(quick: bool = False) -> argparse.Namespace:
 
 
 def _parse(args) -> tuple[int, tuple[int, int], list[int], int]:
-    try:
-        width, height = (int(v) for v in str(args.size).lower().split("x"))
-    except ValueError:
-        raise ValueError(f"--size={args.size!r} must be WIDTHxHEIGHT, e.g. 1280x720") from None
+    from ..cli import parse_size
+
+    width, height = parse_size(args.size)
     try:
         slices = [int(s) for s in str(args.slices).split(",") if s.strip()]
     except ValueError:

@@ -18,6 +18,7 @@ import numpy as np
 import wgpu
 
 from ..sim.layout import PARTICLE_DTYPE
+from ..sim.uniforms import self_density
 from .composite import VIEWS, CompositePass
 from .frame import FrameState, volume_grid
 from .graph import OUTPUT_FORMAT, RenderGraph, check_size
@@ -56,14 +57,13 @@ def _check_source(device, source) -> tuple[int, float, float, float]:
     if not (math.isfinite(radius) and radius > 0):
         raise ValueError(f"source params.smoothing_radius={radius!r} must be finite and > 0")
     mass = getattr(source.params, "particle_mass", None)
-    self_density = 0.0
+    alone = 0.0
     if mass is not None:
         mass = float(mass)
         if not (math.isfinite(mass) and mass > 0):
             raise ValueError(f"source params.particle_mass={mass!r} must be finite and > 0")
-        # The poly6 kernel's value at 0 (eq. 2's self term), as the density pass sums it.
-        self_density = mass * 315.0 / (64.0 * math.pi * radius**3)
-    return int(capacity), lifetime, radius, self_density
+        alone = self_density(mass, radius)
+    return int(capacity), lifetime, radius, alone
 
 
 def _target_view(target) -> tuple[object, tuple[int, int], str]:

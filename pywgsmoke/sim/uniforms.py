@@ -22,6 +22,11 @@ def kernel_constants(h: float) -> dict[str, float]:
     }
 
 
+def self_density(mass: float, h: float) -> float:
+    """The density eq. 2 gives a particle alone, kg/m^3: its own kernel at 0, m W(0)."""
+    return mass * kernel_constants(h)["poly6"] * h**6
+
+
 def parameter_block(p: SimParams, capacity: int, layer_points: int) -> np.ndarray:
     """The fields of SimUniforms that follow from the parameters alone (a numpy struct of 40
     fields and the emitter's basis cost 0.1 ms: made once per set of parameters)."""
