@@ -88,8 +88,13 @@ class SlicePass:
         self._key = None
 
     def set_light_color(self, light_color) -> None:
-        self.light_clear = (*(1.0 - c for c in light_color), 1.0)
-        self._key = None
+        """The sun's colour, which the light buffer is cleared to the complement of. The
+        passes' descriptors are made again only when it changes: a sphere dragged through
+        the smoke sets the scene every frame with the same sun."""
+        clear = (*(1.0 - c for c in light_color), 1.0)
+        if clear != self.light_clear:
+            self.light_clear = clear
+            self._key = None
 
     def _rebind(self, particle_buffer, order_buffer) -> None:
         g = self.graph
