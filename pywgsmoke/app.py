@@ -160,10 +160,12 @@ class SmokeApp:
     tests pass a fake one so time is deterministic. ``gui``: use the imgui panel when
     imgui-bundle is installed (None: when available; False: never, True: required).
     ``help_stream``: where ``h`` prints the keys without the panel (None: stdout).
+    ``size``: (width, height) px of the renderer while the canvas has no size of its own yet (a
+    notebook widget no browser has shown: 1 x 1); None: the canvas's size.
     """
 
     def __init__(self, canvas, config, device=None, clock=time.perf_counter, gui=None,
-                 help_stream=None):
+                 help_stream=None, size=None):
         from . import gpu
         from .gpu import FrameTimer
         from .render.renderer import Renderer
@@ -181,6 +183,8 @@ class SmokeApp:
         self.format = self.context.get_preferred_format(self.device.adapter)
         self.context.configure(device=self.device, format=self.format)
         width, height = canvas.get_physical_size()
+        if size is not None and width <= 1 and height <= 1:
+            width, height = size
         self.renderer = Renderer(self.device, (max(width, 1), max(height, 1)), self.scene,
                                  self.render_params)
         self.timer = FrameTimer(self.device)
@@ -445,6 +449,19 @@ class SmokeApp:
         if timed:
             self.canvas.set_title(self.title())
 
+    def snapshot(self) -> None:
+        """Draw a frame now and put it into the notebook cell's output as an image, kept in a
+        saved notebook. For a notebook widget's canvas (:func:`notebook`): the image is in the
+        output when the cell ends, in a browser as in a notebook run headless
+        (``jupyter execute``), since the frame is drawn and read back within the cell."""
+        if not hasattr(self.canvas, "snapshot"):
+            raise TypeError(f"snapshot() needs a notebook widget's canvas (pywgsmoke.app."
+                            f"notebook()); this one is a {type(self.canvas).__name__}")
+        # The widget's snapshot() shows a placeholder, replaced by the next frame it presents;
+        # force_draw() presents one at once, while the cell's output is still open.
+        self.canvas.snapshot()
+        self.canvas.force_draw()
+
     def title(self) -> str:
         if self.show_help and self.gui is None:
             return HELP_TITLE
@@ -668,17 +685,18 @@ def notebook(scene=None, size: tuple[int, int] = NOTEBOOK_SIZE, gui: bool | None
     (the last expression of a cell) for the live widget.
 
     ``scene``: a scene file's path, a :class:`~pywgsmoke.scenefile.SceneConfig` or None (the
-    default scene). ``size``: the widget's (width, height), logical px; frames have this size
-    from the start and follow the browser once it reports the size it shows.
-    ``app.canvas.snapshot()`` puts the current frame into the cell's output as a still image
-    (kept in a saved notebook). Needs anywidget (``pip install "pywgsmoke[notebook]"``).
+    default scene). ``size``: the widget's (width, height), logical px; frames follow the size
+    the browser shows it at, and a snapshot taken before any browser has shown it has this size.
+    ``app.snapshot()`` puts the current frame into the cell's output as a still image (kept in
+    a saved notebook). Needs anywidget (``pip install "pywgsmoke[notebook]"``).
     """
     from . import scenefile
 
     try:
+        import simplejpeg  # noqa: F401  (the widget's frames go to the browser as JPEG)
         from rendercanvas.anywidget import RenderCanvas
     except ImportError as exc:
-        raise ImportError(f'the notebook widget needs anywidget: pip install '
+        raise ImportError(f'the notebook widget needs anywidget and simplejpeg: pip install '
                           f'"pywgsmoke[notebook]" ({exc})') from None
     if isinstance(scene, scenefile.SceneConfig):
         config = scene
@@ -689,10 +707,8 @@ def notebook(scene=None, size: tuple[int, int] = NOTEBOOK_SIZE, gui: bool | None
     width, height = (int(v) for v in size)
     if not (1 <= width <= 8192 and 1 <= height <= 8192):
         raise ValueError(f"size={tuple(size)}: width and height must be 1..8192 px")
+    # The widget draws only while a browser shows it, at the size shown there; a snapshot
+    # taken before any browser has (a notebook run headless) is drawn at this logical size.
     canvas = RenderCanvas(size=(width, height), title="pywgsmoke", update_mode="continuous",
                           max_fps=max_fps)
-    if canvas.get_physical_size()[0] <= 1:
-        # Until the browser's first resize message the widget reports 1 x 1 px, and every
-        # frame (a saved notebook's snapshot too) would be drawn at that size.
-        canvas._size_info.set_physical_size(width, height, 1.0)
-    return SmokeApp(canvas, config, device=device, gui=gui)
+    return SmokeApp(canvas, config, device=device, gui=gui, size=(width, height))

@@ -1,4 +1,4 @@
-"""Per-frame quantities on the CPU: the half vector, the light's matrices, the uniform block.
+"""Per-frame quantities on the CPU: the half vector, the light's matrices, the frame block.
 
 Spaces: world (m, +Y up); eye clip = ``camera.view_projection(aspect) * world``; light clip =
 an orthographic view along the sun's rays (``-light_dir``) fitted around the box, NDC depth 0

@@ -1,5 +1,11 @@
-// The renderer's per-frame uniform block, shared by every render pass. Numpy twin:
-// FRAME_DTYPE in pywgsmoke/render/frame.py (tests/test_render_units.py checks the layout).
+// The renderer's per-frame block, shared by every render pass. Numpy twin: FRAME_DTYPE in
+// pywgsmoke/render/frame.py (tests/test_render_units.py checks the layout).
+//
+// Passes bind it as `var<storage, read>`, not `var<uniform>`: lavapipe (Mesa 22) inlines the
+// values of a uniform buffer that a shader branches on and compiles the shader again each time
+// the buffer is bound, keeping every copy: the eye slices' pipeline, bound once a slice, grew
+// the process by 0.35 MB and took 3 ms more a slice. A read-only storage block costs a GPU
+// the same cached loads.
 //
 // Spaces: world (m, +Y up); eye clip (view_proj); light clip (light_view_proj, orthographic
 // along -light_dir, NDC depth 0 nearest the sun); texture uv (0..1, +Y down).

@@ -6,7 +6,7 @@
 #include "render/trace.wgsl"
 #include "render/lighting.wgsl"
 
-@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(0) var<storage, read> frame: Frame;
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
 @group(0) @binding(3) var light_buffer: texture_2d<f32>;

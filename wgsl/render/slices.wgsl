@@ -13,7 +13,7 @@
 #include "render/lighting.wgsl"
 #include "render/sprite.wgsl"
 
-@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(0) var<storage, read> frame: Frame;
 @group(0) @binding(1) var<storage, read> particles: array<Particle>;
 @group(0) @binding(2) var<storage, read> order: array<u32>;
 @group(0) @binding(3) var light_buffer: texture_2d<f32>;

@@ -16,7 +16,7 @@
 #include "render/frame.wgsl"
 #include "render/sprite.wgsl"
 
-@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(0) var<storage, read> frame: Frame;
 @group(0) @binding(1) var<storage, read> particles: array<Particle>;
 @group(0) @binding(2) var<storage, read_write> cells: array<atomic<u32>>;
 @group(0) @binding(3) var<storage, read> cell_sums: array<u32>;
