@@ -6,10 +6,10 @@ projecting world points, and every image is first checked not to be blank.
 """
 
 import math
-import os
 
 import numpy as np
 import pytest
+import wgpu
 from pyglm import glm
 
 from pywgsmoke.render import ParticleSet, Renderer, RenderParams
@@ -433,12 +433,13 @@ def test_renders_a_running_simulation(device):
 def test_fast_encode_draws_what_the_public_api_draws(device):
     from pywgsmoke.render import fastpass
 
-    if not fastpass.available():
-        # CI pins wgpu 0.32 and lavapipe: there the fast path must be there and be tested.
-        message = "wgpu-native internals not as expected: the renderer uses the public API"
-        if os.environ.get("PYWGSMOKE_EXPECT_ADAPTER"):
-            pytest.fail(message)
-        pytest.skip(message)
+    series = tuple(wgpu.version_info[:2])
+    if series not in fastpass.KNOWN_SERIES:
+        # A newer wgpu-py than the fast path was checked against: the renderer records through
+        # the public API (test_an_unknown_wgpu_series_records_through_the_public_api).
+        pytest.skip(f"wgpu-py {wgpu.__version__}: not a series the fast path knows")
+    # A known series must have the internals it was checked against.
+    assert fastpass.available(), f"wgpu-py {wgpu.__version__}: internals not as expected"
     plume = ParticleSet.column(device, 2000, (0.0, 0.1, 0.0), 0.12, 1.0, seed=9)
     images = []
     for fast in (True, False):
@@ -452,6 +453,17 @@ def test_fast_encode_draws_what_the_public_api_draws(device):
     assert_sane(images[1])
     for a, b in zip(images[:3], images[3:]):
         assert np.array_equal(a, b)
+
+
+def test_an_unknown_wgpu_series_records_through_the_public_api(device, monkeypatch):
+    from pywgsmoke.render import fastpass
+
+    monkeypatch.setattr(wgpu, "version_info", (0, 99, 0))
+    assert not fastpass.available()
+    renderer = Renderer(device, SIZE, None, RenderParams(slices=8))
+    assert not renderer.slices.fast
+    plume = ParticleSet.column(device, 500, (0.0, 0.1, 0.0), 0.12, 1.0, seed=9)
+    assert_sane(renderer.render(plume, _sunlit_camera()))
 
 
 def test_diagnostic_views(device):

@@ -18,9 +18,10 @@ IGNORED = (".venv", "*.egg-info", "__pycache__", "build", "dist", ".pytest_cache
 
 
 def tracked_files():
-    """The checkout's files (tracked, or new and not ignored); None outside a git checkout."""
-    r = subprocess.run(["git", "-C", str(ROOT), "ls-files", "--cached", "--others",
-                        "--exclude-standard"], capture_output=True, text=True)
+    """The checkout's tracked files, as a fresh clone has them (not what a user's commands
+    left beside them, a smoke.mp4); None outside a git checkout."""
+    r = subprocess.run(["git", "-C", str(ROOT), "ls-files", "--cached"], capture_output=True,
+                       text=True)
     if r.returncode != 0:
         return None  # an unpacked sdist itself
     return {line for line in r.stdout.splitlines() if line and (ROOT / line).is_file()}

@@ -76,12 +76,13 @@ def rows_until(until: float) -> tuple:
 
 
 def run(time_scale: float, dt: float, device=None, report=None, until: float | None = None,
-        render_size: tuple[int, int] | None = (640, 360), progress=None) -> dict:
+        render_size: tuple[int, int] | None = (640, 360), progress=None, stop=None) -> dict:
     """Grow the cloud along the seed's table; one row per checkpoint.
 
     ``report(row)`` is called as each row is done; ``progress(done, total, row_index)`` after
-    every step (steps of the current row). A KeyboardInterrupt ends the run early: the result
-    then holds the rows done and ``"interrupted": True``.
+    every step (steps of the current row). ``stop`` (:class:`pywgsmoke.stopping.StopRequests`)
+    ends the run after the step in progress once ``stop.requested``; so does a
+    KeyboardInterrupt. The result then holds the rows done and ``"interrupted": True``.
     """
     from .. import gpu
     from ..sim import Simulation
@@ -113,6 +114,10 @@ def run(time_scale: float, dt: float, device=None, report=None, until: float | N
               "until_s": until, "render_size": list(render_size) if render_size else None,
               "rows": [], "interrupted": False}
     previous = (0, 0)
+
+    def stopped() -> bool:
+        return stop is not None and stop.requested
+
     try:
         for index, (seed_time, seed_particles, seed_fps) in enumerate(table):
             rate = (seed_particles - previous[1]) / (seed_time - previous[0]) / time_scale
@@ -122,6 +127,8 @@ def run(time_scale: float, dt: float, device=None, report=None, until: float | N
             steps = max(0, math.ceil((target - sim.time) / dt - 1e-9))
             timed = min(5, steps)
             for done in range(steps - timed):
+                if stopped():
+                    raise KeyboardInterrupt
                 sim.step(dt)
                 if progress and done % 10 == 9:
                     # A queue of untimed steps would let the progress run ahead of the GPU.
@@ -130,6 +137,8 @@ def run(time_scale: float, dt: float, device=None, report=None, until: float | N
             # Time the last steps before the checkpoint one at a time.
             samples = []
             for done in range(steps - timed, steps):
+                if stopped():
+                    raise KeyboardInterrupt
                 gpu.sync(device)
                 t0 = time.perf_counter()
                 sim.step(dt)
@@ -277,6 +286,7 @@ class _RowProgress:
 
 def main(args) -> int:
     from .. import gpu
+    from ..stopping import StopRequests, exit_code
 
     if not (math.isfinite(args.time_scale) and 0 < args.time_scale <= 1):
         raise ValueError(f"--time-scale={args.time_scale}: allowed range (0, 1]")
@@ -313,8 +323,12 @@ def main(args) -> int:
               f"rows), time scale {args.time_scale}, dt {args.dt} s; "
               f"budget {BUDGET_MS:.1f} ms a frame (the seed's 60 FPS)")
         print("seed_s     sim_s  particles  seed_part    ms/step   ms/frame")
-    result = run(args.time_scale, args.dt, device=device, report=report, until=until,
-                 render_size=render_size, progress=progress)
+    # A signal sets a flag the step loop reads: a KeyboardInterrupt raised while the main
+    # thread waits inside the GPU bindings can be swallowed there, and the run went on.
+    with StopRequests(first_message="stopping after the step in progress; the rows done are "
+                      "kept") as stop:
+        result = run(args.time_scale, args.dt, device=device, report=report, until=until,
+                     render_size=render_size, progress=progress, stop=stop)
     if args.plot:
         plot(result, args.plot)
     if args.json:
@@ -328,5 +342,5 @@ def main(args) -> int:
         kept = f"; {args.plot} has them" if args.plot else ""
         print(f"pywgsmoke: interrupted after {done} of {len(table)} rows{kept}",
               file=sys.stderr)
-        return 130
+        return exit_code(stop.signum) if stop.requested else 130
     return 0

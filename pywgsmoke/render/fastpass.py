@@ -12,13 +12,20 @@ of a 64-slice frame's encode (``bench render --particles 10000 --size 640x360 --
 lavapipe on the 2-core machine, 2026-12-17: 3.43 -> 2.82-2.90 ms, median of 9 frames). The
 full-screen passes (FullscreenPass) use it too.
 
-This leans on wgpu-py internals of the pinned 0.32 series (``_api.new_struct_p``, ``libf``,
-``lib``, ``._internal``). :func:`available` checks they are there; otherwise, or when a timer is
-given (timestamp writes live in the descriptor), the renderer uses the public API.
-``tests/test_render.py`` checks both paths draw the same image.
+This leans on wgpu-py internals (``_api.new_struct_p``, ``libf``, ``lib``, ``._internal``),
+which may change in any release: :func:`available` is True only for the wgpu-py series in
+``KNOWN_SERIES``, checked by the tests, and only where those names are there. Otherwise, or
+when a timer is given (timestamp writes live in the descriptor), the renderer records through
+the public API. ``tests/test_render.py`` checks both paths draw the same image, and that an
+unknown series gets the public one.
 """
 
 from __future__ import annotations
+
+import wgpu
+
+#: wgpu-py (major, minor) series this was written and tested against.
+KNOWN_SERIES = ((0, 32), (0, 33))
 
 _api = None
 try:  # pragma: no cover - depends on the installed wgpu
@@ -34,7 +41,8 @@ except ImportError:  # pragma: no cover
 
 
 def available() -> bool:
-    return _api is not None
+    """Whether the installed wgpu-py is a known series with the internals this needs."""
+    return _api is not None and tuple(wgpu.version_info[:2]) in KNOWN_SERIES
 
 
 class FastPass:

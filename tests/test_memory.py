@@ -1,0 +1,99 @@
+"""Nothing grows per frame or per step: what a frame or a step makes is released, so a window
+runs for hours and a render for thousands of frames in the same memory.
+
+The process's resident set is read after a warm-up (pipelines, caches and the allocators' pools
+settle in the first frames) and again at the end; a leak of one bind group or staging buffer
+a frame, or of a shader compiled again for each pass, shows as many MB. The default scene with
+its pool capped, early in its run and on tiny frames, keeps each test to seconds on a CPU
+adapter: a leak scales with frames and passes, not with particles or pixels.
+"""
+
+import numpy as np
+import psutil
+import pytest
+import wgpu
+
+from pywgsmoke import gpu, scenefile
+from pywgsmoke.render import Renderer
+from pywgsmoke.sim import Simulation
+
+#: Allowed growth of the resident set after the warm-up, MiB.
+GROWTH_MIB = 30
+WARM_UP = 20
+FRAMES = 60
+SIZE = (64, 36)
+
+
+def rss_mib() -> float:
+    return psutil.Process().memory_info().rss / 2**20
+
+
+def small_default():
+    return scenefile.replace_sim(scenefile.default(), max_particles=600)
+
+
+def growth_over(count: int, warm_up: int, work, device) -> float:
+    """MiB the process grew from after ``warm_up`` calls of ``work(i)`` to after ``count``."""
+    before = None
+    for i in range(count):
+        work(i)
+        if i == warm_up - 1:
+            gpu.sync(device)
+            before = rss_mib()
+    gpu.sync(device)
+    return rss_mib() - before
+
+
+@pytest.mark.parametrize("fast_encode, to_texture", [(True, False), (False, True)],
+                         ids=["fast-array", "public-texture"])
+def test_frames_do_not_grow_the_process(device, fast_encode, to_texture):
+    config = small_default()
+    sim = Simulation(config.sim, device=device)
+    renderer = Renderer(device, SIZE, config.scene, config.render, fast_encode=fast_encode)
+    target = None
+    if to_texture:
+        target = device.create_texture(
+            size=(*SIZE, 1), format="rgba8unorm-srgb",
+            usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
+    sim.advance(0.2)
+    images = []
+
+    def frame(i):
+        sim.step()
+        image = renderer.render(sim, config.camera, target=target)
+        if image is not None and i == FRAMES - 1:
+            images.append(image)
+
+    grown = growth_over(FRAMES, WARM_UP, frame, device)
+    assert grown <= GROWTH_MIB, f"{grown:.1f} MiB over {FRAMES - WARM_UP} frames"
+    assert sim.alive_count > 0
+    if images:
+        assert np.asarray(images[0])[..., :3].std() > 2  # frames of the scene, not blank
+
+
+def test_window_frames_do_not_grow_the_process(device):
+    from rendercanvas.offscreen import RenderCanvas
+
+    from pywgsmoke.app import SmokeApp
+
+    clock = [100.0]
+    canvas = RenderCanvas(size=SIZE)
+    app = SmokeApp(canvas, small_default(), device=device, clock=lambda: clock[0], gui=False)
+
+    def frame(_i):
+        clock[0] += 1 / 30
+        assert canvas.draw() is not None, "the draw function raised"
+
+    try:
+        grown = growth_over(FRAMES, WARM_UP, frame, device)
+    finally:
+        canvas.close()
+    assert grown <= GROWTH_MIB, f"{grown:.1f} MiB over {FRAMES - WARM_UP} window frames"
+    assert app.frames == FRAMES
+
+
+def test_steps_do_not_grow_the_process(device):
+    sim = Simulation(small_default().sim, device=device)
+    grown = growth_over(2000, 200, lambda _i: sim.step(), device)
+    assert grown <= GROWTH_MIB, f"{grown:.1f} MiB over 1800 steps"
+    assert sim.alive_count > 0
