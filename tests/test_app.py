@@ -39,6 +39,7 @@ def frame(app, seconds=1 / 30):
     return np.asarray(image)
 
 
+@pytest.mark.slow
 def test_draws_the_scene_and_advances_with_wall_time(app):
     first = frame(app)
     assert first.shape == (96, 160, 4)
@@ -99,6 +100,7 @@ def test_wheel_zooms(app):
     assert app.camera.distance > distance
 
 
+@pytest.mark.slow
 def test_keys(app):
     frame(app)
     submit(app, event_type="key_down", key=" ")
@@ -137,6 +139,7 @@ def test_view_key_switches_the_pass_shown(app):
         assert diff > 2, f"view {view} shows the same picture as the final image"
 
 
+@pytest.mark.slow
 def test_panel_with_imgui(device):
     pytest.importorskip("imgui_bundle")
     from rendercanvas.offscreen import RenderCanvas
@@ -189,6 +192,7 @@ def test_help_key_without_panel_prints_and_titles(app):
     assert app.help_stream.getvalue() == printed  # printed once, when it was switched on
 
 
+@pytest.mark.slow
 def test_title_figures_refresh_by_time_at_low_fps(app):
     titles = []
     app.canvas.set_title = titles.append
@@ -230,6 +234,7 @@ def test_backend_names_pick_their_module(monkeypatch):
     assert app_module.backend_module("glfw") is rendercanvas.glfw
 
 
+@pytest.mark.slow
 def test_compact_panel_on_a_notebook_sized_canvas(device):
     pytest.importorskip("imgui_bundle")
     from imgui_bundle import imgui
@@ -253,6 +258,7 @@ def test_compact_panel_on_a_notebook_sized_canvas(device):
 
 
 @pytest.mark.parametrize("width,height", [(960, 540), (640, 360)])
+@pytest.mark.slow
 def test_help_key_with_panel_opens_the_keys_beside_it(device, width, height):
     pytest.importorskip("imgui_bundle")
     from imgui_bundle import imgui
@@ -292,6 +298,7 @@ def pixel_of(app, point):
     return u, v
 
 
+@pytest.mark.slow
 def test_ctrl_drag_moves_a_sphere_through_the_smoke(app):
     frame(app)
     center, radius = app.sim.spheres[0]

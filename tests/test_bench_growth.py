@@ -12,6 +12,7 @@ from pywgsmoke import gpu
 from pywgsmoke.bench import growth
 
 
+@pytest.mark.slow
 def test_rows_follow_the_seed_and_time_steps_and_frames(device, tmp_path):
     calls = []
     rows = []
@@ -49,6 +50,7 @@ def test_default_stops_early_on_a_cpu_adapter(monkeypatch):
     assert growth.rows_until(300) == growth.SEED_TABLE
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_a_plot_of_the_rows_done(device, tmp_path):
     # pyplot here first: a fresh matplotlib builds its font cache on its first import, which
     # must not count against the interrupted run's time to write its plot.

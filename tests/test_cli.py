@@ -12,6 +12,8 @@ from pywgsmoke import cli, gpu
 
 
 def run_cli(*args, timeout=300):
+    """`pywgsmoke ARGS` in a new interpreter: for what depends on the process itself (its
+    exit status at a signal or a closed pipe, its environment, a device of its own)."""
     env = dict(os.environ)
     return subprocess.run(
         [sys.executable, "-m", "pywgsmoke", *args],
@@ -19,6 +21,27 @@ def run_cli(*args, timeout=300):
     )
 
 
+def run_cli_here(*args):
+    """`pywgsmoke ARGS` through ``cli.main`` in this process, what it prints captured: the
+    same command without a new interpreter, device and pipelines (seconds each on a CPU
+    adapter). Not for --adapter, which sets the environment for the rest of the process."""
+    import contextlib
+    import io
+
+    from pywgsmoke import cli
+
+    assert "--adapter" not in args
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = cli.main([str(a) for a in args])
+        except SystemExit as exc:  # argparse's usage errors and --help
+            code = exc.code if isinstance(exc.code, int) else 2
+    return subprocess.CompletedProcess(["pywgsmoke", *args], code, out.getvalue(),
+                                       err.getvalue())
+
+
+@pytest.mark.slow
 def test_info_lists_the_chosen_adapter(device):
     r = run_cli("info")
     assert r.returncode == 0, r.stderr
@@ -27,17 +50,19 @@ def test_info_lists_the_chosen_adapter(device):
     assert "timestamp-query" in r.stdout
 
 
+@pytest.mark.slow
 def test_a_reader_that_stops_early_gets_no_traceback(device):
     # `pywgsmoke info | head -0`: the reader is gone before info prints.
     proc = subprocess.Popen([sys.executable, "-m", "pywgsmoke", "info"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE)
     proc.stdout.close()
     err = proc.stderr.read().decode()
-    proc.wait(timeout=120)
+    proc.wait(timeout=300)
     assert "Traceback" not in err and "BrokenPipeError" not in err, err
     assert proc.returncode == 141
 
 
+@pytest.mark.slow
 def test_info_memory_reports_bytes_per_particle_and_cell(device):
     from pywgsmoke.sim.memory import simulation_bytes
 
@@ -54,6 +79,7 @@ def test_info_memory_reports_bytes_per_particle_and_cell(device):
     assert "per grid cell" in r.stdout
 
 
+@pytest.mark.slow
 def test_unknown_adapter_is_one_line_exit_2(device):
     r = run_cli("--adapter", "no-such-gpu", "info")
     assert r.returncode == 2
@@ -70,6 +96,7 @@ def test_no_adapter_at_all(monkeypatch, capsys):
     assert "no WebGPU adapter" in err[0] and "mesa-vulkan-drivers" in err[0]
 
 
+@pytest.mark.slow
 def test_bench_sim_json_is_exactly_one_object(device):
     r = run_cli("bench", "sim", "--particles", "3000", "--steps", "3", "--json")
     assert r.returncode == 0, r.stderr
@@ -114,6 +141,7 @@ def test_bench_bad_input_one_line_exit_2(device, args, match):
         (("--render-size", "big"), "--render-size=big"),
     ],
 )
+@pytest.mark.slow
 def test_bench_growth_bad_input(args, match):
     r = run_cli("bench", "growth", *args)
     assert r.returncode == 2
@@ -124,14 +152,14 @@ def test_bench_growth_bad_input(args, match):
 def test_version():
     from pywgsmoke import __version__
 
-    r = run_cli("--version", timeout=60)
+    r = run_cli("--version", timeout=300)
     assert r.returncode == 0, r.stderr
     line = r.stdout.strip()
     assert line.startswith(f"pywgsmoke {__version__} (wgpu ") and "Python " in line
 
 
 def test_top_level_help_names_every_command_and_bench():
-    r = run_cli("--help", timeout=60)
+    r = run_cli("--help", timeout=300)
     assert r.returncode == 0
     for word in ("run", "render", "export", "scene", "info", "bench", "demo", "--version"):
         assert word in r.stdout
@@ -139,6 +167,7 @@ def test_top_level_help_names_every_command_and_bench():
     assert ", ".join(cli.BENCHES) in text and "growth" in cli.BENCHES
 
 
+@pytest.mark.slow
 def test_run_options_reach_the_window(monkeypatch, device):
     pytest.importorskip("imgui_bundle")
     from rendercanvas.offscreen import RenderCanvas
@@ -201,7 +230,7 @@ def test_help_loads_no_gpu_code_and_lists_every_bench():
             "         if a.dest == 'bench'][0]\n"
             "print(sorted(bench.choices))\n"
             "print('wgpu' in sys.modules)\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     names, loaded = r.stdout.splitlines()
     assert names == str(sorted(cli.BENCHES)), names

@@ -1,8 +1,9 @@
-"""`pywgsmoke render` through a subprocess: files, frame counts, determinism, bad input."""
+"""`pywgsmoke render`: files, frame counts, determinism, bad input (through cli.main in this
+process), and Ctrl-C (a subprocess)."""
 
 import numpy as np
 import pytest
-from test_cli import run_cli
+from test_cli import run_cli_here
 
 imageio = pytest.importorskip("imageio.v2")
 
@@ -10,7 +11,7 @@ SMALL = ("--size", "96x64", "--quiet")
 
 
 def test_png_pattern_writes_every_frame(tmp_path, device):
-    r = run_cli("render", "--frames", "3", "--output", str(tmp_path / "f_%03d.png"), *SMALL)
+    r = run_cli_here("render", "--frames", "3", "--output", str(tmp_path / "f_%03d.png"), *SMALL)
     assert r.returncode == 0, r.stderr
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["f_000.png", "f_001.png", "f_002.png"]
@@ -19,9 +20,10 @@ def test_png_pattern_writes_every_frame(tmp_path, device):
     assert img.std() > 5  # a picture, not a flat colour
 
 
+@pytest.mark.slow
 def test_mp4_frame_count_reads_back(tmp_path, device):
     out = tmp_path / "clip.mp4"
-    r = run_cli("render", "--frames", "7", "--output", str(out), *SMALL)
+    r = run_cli_here("render", "--frames", "7", "--output", str(out), *SMALL)
     assert r.returncode == 0, r.stderr
     reader = imageio.get_reader(out)
     assert reader.count_frames() == 7
@@ -32,16 +34,17 @@ def test_mp4_frame_count_reads_back(tmp_path, device):
 
 def test_gif(tmp_path, device):
     out = tmp_path / "clip.gif"
-    r = run_cli("render", "--frames", "3", "--output", str(out), *SMALL)
+    r = run_cli_here("render", "--frames", "3", "--output", str(out), *SMALL)
     assert r.returncode == 0, r.stderr
     frames = imageio.mimread(out)
     assert len(frames) == 3
 
 
+@pytest.mark.slow
 def test_same_seed_same_frames(tmp_path, device):
     def render(name, seed):
         out = tmp_path / name
-        r = run_cli("render", "--frames", "2", "--start", "0.3", "--seed", str(seed),
+        r = run_cli_here("render", "--frames", "2", "--start", "0.3", "--seed", str(seed),
                     "--output", str(out), *SMALL)
         assert r.returncode == 0, r.stderr
         return imageio.imread(out).astype(int)
@@ -79,7 +82,7 @@ def test_bad_input_exit_2_one_line_no_file(tmp_path, args, match):
     if "--output" not in args:
         args += ["--output", str(tmp_path / "out.png")]
     before = set(tmp_path.iterdir())
-    r = run_cli("render", "--frames", "1", "--quiet", *args)
+    r = run_cli_here("render", "--frames", "1", "--quiet", *args)
     assert r.returncode == 2, (r.stdout, r.stderr)
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr
@@ -88,6 +91,7 @@ def test_bad_input_exit_2_one_line_no_file(tmp_path, args, match):
     assert set(tmp_path.iterdir()) == before  # nothing written
 
 
+@pytest.mark.slow
 def test_ctrl_c_leaves_a_playable_video(tmp_path, device):
     import os
     import signal
@@ -103,7 +107,7 @@ def test_ctrl_c_leaves_a_playable_video(tmp_path, device):
         first = proc.stderr.readline()  # the progress line after the first frame
         assert first.startswith("render 1/"), first
         proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=120)
+        _, err = proc.communicate(timeout=300)
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -22,13 +22,14 @@ def free_display() -> str:
     pytest.fail("no free X display number")
 
 
+@pytest.mark.slow
 def test_no_x_server_at_display_is_one_line_exit_2(tmp_path):
     display = free_display()
     env = {**os.environ, "DISPLAY": display}
     env.pop("WAYLAND_DISPLAY", None)
     env.pop("RENDERCANVAS_FORCE_OFFSCREEN", None)  # the real backend, which would abort
     r = subprocess.run([sys.executable, "-m", "pywgsmoke", "run"], capture_output=True,
-                       text=True, timeout=120, env=env)
+                       text=True, timeout=300, env=env)
     assert r.returncode == 2, (r.returncode, r.stderr)
     assert r.stderr.strip().splitlines() == [
         f"pywgsmoke: error: DISPLAY={display}: no X server answers there; start one, fix "
@@ -80,6 +81,7 @@ def test_the_opengl_adapter_is_refused_by_name():
     cli.check_renderer_adapter(FakeDevice("Vulkan"))
 
 
+@pytest.mark.slow
 def test_render_on_the_opengl_adapter_is_one_line(tmp_path, device):
     from pywgsmoke import gpu
 

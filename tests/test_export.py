@@ -11,7 +11,7 @@ import numpy as np
 import plyfile
 import pytest
 from mounts import read_only
-from test_cli import run_cli
+from test_cli import run_cli_here
 
 from pywgsmoke import SimParams, Simulation, cli
 from pywgsmoke.errors import OutputError, ParameterError
@@ -155,7 +155,7 @@ def test_export_frames_and_their_time_file(tmp_path, device):
 
 def test_cli_export(tmp_path, device):
     out = tmp_path / "frames"
-    r = run_cli("export", "--format", "vtu", "--frames", "3", "--output", str(out), "--quiet")
+    r = run_cli_here("export", "--format", "vtu", "--frames", "3", "--output", str(out), "--quiet")
     assert r.returncode == 0, r.stderr
     files = sorted(p.name for p in out.iterdir())
     assert files == ["frame_00000.vtu", "frame_00001.vtu", "frame_00002.vtu", PVD_NAME]
@@ -274,7 +274,7 @@ def test_read_only_folder(tmp_path, capsys):
 )
 def test_cli_export_bad_input(tmp_path, args, match):
     out = tmp_path / "o"
-    r = run_cli("export", "--output", str(out), *args)
+    r = run_cli_here("export", "--output", str(out), *args)
     assert r.returncode == 2
     assert match in r.stderr.strip().splitlines()[-1]
     assert "Traceback" not in r.stderr
@@ -282,7 +282,7 @@ def test_cli_export_bad_input(tmp_path, args, match):
 
 
 def test_cli_export_missing_parent_folder(tmp_path):
-    r = run_cli("export", "--frames", "1", "--output", str(tmp_path / "no" / "such"))
+    r = run_cli_here("export", "--frames", "1", "--output", str(tmp_path / "no" / "such"))
     assert r.returncode == 2
     assert "does not exist" in r.stderr and "Traceback" not in r.stderr
 

@@ -121,6 +121,7 @@ def test_scene_file_types_name_the_key(text, match):
         scenefile.parse(tomllib.loads(text), "s.toml")
 
 
+@pytest.mark.slow
 def test_a_string_boolean_stops_check_and_render_before_the_gpu(tmp_path):
     scene = tmp_path / "s.toml"
     scene.write_text('[simulation]\nopen_top = "false"\n')
@@ -153,6 +154,7 @@ def test_a_sphere_covering_the_whole_domain_is_refused():
     SimParams(spheres=(((0.0, 0.75, 0.0), 1.0),), **box)
 
 
+@pytest.mark.slow
 def test_scene_check_speaks_in_singulars(tmp_path):
     scene = tmp_path / "one.toml"
     scene.write_text("[simulation]\nmax_particles = 1\n[render]\nslices = 1\n"
@@ -204,6 +206,7 @@ def test_info_memory_range(capsys, n, match):
     assert match in line and "max_particles" not in line
 
 
+@pytest.mark.slow
 def test_info_memory_beyond_the_adapter(device):
     from pywgsmoke.sim.layout import PARTICLE_DTYPE
 
@@ -288,7 +291,7 @@ def test_a_bug_keeps_its_traceback_and_exits_1():
             "scenefile.dump = dump\n"
             "sys.exit(cli.main(['scene', '--dump']))\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=120)
+                       timeout=300)
     assert r.returncode == 1
     assert "Traceback" in r.stderr and "ValueError: a bug, not bad input" in r.stderr
     assert "pywgsmoke: error" not in r.stderr

@@ -44,8 +44,20 @@ def growth_over(count: int, warm_up: int, work, device) -> float:
     return rss_mib() - before
 
 
+def test_a_short_run_of_frames_does_not_grow_the_process(device):
+    # The fast lane's check: 8 slices, frames of a still scene. A shader compiled again for
+    # each pass (0.35 MB an eye slice on lavapipe once) would grow it by 56 MiB here.
+    config = small_default()
+    sim = Simulation(config.sim, device=device)
+    sim.advance(0.2)
+    renderer = Renderer(device, SIZE, config.scene, config.render.with_(slices=8))
+    grown = growth_over(30, 10, lambda _i: renderer.render(sim, config.camera), device)
+    assert grown <= GROWTH_MIB, f"{grown:.1f} MiB over 20 frames"
+
+
 @pytest.mark.parametrize("fast_encode, to_texture", [(True, False), (False, True)],
                          ids=["fast-array", "public-texture"])
+@pytest.mark.slow
 def test_frames_do_not_grow_the_process(device, fast_encode, to_texture):
     config = small_default()
     sim = Simulation(config.sim, device=device)
@@ -71,6 +83,7 @@ def test_frames_do_not_grow_the_process(device, fast_encode, to_texture):
         assert np.asarray(images[0])[..., :3].std() > 2  # frames of the scene, not blank
 
 
+@pytest.mark.slow
 def test_window_frames_do_not_grow_the_process(device):
     from rendercanvas.offscreen import RenderCanvas
 
@@ -92,6 +105,7 @@ def test_window_frames_do_not_grow_the_process(device):
     assert app.frames == FRAMES
 
 
+@pytest.mark.slow
 def test_steps_do_not_grow_the_process(device):
     sim = Simulation(small_default().sim, device=device)
     grown = growth_over(2000, 200, lambda _i: sim.step(), device)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import nbformat
 import numpy as np
+import pytest
 from nbclient import NotebookClient
 from PIL import Image
 
@@ -34,6 +35,7 @@ def decode(data: str) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(base64.b64decode(data))))
 
 
+@pytest.mark.slow
 def test_notebook_runs_headless_with_snapshots_of_the_default_size(device, tmp_path,
                                                                     monkeypatch):
     # Run as it is: the snapshot's frame is drawn and read back within its cell, so nothing
@@ -61,3 +63,24 @@ def test_notebook_runs_headless_with_snapshots_of_the_default_size(device, tmp_p
     frame = decode(src.replace("\n", ""))
     assert frame.shape[:2] == (360, 640)  # the size asked for: not 1 x 1 px
     assert frame.std() > 5
+
+
+def test_before_a_browser_the_app_draws_at_the_size_asked_for(device):
+    from rendercanvas.offscreen import RenderCanvas
+
+    from pywgsmoke import scenefile
+    from pywgsmoke.app import SmokeApp, notebook
+
+    app = notebook(size=(64, 36), device=device, gui=False)
+    try:
+        assert app.canvas.get_physical_size() == (1, 1)  # the widget: no browser has shown it
+        assert app.renderer.size == (64, 36)
+        image = app.renderer.render(app.sim, app.camera)
+        assert image.shape[:2] == (36, 64)
+    finally:
+        app.canvas.close()
+    canvas = RenderCanvas(size=(32, 18))
+    window = SmokeApp(canvas, scenefile.default(), device=device, gui=False)
+    with pytest.raises(TypeError, match="notebook widget"):
+        window.snapshot()
+    canvas.close()

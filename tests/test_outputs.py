@@ -16,7 +16,7 @@ import textwrap
 import numpy as np
 import pytest
 from mounts import fill, read_only, small_tmpfs
-from test_cli import run_cli
+from test_cli import run_cli_here
 
 from pywgsmoke import outputs
 from pywgsmoke.errors import OutputError, ParameterError
@@ -215,7 +215,7 @@ def test_read_only_folder(tmp_path, kind):
     with read_only(folder):
         with pytest.raises(ParameterError, match="cannot write in"):
             FrameSink(str(folder / KINDS[kind]), 30.0)
-        line = one_line(run_cli("render", "--frames", "1", "--output",
+        line = one_line(run_cli_here("render", "--frames", "1", "--output",
                                 str(folder / KINDS[kind]), *SMALL))
         cause = "read-only file system" if os.geteuid() == 0 else "permission denied"
         assert line == (f"pywgsmoke: error: --output={folder / KINDS[kind]}: cannot write in "
@@ -227,7 +227,7 @@ def test_output_that_is_a_folder(tmp_path, kind):
     name = KINDS[kind]
     target = tmp_path / (name % 0 if kind == "pattern" else name)
     target.mkdir()
-    line = one_line(run_cli("render", "--frames", "3", "--output", str(tmp_path / name),
+    line = one_line(run_cli_here("render", "--frames", "3", "--output", str(tmp_path / name),
                             *SMALL))
     assert line.endswith(f"{target} is a folder")
     assert left_over(tmp_path) == [target.name] and not any(target.iterdir())
@@ -263,11 +263,12 @@ def start_render(output, frames, *extra):
 
 
 @pytest.mark.parametrize("kind", ["mp4", "pattern", "gif"])
+@pytest.mark.slow
 def test_disk_fills_during_the_render(tmp_path, device, kind):
     with small_tmpfs(tmp_path, "1m") as folder:
         proc = start_render(folder / KINDS[kind], 12)
         fill(folder)
-        out, err = proc.communicate(timeout=120)
+        out, err = proc.communicate(timeout=300)
         assert proc.returncode == 1, (out, err)
         *progress, last = err.strip().splitlines()
         assert all(line.startswith("render ") for line in progress), err
@@ -278,17 +279,22 @@ def test_disk_fills_during_the_render(tmp_path, device, kind):
 
 
 @pytest.mark.parametrize("signals,code", [(("SIGINT", "SIGINT"), 130), (("SIGTERM",), 143)])
+@pytest.mark.slow
 def test_signals_keep_a_playable_video(tmp_path, device, signals, code):
-    import time
-
     out = tmp_path / "long.mp4"
     proc = start_render(out, 100000)
+    seen = []
     try:
-        time.sleep(0.2)
-        for name in signals:
+        for i, name in enumerate(signals):
             proc.send_signal(getattr(signal, name))
-            time.sleep(0.05)
-        _, err = proc.communicate(timeout=120)
+            if i + 1 < len(signals):
+                # The next signal once this one is taken: its message is on stderr.
+                while "stopping after the frame in progress" not in (line := proc.stderr
+                                                                     .readline()):
+                    assert line, "the render ended before it took the signal"
+                    seen.append(line)
+        _, err = proc.communicate(timeout=300)
+        err = "".join(seen) + err
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -302,12 +308,13 @@ def test_signals_keep_a_playable_video(tmp_path, device, signals, code):
     assert left_over(tmp_path) == ["long.mp4"]
 
 
+@pytest.mark.slow
 def test_interrupted_pattern_names_its_files_in_one_line(tmp_path, device):
     proc = start_render(tmp_path / "f_%03d.png", 40)
     while not proc.stderr.readline().startswith("render 8/40"):  # eight frames at least
         assert proc.poll() is None
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=300)
     assert proc.returncode == 130
     last = err.strip().splitlines()[-1]
     names = left_over(tmp_path)

@@ -4,12 +4,15 @@ import re
 import textwrap
 from pathlib import Path
 
+import pytest
+
 import pywgsmoke
 
 ROOT = Path(__file__).parent.parent
 REPO = "pywgsmoke/pywgsmoke"
 
 
+@pytest.mark.slow
 def test_module_docstring_names_the_parts_and_its_example_runs(device):
     doc = pywgsmoke.__doc__
     for name in ("Simulation", "Renderer", "scenefile", "SimParams", "notebook"):

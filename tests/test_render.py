@@ -100,6 +100,7 @@ def test_sphere_casts_a_shadow_on_the_floor(device):
     assert luminance(img, lx, ly) == pytest.approx(luminance(without, lx, ly), abs=2.0)
 
 
+@pytest.mark.slow
 def test_set_scene_with_other_spheres_draws_them(device):
     # The sphere count is a pipeline constant of the ray-cast passes: changing it through
     # set_scene must give what a new Renderer for that scene draws, shadows included.
@@ -119,6 +120,7 @@ def test_set_scene_with_other_spheres_draws_them(device):
     np.testing.assert_array_equal(renderer.render(empty(device), camera), before)
 
 
+@pytest.mark.slow
 def test_set_params_in_place_draws_what_a_new_renderer_draws(device):
     source = ParticleSet.column(device, 2000, (0.0, 0.1, 0.0), 0.12, 1.0, seed=3)
     camera = OrbitCamera()
@@ -196,6 +198,7 @@ def _sunlit_camera(scene=None):
     return OrbitCamera(yaw=yaw, pitch=15.0)
 
 
+@pytest.mark.slow
 def test_radial_sun_shafts_brighten_toward_the_sun(device):
     # The seed's box: the camera sees the sun past it, over the open case.
     from pywgsmoke.sim.params import SimParams
@@ -236,6 +239,7 @@ def test_radial_sun_shafts_brighten_toward_the_sun(device):
     [(_sunlit_camera(), True), (_sun_camera(), False)],
     ids=["sun_behind_viewer", "sun_in_front"],
 )
+@pytest.mark.slow
 def test_light_in_front_of_or_behind_the_camera(device, camera, front_to_back):
     renderer = Renderer(device, SIZE, None, RenderParams(slices=16))
     plume = ParticleSet.column(device, 2000, (0.0, 0.1, 0.0), 0.12, 1.0, seed=5)
@@ -268,6 +272,7 @@ def _cloud_eye_buffers(device, params):
     return out
 
 
+@pytest.mark.slow
 def test_front_to_back_and_back_to_front_cover_alike(device):
     # Coverage (alpha) does not depend on the order; under blending (front to back) and over
     # blending (back to front) must agree on it.
@@ -276,6 +281,7 @@ def test_front_to_back_and_back_to_front_cover_alike(device):
     assert np.abs(behind[..., 3] - ahead[..., 3]).max() < 0.02
 
 
+@pytest.mark.slow
 def test_the_smoke_is_lit_on_the_side_facing_the_sun(device):
     # Sun behind the viewer: we see the cloud's sunlit side, bright. Sun ahead: its shadowed
     # side, dark. A wrong slice order or blend mode shows the far side instead and swaps these.
@@ -357,6 +363,7 @@ def test_render_into_a_target_texture_follows_its_size(device):
     assert_sane(renderer.render(empty(device), camera))
 
 
+@pytest.mark.slow
 def test_renders_on_a_webgpu_default_limits_device(default_limits_device):
     dev = default_limits_device
     renderer = Renderer(dev, SIZE, None, RenderParams(slices=8))
@@ -415,6 +422,7 @@ def test_light_view_basis_at_the_zenith(device):
     assert all(math.isfinite(v) for v in glm.vec3(renderer.frame.record["light_right"][:3]))
 
 
+@pytest.mark.slow
 def test_renders_a_running_simulation(device):
     # The contract with pywgsmoke.sim: device, particle_buffer, capacity, params.lifetime and
     # params.smoothing_radius; the box and spheres come from the SimParams.
@@ -430,6 +438,7 @@ def test_renders_a_running_simulation(device):
     assert read_texture(device, renderer.graph.eye_buffer[0])[..., 3].max() > 0.3
 
 
+@pytest.mark.slow
 def test_fast_encode_draws_what_the_public_api_draws(device):
     from pywgsmoke.render import fastpass
 
@@ -466,6 +475,7 @@ def test_an_unknown_wgpu_series_records_through_the_public_api(device, monkeypat
     assert_sane(renderer.render(plume, _sunlit_camera()))
 
 
+@pytest.mark.slow
 def test_diagnostic_views(device):
     from pywgsmoke.render.composite import VIEWS
 
@@ -487,6 +497,7 @@ def test_diagnostic_views(device):
         renderer.render(plume, _sun_camera())
 
 
+@pytest.mark.slow
 def test_no_gpu_objects_are_made_per_frame(device, monkeypatch):
     # Pipelines, bind groups, buffers, textures and samplers are made once (or on a resize or
     # a new particle buffer), never per frame: count the device's factory calls.

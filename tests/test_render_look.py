@@ -123,6 +123,7 @@ def test_sprites_grow_with_age_and_keep_their_smoke(device):
     assert optical_depth(a_old) == pytest.approx(optical_depth(a_young), rel=0.1)
 
 
+@pytest.mark.slow
 def test_opacity_follows_the_smoke_amount_and_the_fades(device):
     def depth(params=PLAIN, **kw):
         _, r = draw(device, one_particle(device, **kw), FACE_ON, params=params)
@@ -146,6 +147,7 @@ def lone_factor(density, self_density, lone_fade):
     return x * x * (3.0 - 2.0 * x)
 
 
+@pytest.mark.slow
 def test_a_particle_alone_fades_and_one_among_neighbours_does_not(device):
     from pywgsmoke.render.particles import ParticleSetParams
 
@@ -170,6 +172,7 @@ def test_a_particle_alone_fades_and_one_among_neighbours_does_not(device):
     assert depth(0.0) == pytest.approx(full, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_the_lone_fade_takes_particles_with_few_neighbours_and_keeps_the_plume(device):
     # The default scene after 2 s: the particles the fade takes below half opacity are those
     # with fewer neighbours within h, and most of the smoke is still drawn.
@@ -193,6 +196,7 @@ def test_the_lone_fade_takes_particles_with_few_neighbours_and_keeps_the_plume(d
     assert factor.mean() > 0.75
 
 
+@pytest.mark.slow
 def test_sprites_fade_out_below_an_open_top(device):
     top = OPEN_AIR.box_max[1]
     params = PLAIN.with_(top_fade=0.5)
@@ -249,6 +253,7 @@ def _largest_step_near(steps, pixels, reach: int = 3) -> float:
                for x, y in pixels if 0 <= x < w and 0 <= y < h)
 
 
+@pytest.mark.slow
 def test_soft_particles_show_no_step_where_a_dense_cloud_meets_the_floor(device):
     # Seen from above, the cloud's lower edge is where it meets the floor. That edge must be
     # no sharper than its free edge at the top, where nothing cuts it; a hard depth test cuts
@@ -326,6 +331,7 @@ def _edge_and_core(device, light, params):
     return lum[edges].mean(), core
 
 
+@pytest.mark.slow
 def test_a_backlit_column_glows_at_its_edge_and_a_front_lit_one_at_its_core(device):
     params = RenderParams(slices=32, noise_erosion=0.0, shutter=0.0, sprite_growth=0.0,
                           shafts="off", sprite_size=1.7, sprite_alpha=0.3)
@@ -446,6 +452,7 @@ def test_one_extinction_drives_the_eyes_and_the_lights_opacity(device):
 # 5. Depth-aware upsampling
 
 
+@pytest.mark.slow
 def test_depth_aware_upsampling_keeps_a_sphere_edge_still_and_sharp(device):
     # A sphere before a smoke cloud, the camera creeping sideways a fraction of an eye-buffer
     # texel a frame: the half-size smoke upsampled must match the full-size smoke around the
@@ -481,6 +488,7 @@ def test_depth_aware_upsampling_keeps_a_sphere_edge_still_and_sharp(device):
 # 6. Exposure, slices, light blur
 
 
+@pytest.mark.slow
 def test_the_light_blur_softens_the_smokes_shadow(device):
     sun = (0.4, 1.0, 0.2)
     scene = OPEN_AIR.with_(light_direction=sun)
@@ -540,6 +548,7 @@ def _smoke_mask(img, eye_buffer, threshold=0.3):
     return eye_buffer[..., 3][ys][:, xs] > threshold
 
 
+@pytest.mark.slow
 def test_the_default_frame_keeps_gradation_in_lit_smoke(default_frames):
     _, _, frames = default_frames
     img, eye_buffer, _, _ = frames[0]
@@ -551,6 +560,7 @@ def test_the_default_frame_keeps_gradation_in_lit_smoke(default_frames):
     assert np.percentile(lum, 95) - np.percentile(lum, 5) > 40
 
 
+@pytest.mark.slow
 def test_the_default_shot_is_back_lit_against_a_dark_backdrop(default_frames):
     config, renderer, frames = default_frames
     scene, camera = config.scene.validated(), config.camera
@@ -589,6 +599,7 @@ def test_the_floor_is_plain_unless_tiles_are_asked_for(device):
     assert luma(plain)[patch].std() < 2.0 < luma(tiled)[patch].std()
 
 
+@pytest.mark.slow
 def test_inscattering_shows_the_shadows_in_the_air(default_frames, device):
     # The default shot: beside the plume (where no smoke covers the pixel), the air in its
     # shadow scatters clearly less light than with no smoke at all.
@@ -658,6 +669,7 @@ def _popping(device, params) -> float:
     return float(np.abs(np.diff(depth, 2)).max() / depth.mean())
 
 
+@pytest.mark.slow
 def test_no_particle_pops_in_or_out_between_frames(device):
     params = RenderParams(slices=16, shafts="off")
     smooth = _popping(device, params)
@@ -685,6 +697,7 @@ def test_moving_sprites_stretch_along_their_motion(device):
     assert d1 == pytest.approx(d0, rel=0.05)  # the same smoke, spread along its path
 
 
+@pytest.mark.slow
 def test_consecutive_default_frames_change_only_as_the_smoke_moves(default_frames):
     _, _, frames = default_frames
     imgs = [luma(f[0]) for f in frames]
@@ -720,6 +733,7 @@ def switch_scene(device):
 
 
 @pytest.mark.parametrize("name", sorted(SWITCHES))
+@pytest.mark.slow
 def test_every_technique_switch_changes_the_frame(device, switch_scene, name):
     scene, src, camera = switch_scene
     params = RenderParams(slices=16)
@@ -728,6 +742,7 @@ def test_every_technique_switch_changes_the_frame(device, switch_scene, name):
     assert np.abs(on.astype(int) - off.astype(int)).max() >= 3, name
 
 
+@pytest.mark.slow
 def test_one_sort_a_frame(device, monkeypatch, switch_scene):
     from pywgsmoke.sort import BitonicSorter
 

@@ -43,6 +43,7 @@ def test_materials_off_draws_every_particle_as_smoke(device):
     np.testing.assert_array_equal(a, b)
 
 
+@pytest.mark.slow
 def test_hot_fire_glows_and_cools_into_soot(device):
     hot, img = centre_luma(device, cloud(device, FIRE, temperature=150.0))
     warm, _ = centre_luma(device, cloud(device, FIRE, temperature=60.0))

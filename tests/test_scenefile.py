@@ -4,7 +4,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from test_cli import run_cli
+from test_cli import run_cli_here
 
 from pywgsmoke import scenefile
 from pywgsmoke.scenefile import SceneError
@@ -96,14 +96,14 @@ def test_examples_exist():
 
 
 def test_cli_scene_dump_and_check(tmp_path):
-    r = run_cli("scene", "--dump")
+    r = run_cli_here("scene", "--dump")
     assert r.returncode == 0 and r.stdout.startswith("# pywgsmoke scene")
     path = tmp_path / "s.toml"
     path.write_text(r.stdout)
-    r = run_cli("scene", "--check", str(path))
+    r = run_cli_here("scene", "--check", str(path))
     assert r.returncode == 0, r.stderr
     path.write_text("[render]\nslices = 0\n")
-    r = run_cli("scene", "--check", str(path))
+    r = run_cli_here("scene", "--check", str(path))
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "render.slices" in lines[0]

@@ -8,6 +8,8 @@ import sys
 import tarfile
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).parent.parent
 
 BUILD = "import sys; from setuptools import build_meta; print(build_meta.build_sdist(sys.argv[1]))"
@@ -40,6 +42,7 @@ def clean_copy(dest: Path) -> Path:
     return dest
 
 
+@pytest.mark.slow
 def test_sdist_is_the_checkout_and_its_tests_pass(device, tmp_path):
     tree = clean_copy(tmp_path / "tree")
     r = subprocess.run([sys.executable, "-c", BUILD, str(tmp_path / "dist")], cwd=tree,
@@ -96,3 +99,18 @@ def test_sdist_is_the_checkout_and_its_tests_pass(device, tmp_path):
                        timeout=300)
     assert r.returncode == 0, r.stdout[-3000:]
     assert " passed" in r.stdout and "failed" not in r.stdout and "skipped" not in r.stdout
+
+
+def test_the_packages_list_names_every_folder_of_code_and_shaders():
+    # A folder missing from [tool.setuptools] packages is left out of the wheel, though a
+    # checkout (and the sdist) still has it.
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+                 ["packages"])
+    code = {".".join(p.parent.relative_to(ROOT).parts)
+            for p in (ROOT / "pywgsmoke").rglob("__init__.py")}
+    shaders = {".".join(("pywgsmoke", *d.relative_to(ROOT).parts))
+               for d in {p.parent for p in (ROOT / "wgsl").rglob("*.wgsl")}}
+    assert "pywgsmoke.sim" in code and "pywgsmoke.wgsl.sim.sph.lanes" in shaders
+    assert code | shaders == listed

@@ -63,6 +63,6 @@ def test_the_check_catches_a_missing_name(tmp_path):
                          ids=lambda p: p.name)
 def test_every_tool_answers_help(script):
     out = subprocess.run([sys.executable, str(script), "--help"], capture_output=True,
-                         text=True, timeout=120, cwd=TOOLS.parent)
+                         text=True, timeout=300, cwd=TOOLS.parent)
     assert out.returncode == 0, out.stderr
     assert "usage:" in out.stdout

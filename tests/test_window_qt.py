@@ -93,7 +93,7 @@ def test_qt_window_draws_and_takes_keys(device, xserver, tmp_path):
     env["DISPLAY"] = xserver
     out = tmp_path / "result.json"
     r = subprocess.run([sys.executable, "-c", CHILD, str(out)], env=env, capture_output=True,
-                       text=True, timeout=240)
+                       text=True, timeout=300)
     if "Could not load the Qt platform plugin" in r.stderr:
         pytest.fail("Qt is installed but its xcb platform plugin does not load; on Debian/"
                     "Ubuntu: apt-get install libxcb-icccm4 libxcb-keysyms1\n" + r.stderr[-2000:])

@@ -85,6 +85,7 @@ def test_turbulence_slides_along_the_floor_and_spheres():
     assert (np.abs((v * normals).sum(axis=1)) < 1e-3 * speed.mean()).all()
 
 
+@pytest.mark.slow
 def test_gpu_turbulence_matches_its_twin(device):
     # Isolated particles at rest (farther apart than h: no SPH forces), no buoyancy: after one
     # step their velocity is dt drag times the air's.
@@ -105,6 +106,7 @@ def test_gpu_turbulence_matches_its_twin(device):
     np.testing.assert_allclose(got["velocity"], v, rtol=0, atol=1e-4 * np.abs(v).max())
 
 
+@pytest.mark.slow
 def test_gusts_are_smooth_bounded_and_seeded():
     p = SimParams(wind_velocity=(0.5, 0.0, 0.0), gust=0.4, gust_period=2.0, seed=3)
     t = np.linspace(0.0, 40.0, 4001)

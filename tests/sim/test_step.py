@@ -8,6 +8,7 @@ from test_emit import emitter_params
 from pywgsmoke import SimParams, Simulation, gpu
 
 
+@pytest.mark.slow
 def test_full_steps_are_repeatable(device):
     # Particles die and their slots are reused all the time here. Released slots return to
     # DeadList in slot order and each grid cell is ordered by slot, so the order the GPU ran
@@ -49,6 +50,7 @@ def test_timed_steps_give_the_untimed_particles(device):
 
 
 @pytest.mark.parametrize("open_top", [False, True], ids=["closed", "open"])
+@pytest.mark.slow
 def test_invariants_over_1000_steps(device, open_top):
     p = emitter_params(
         max_particles=1500, emit_rate=900.0, lifetime=1.2, lifetime_jitter=0.4,
@@ -75,6 +77,7 @@ def test_invariants_over_1000_steps(device, open_top):
     assert int(sim.read_counters()["killed"]) > 1000  # the pool really cycled
 
 
+@pytest.mark.slow
 def test_passes_over_the_pool_cover_the_slots_in_use(device):
     # A pool much bigger than the smoke: the grid build and the return to DeadList run over
     # [0, Counters.high_water) only. Every living particle must still be in the grid, every
@@ -107,6 +110,7 @@ def test_passes_over_the_pool_cover_the_slots_in_use(device):
     assert int(sim.read_counters()["grid"]) == 10
 
 
+@pytest.mark.slow
 def test_neighbour_list_and_grid_search_agree_over_the_default_scene(device):
     # 400 steps of the default scene (emission, deaths, lone particles and crowded cells
     # under the lid): the force pass over the density pass's list and the force pass's own
@@ -126,6 +130,7 @@ def test_neighbour_list_and_grid_search_agree_over_the_default_scene(device):
         np.testing.assert_array_equal(x, y)
 
 
+@pytest.mark.slow
 def test_default_scene_stable_at_dt_0_01(device):
     sim = Simulation(SimParams(max_particles=4000), device=device)
     start_y = sim.params.emitter_position[1]
