@@ -14,9 +14,9 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 
-# The versions the project is tested with (pyproject.toml pins wgpu to 0.32); the device
-# image has numpy, imageio and pillow already.
-WHEELS=(wgpu==0.32.0 cffi==2.1.1 pycparser==3.12 rendercanvas==2.7.2 pyglm==2.8.3)
+# The newest releases, as CI resolves them (pyproject.toml takes wgpu 0.32 and newer); the
+# device image has numpy, imageio and pillow already.
+WHEELS=(wgpu==0.33.0 cffi==2.1.1 pycparser==3.12 rendercanvas==3.1.2 pyglm==2.8.3)
 PY_VERSION=${PY_VERSION:-3.12}
 # `run`: the interpreter there; DEVICE_KIT_ALLOW_CPU=1 lets a dry run of the kit go on with a
 # CPU adapter (only to try the kit on a machine without a GPU; the figures mean nothing).
