@@ -17,15 +17,15 @@ from pywgsmoke import gpu, scenefile
 from pywgsmoke.render import Renderer
 from pywgsmoke.sim import Simulation
 
-#: Allowed growth of the resident set after the warm-up, MiB.
-GROWTH_MIB = 30
+#: Allowed growth of the resident set after the warm-up, MB (10^6 bytes).
+GROWTH_MB = 30
 WARM_UP = 20
 FRAMES = 60
 SIZE = (64, 36)
 
 
-def rss_mib() -> float:
-    return psutil.Process().memory_info().rss / 2**20
+def rss_mb() -> float:
+    return psutil.Process().memory_info().rss / 1e6
 
 
 def small_default():
@@ -33,26 +33,26 @@ def small_default():
 
 
 def growth_over(count: int, warm_up: int, work, device) -> float:
-    """MiB the process grew from after ``warm_up`` calls of ``work(i)`` to after ``count``."""
+    """MB the process grew from after ``warm_up`` calls of ``work(i)`` to after ``count``."""
     before = None
     for i in range(count):
         work(i)
         if i == warm_up - 1:
             gpu.sync(device)
-            before = rss_mib()
+            before = rss_mb()
     gpu.sync(device)
-    return rss_mib() - before
+    return rss_mb() - before
 
 
 def test_a_short_run_of_frames_does_not_grow_the_process(device):
     # The fast lane's check: 8 slices, frames of a still scene. A shader compiled again for
-    # each pass (0.35 MB an eye slice on lavapipe once) would grow it by 56 MiB here.
+    # each pass (0.35 MB an eye slice on lavapipe once) would grow it by 56 MB here.
     config = small_default()
     sim = Simulation(config.sim, device=device)
     sim.advance(0.2)
     renderer = Renderer(device, SIZE, config.scene, config.render.with_(slices=8))
     grown = growth_over(30, 10, lambda _i: renderer.render(sim, config.camera), device)
-    assert grown <= GROWTH_MIB, f"{grown:.1f} MiB over 20 frames"
+    assert grown <= GROWTH_MB, f"{grown:.1f} MB over 20 frames"
 
 
 @pytest.mark.parametrize("fast_encode, to_texture", [(True, False), (False, True)],
@@ -77,7 +77,7 @@ def test_frames_do_not_grow_the_process(device, fast_encode, to_texture):
             images.append(image)
 
     grown = growth_over(FRAMES, WARM_UP, frame, device)
-    assert grown <= GROWTH_MIB, f"{grown:.1f} MiB over {FRAMES - WARM_UP} frames"
+    assert grown <= GROWTH_MB, f"{grown:.1f} MB over {FRAMES - WARM_UP} frames"
     assert sim.alive_count > 0
     if images:
         assert np.asarray(images[0])[..., :3].std() > 2  # frames of the scene, not blank
@@ -101,7 +101,7 @@ def test_window_frames_do_not_grow_the_process(device):
         grown = growth_over(FRAMES, WARM_UP, frame, device)
     finally:
         canvas.close()
-    assert grown <= GROWTH_MIB, f"{grown:.1f} MiB over {FRAMES - WARM_UP} window frames"
+    assert grown <= GROWTH_MB, f"{grown:.1f} MB over {FRAMES - WARM_UP} window frames"
     assert app.frames == FRAMES
 
 
@@ -109,5 +109,5 @@ def test_window_frames_do_not_grow_the_process(device):
 def test_steps_do_not_grow_the_process(device):
     sim = Simulation(small_default().sim, device=device)
     grown = growth_over(2000, 200, lambda _i: sim.step(), device)
-    assert grown <= GROWTH_MIB, f"{grown:.1f} MiB over 1800 steps"
+    assert grown <= GROWTH_MB, f"{grown:.1f} MB over 1800 steps"
     assert sim.alive_count > 0
