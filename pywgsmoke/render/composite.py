@@ -44,7 +44,7 @@ class CompositePass(FullscreenPass):
         g = self.graph
         self.composite_group = self.bind(self.composite_pipeline, {
             0: g.uniforms, 1: g.scene_color[1], 2: g.eye_buffer[1], 3: g.shafts[1],
-            4: g.linear_sampler, 8: g.scene_depth[1], 9: g.inscatter[1],
+            4: g.linear_sampler, 8: g.scene_depth[1], 9: g.inscatter[1], 15: g.uniforms,
         })
         self.composite_desc = {"label": "composite", "color_attachments": [{
             "view": g.hdr[1], "load_op": "clear", "store_op": "store",

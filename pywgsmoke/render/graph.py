@@ -68,10 +68,11 @@ class RenderGraph:
             if getattr(params, name) > limit:
                 raise ValueError(f"RenderParams.{name}={getattr(params, name)} above the device's "
                                  f"max-texture-dimension-2d {limit}")
-        # Read-only storage in the shaders, not a uniform buffer (wgsl/render/frame.wgsl).
+        # Bound twice: a uniform for its values, read-only storage for what the shaders branch
+        # on (wgsl/render/frame.wgsl).
         self.uniforms = device.create_buffer(
             label="frame block", size=FRAME_DTYPE.itemsize,
-            usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST,
+            usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST,
         )
         self.linear_sampler = device.create_sampler(
             label="linear clamp", mag_filter="linear", min_filter="linear",

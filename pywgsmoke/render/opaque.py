@@ -39,6 +39,7 @@ class OpaqueScenePass(FullscreenPass):
             3: g.light_buffer[1],
             4: g.linear_sampler,
             5: g.volume[1],
+            15: g.uniforms,
         })
         self.depth_desc = {
             "label": "scene depth",

@@ -104,6 +104,7 @@ class SlicePass:
             0: g.uniforms, 1: particle_buffer, 2: order_buffer, 3: g.light_buffer[1],
             4: g.linear_sampler, 5: g.shadow_map[1], 6: g.shadow_sampler, 7: g.scene_depth[1],
             8: g.noise[1], 9: g.noise_sampler, 10: g.volume[1],
+            15: g.uniforms,  # the frame block's storage view, which the shaders branch on
         }
         self.eye_groups = {
             True: gpu.bind_group(d, self.eye_front_to_back, resources),
@@ -111,7 +112,7 @@ class SlicePass:
         }
         self.light_group = gpu.bind_group(d, self.light_pipeline, {
             0: g.uniforms, 1: particle_buffer, 2: order_buffer, 8: g.noise[1],
-            9: g.noise_sampler,
+            9: g.noise_sampler, 15: g.uniforms,
         })
 
         def eye(load: str) -> dict:

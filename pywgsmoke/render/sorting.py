@@ -55,6 +55,7 @@ class HalfVectorSort:
             2: self.keys,
             3: self.values,
             4: self.counter,
+            15: self.graph.uniforms,
         })
         self._keys_buffer = particle_buffer
 

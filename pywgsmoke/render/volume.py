@@ -30,7 +30,7 @@ class SmokeVolumePass:
     def _rebind(self, particle_buffer) -> None:
         g = self.graph
         self.splat_group = gpu.bind_group(self.device, self.splat_pipeline, {
-            0: g.uniforms, 1: particle_buffer, 2: g.volume_cells,
+            0: g.uniforms, 1: particle_buffer, 2: g.volume_cells, 15: g.uniforms,
         })
         self.sat_x_group = gpu.bind_group(self.device, self.sat_x_pipeline, {
             0: g.uniforms, 3: g.volume_cells, 5: g.volume_table,

@@ -8,7 +8,9 @@
 #include "render/frame.wgsl"
 #include "render/trace.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: Frame;
+// What this shader branches on: the frame block's storage view (render/frame.wgsl).
+@group(0) @binding(15) var<storage, read> switches: Frame;
 @group(0) @binding(1) var scene_color: texture_2d<f32>;  // a = view depth, m
 @group(0) @binding(2) var eye_buffer: texture_2d<f32>;
 @group(0) @binding(3) var shafts: texture_2d<f32>;
@@ -82,7 +84,7 @@ fn fs_composite(v: Fullscreen) -> @location(0) vec4<f32> {
     let uv = vec2<f32>(v.ndc.x * 0.5 + 0.5, 0.5 - v.ndc.y * 0.5);
     var smoke: vec4<f32>;
     var air = vec3<f32>(0.0);
-    if (has_flag(frame, FLAG_DEPTH_UPSAMPLE)) {
+    if (has_flag(switches, FLAG_DEPTH_UPSAMPLE)) {
         let both = upsampled(uv, scene.a);
         smoke = both[0];
         air = both[1].rgb;
@@ -92,10 +94,10 @@ fn fs_composite(v: Fullscreen) -> @location(0) vec4<f32> {
         air = textureSampleLevel(inscatter, linear_sampler, uv, 0.0).rgb;
     }
     var c = scene.rgb * (1.0 - clamp(smoke.a, 0.0, 1.0)) + smoke.rgb;
-    if (has_flag(frame, FLAG_SHAFTS_MARCH)) {
+    if (has_flag(switches, FLAG_SHAFTS_MARCH)) {
         c = c + air;
     }
-    if (has_flag(frame, FLAG_SHAFTS_RADIAL)) {
+    if (has_flag(switches, FLAG_SHAFTS_RADIAL)) {
         let rays = textureSampleLevel(shafts, linear_sampler, uv, 0.0).rgb;
         c = c + rays * (frame.light_color.rgb * frame.light_color.w);
     }

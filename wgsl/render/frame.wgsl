@@ -1,11 +1,13 @@
 // The renderer's per-frame block, shared by every render pass. Numpy twin: FRAME_DTYPE in
 // pywgsmoke/render/frame.py (tests/test_render_units.py checks the layout).
 //
-// Passes bind it as `var<storage, read>`, not `var<uniform>`: lavapipe (Mesa 22) inlines the
-// values of a uniform buffer that a shader branches on and compiles the shader again each time
+// Two views of one buffer: the passes read its values from `var<uniform> frame` (binding 0),
+// and what they branch on from `var<storage, read> switches` (binding 15). Mesa 22's lavapipe
+// inlines uniform-buffer values a shader branches on and compiles the shader again each time
 // the buffer is bound, keeping every copy: the eye slices' pipeline, bound once a slice, grew
-// the process by 0.35 MB and took 3 ms more a slice. A read-only storage block costs a GPU
-// the same cached loads.
+// the process by 0.35 MB and took 3 ms more a slice. Storage it does not inline, but loads per
+// lane where it broadcasts a uniform, so the values stay uniform. A helper's `switches: Frame`
+// parameter is what it branches on.
 //
 // Spaces: world (m, +Y up); eye clip (view_proj); light clip (light_view_proj, orthographic
 // along -light_dir, NDC depth 0 nearest the sun); texture uv (0..1, +Y down).
@@ -91,8 +93,8 @@ const FLAG_SHAFTS_MARCH: u32 = 256u;
 const FLAG_SHAFTS_RADIAL: u32 = 512u;
 const FLAG_MATERIALS: u32 = 1024u;
 
-fn has_flag(frame: Frame, bit: u32) -> bool {
-    return (frame.flags.x & bit) != 0u;
+fn has_flag(switches: Frame, bit: u32) -> bool {
+    return (switches.flags.x & bit) != 0u;
 }
 
 // Eye NDC depth (0 near .. 1 far, perspectiveRH_ZO) -> view depth along camera_forward, m.

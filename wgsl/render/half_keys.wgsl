@@ -8,7 +8,9 @@
 #include "sort_keys.wgsl"
 #include "render/frame.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: Frame;
+// What this shader branches on: the frame block's storage view (render/frame.wgsl).
+@group(0) @binding(15) var<storage, read> switches: Frame;
 @group(0) @binding(1) var<storage, read> particles: array<Particle>;
 @group(0) @binding(2) var<storage, read_write> keys: array<u32>;
 @group(0) @binding(3) var<storage, read_write> values: array<u32>;
@@ -17,7 +19,7 @@
 @compute @workgroup_size(256)
 fn build_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     let slot = gid.x;
-    if (slot >= frame.counts.z) {
+    if (slot >= switches.counts.z) {
         return;
     }
     let p = particles[slot];

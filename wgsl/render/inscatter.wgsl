@@ -11,7 +11,7 @@
 #include "render/trace.wgsl"
 #include "render/lighting.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var scene_depth: texture_depth_2d;
 @group(0) @binding(2) var shadow_map: texture_depth_2d;
 @group(0) @binding(3) var shadow_sampler: sampler_comparison;

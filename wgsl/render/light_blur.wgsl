@@ -7,7 +7,7 @@
 #include "render/frame.wgsl"
 #include "render/trace.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var light_buffer: texture_2d<f32>;
 @group(0) @binding(2) var linear_sampler: sampler;
 

@@ -71,9 +71,9 @@ fn inside_volume(uvw: vec3<f32>) -> bool {
 // Fraction of the sky light that reaches `world` through the smoke (the smoke volume's r),
 // 1 outside the volume or with ambient occlusion off. It eases to 1 over the volume's outer
 // four cells, so the ground does not show the volume's edge as a step.
-fn sky_visibility(frame: Frame, volume: texture_3d<f32>, linear: sampler,
+fn sky_visibility(frame: Frame, switches: Frame, volume: texture_3d<f32>, linear: sampler,
                   world: vec3<f32>) -> f32 {
-    if (!has_flag(frame, FLAG_AMBIENT_OCCLUSION)) {
+    if (!has_flag(switches, FLAG_AMBIENT_OCCLUSION)) {
         return 1.0;
     }
     let uvw = volume_uvw(frame, world);

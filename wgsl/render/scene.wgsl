@@ -6,7 +6,9 @@
 #include "render/trace.wgsl"
 #include "render/lighting.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: Frame;
+// What this shader branches on: the frame block's storage view (render/frame.wgsl).
+@group(0) @binding(15) var<storage, read> switches: Frame;
 @group(0) @binding(1) var shadow_map: texture_depth_2d;
 @group(0) @binding(2) var shadow_sampler: sampler_comparison;
 @group(0) @binding(3) var light_buffer: texture_2d<f32>;
@@ -62,7 +64,7 @@ fn albedo(hit: Hit, p: vec3<f32>) -> vec3<f32> {
     // plain outside.
     let lo = frame.box_min.xz;
     let hi = frame.box_max.xz;
-    if (!has_flag(frame, FLAG_GROUND_TILES)) {
+    if (!has_flag(switches, FLAG_GROUND_TILES)) {
         return frame.ground_color.rgb;
     }
     if (all(p.xz >= lo) && all(p.xz <= hi)) {
@@ -93,7 +95,7 @@ fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
         direct = sunlight * (frame.light_color.w * lambert * vis);
     }
     // The sky light is dimmed by the smoke above and around the point (the smoke volume).
-    let ambient = ambient_light(n.y) * sky_visibility(frame, volume, linear_sampler, p + n * 0.02);
+    let ambient = ambient_light(n.y) * sky_visibility(frame, switches, volume, linear_sampler, p + n * 0.02);
     var c = albedo(hit, p) * (direct + ambient);
     // Aerial perspective: far ground fades into the horizon.
     let fog = 1.0 - exp(-max(hit.t - frame.fades.y, 0.0) * 0.06);

@@ -3,7 +3,7 @@
 #include "render/frame.wgsl"
 #include "render/trace.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: Frame;
 
 @vertex
 fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {

@@ -13,7 +13,7 @@
 #include "render/lighting.wgsl"
 #include "render/sprite.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> particles: array<Particle>;
 @group(0) @binding(2) var<storage, read> order: array<u32>;
 @group(0) @binding(3) var light_buffer: texture_2d<f32>;
@@ -24,6 +24,8 @@
 @group(0) @binding(8) var noise: texture_3d<f32>;
 @group(0) @binding(9) var noise_sampler: sampler;
 @group(0) @binding(10) var volume: texture_3d<f32>;
+// What this shader branches on: the frame block's storage view (render/frame.wgsl).
+@group(0) @binding(15) var<storage, read> switches: Frame;
 
 // Octaves of the multiple-scattering sum (RenderParams.scattering_octaves): a pipeline
 // constant, since a loop bounded by a uniform made lavapipe recompile at every draw
@@ -74,7 +76,7 @@ fn sprite_corner(vi: u32, right: vec3<f32>, up: vec3<f32>, normal: vec3<f32>) ->
     let corner = CORNERS[vi % 6u];
     let growth = sprite_growth(frame, p);
     let radius = frame.sprite.x * growth;
-    var amount = sprite_amount(frame, p, growth);
+    var amount = sprite_amount(frame, switches, p, growth);
     var axis_x = right;
     var axis_y = up;
     var stretch = 1.0;
@@ -114,8 +116,8 @@ fn sprite_density(v: Sprite) -> f32 {
     if (r2 >= 1.0) {
         discard;
     }
-    var density = sprite_falloff(frame, r2);
-    if (frame.sprite_look.z > 0.0) {
+    var density = sprite_falloff(switches, r2);
+    if (switches.sprite_look.z > 0.0) {
         let at = v.noise_origin.xyz + (v.world - v.centre.xyz) * v.noise_origin.w;
         let n = textureSampleLevel(noise, noise_sampler, at, v.noise_lod).r;
         density = sprite_erode(frame, density, n);
@@ -129,7 +131,7 @@ fn sprite_density(v: Sprite) -> f32 {
 // instead of being cut. Otherwise the seed's hard depth test.
 fn scene_fraction(v: Sprite) -> f32 {
     let scene = textureLoad(scene_depth, vec2<i32>(v.position.xy), 0);
-    if (!has_flag(frame, FLAG_SOFT_PARTICLES)) {
+    if (!has_flag(switches, FLAG_SOFT_PARTICLES)) {
         return select(0.0, 1.0, v.position.z < scene);
     }
     let z_scene = linear_depth(frame, scene);
@@ -150,7 +152,7 @@ fn smoke_light(world: vec3<f32>) -> vec3<f32> {
     let held = light_buffer_at(frame, light_buffer, linear_sampler, uvz.xy).rgb;
     let transmitted = max(1.0 - held, vec3<f32>(0.0));
     let vis = shadow_visibility(frame, shadow_map, shadow_sampler, world, 1);
-    let sky = sky_visibility(frame, volume, linear_sampler, world);
+    let sky = sky_visibility(frame, switches, volume, linear_sampler, world);
     let ambient = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, 0.5) * frame.sky_horizon.w;
     let cos_theta = dot(frame.light_dir.xyz, normalize(world - frame.camera_pos.xyz));
     var sun = transmitted * smoke_phase(frame, cos_theta, 1.0);
@@ -178,14 +180,14 @@ fn vs_eye(@builtin(vertex_index) vi: u32) -> Sprite {
     let c = sprite_corner(vi, frame.camera_right.xyz, frame.camera_up.xyz,
                           frame.camera_forward.xyz);
     let p = c.particle;
-    let look = particle_look(frame, p);
+    let look = particle_look(frame, switches, p);
     var opacity = frame.smoke_color.w * c.amount;
-    if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
+    if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
         opacity = frame.sprite_motion.z * c.amount;  // optical depth at the centre
     }
     opacity = opacity * look.extinction;
     var rgb = vec3<f32>(0.0);
-    if (!has_flag(frame, FLAG_PER_PIXEL_LIGHT)) {
+    if (!has_flag(switches, FLAG_PER_PIXEL_LIGHT)) {
         rgb = look.albedo * smoke_light(p.position);  // lit once, at the centre
     }
     let lod = noise_lod(c, frame.view_proj, frame.camera_up.xyz, frame.eye_viewport.y);
@@ -202,11 +204,11 @@ fn fs_eye(v: Sprite) -> @location(0) vec4<f32> {
         discard;
     }
     var a = v.color.a * density * seen;
-    if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
+    if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
         a = 1.0 - exp(-a);
     }
     var rgb = v.color.rgb;
-    if (has_flag(frame, FLAG_PER_PIXEL_LIGHT)) {
+    if (has_flag(switches, FLAG_PER_PIXEL_LIGHT)) {
         rgb = v.albedo * smoke_light(v.world);
     }
     // The light the particle emits (fire) comes through its own opacity too.
@@ -217,9 +219,9 @@ fn fs_eye(v: Sprite) -> @location(0) vec4<f32> {
 fn vs_light(@builtin(vertex_index) vi: u32) -> Sprite {
     let c = sprite_corner(vi, frame.light_right.xyz, frame.light_up.xyz, -frame.light_dir.xyz);
     let depth = light_uvz(frame, c.particle.position).z;
-    let look = particle_look(frame, c.particle);
+    let look = particle_look(frame, switches, c.particle);
     var rgb = frame.color_attenuation.rgb * (frame.color_attenuation.w * c.amount);
-    if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
+    if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
         // The eye's extinction, per channel times the (near grey) tint.
         rgb = frame.extinction_tint.rgb * (frame.sprite_motion.z * c.amount);
     }
@@ -234,7 +236,7 @@ fn vs_light(@builtin(vertex_index) vi: u32) -> Sprite {
 fn fs_light(v: Sprite) -> @location(0) vec4<f32> {
     let density = sprite_density(v);
     var rgb = v.color.rgb * density;
-    if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
+    if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
         rgb = 1.0 - exp(-rgb);
     }
     return vec4<f32>(rgb, v.color.a);

@@ -19,14 +19,14 @@ fn sprite_growth(frame: Frame, p: Particle) -> f32 {
 // the fade of a particle with few neighbours, the simulation's smoke amount, and the
 // growth's spreading (the same smoke over a larger sprite: 1 / growth^2). Off switches skip their factor, so the seed's look computes exactly
 // what the seed computed.
-fn sprite_amount(frame: Frame, p: Particle, growth: f32) -> f32 {
+fn sprite_amount(frame: Frame, switches: Frame, p: Particle, growth: f32) -> f32 {
     var amount = age_fade(frame, p);
     let fade_in = frame.sprite_look.y;
-    if (fade_in > 0.0) {
+    if (switches.sprite_look.y > 0.0) {
         amount = amount * clamp(p.age / fade_in, 0.0, 1.0);
     }
     let band = frame.fades.x;
-    if (band > 0.0) {
+    if (switches.fades.x > 0.0) {
         amount = amount * clamp((frame.box_max.y - p.position.y) / band, 0.0, 1.0);
     }
     // A particle alone has its kernel's self term as its density: it stands for a wisp
@@ -34,11 +34,11 @@ fn sprite_amount(frame: Frame, p: Particle, growth: f32) -> f32 {
     // plume. Its opacity fades in with the neighbours' share of its density. A density of 0
     // (a state set from outside and not yet stepped) is not known: no fade.
     let lone = frame.fades.z;
-    if (lone > 0.0 && frame.fades.w > 0.0 && p.density > 0.0) {
+    if (switches.fades.z > 0.0 && switches.fades.w > 0.0 && p.density > 0.0) {
         let x = clamp((p.density / frame.fades.w - 1.0) / lone, 0.0, 1.0);
         amount = amount * x * x * (3.0 - 2.0 * x);
     }
-    if (has_flag(frame, FLAG_SMOKE_AMOUNT)) {
+    if (has_flag(switches, FLAG_SMOKE_AMOUNT)) {
         amount = amount * clamp(p.smoke, 0.0, 1.0);
     }
     if (growth != 1.0) {
@@ -49,9 +49,9 @@ fn sprite_amount(frame: Frame, p: Particle, growth: f32) -> f32 {
 
 // The falloff of opacity across a sprite at r^2 (sprite units): (1 - r^2)^2, whose slope is 0
 // at the rim, or the seed's 1 - r^2.
-fn sprite_falloff(frame: Frame, r2: f32) -> f32 {
+fn sprite_falloff(switches: Frame, r2: f32) -> f32 {
     let d = max(1.0 - r2, 0.0);
-    if (has_flag(frame, FLAG_SMOOTH_FALLOFF)) {
+    if (has_flag(switches, FLAG_SMOOTH_FALLOFF)) {
         return d * d;
     }
     return d;
@@ -78,8 +78,8 @@ struct ParticleLook {
     emission: vec3<f32>,
 }
 
-fn particle_look(frame: Frame, p: Particle) -> ParticleLook {
-    if (!has_flag(frame, FLAG_MATERIALS)) {
+fn particle_look(frame: Frame, switches: Frame, p: Particle) -> ParticleLook {
+    if (!has_flag(switches, FLAG_MATERIALS)) {
         return ParticleLook(frame.smoke_color.rgb, 1.0, vec3<f32>(0.0));
     }
     let m = frame.materials[min(p.material, 3u)];

@@ -16,7 +16,9 @@
 #include "render/frame.wgsl"
 #include "render/sprite.wgsl"
 
-@group(0) @binding(0) var<storage, read> frame: Frame;
+@group(0) @binding(0) var<uniform> frame: Frame;
+// What this shader branches on: the frame block's storage view (render/frame.wgsl).
+@group(0) @binding(15) var<storage, read> switches: Frame;
 @group(0) @binding(1) var<storage, read> particles: array<Particle>;
 @group(0) @binding(2) var<storage, read_write> cells: array<atomic<u32>>;
 @group(0) @binding(3) var<storage, read> cell_sums: array<u32>;
@@ -52,10 +54,10 @@ fn splat(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let growth = sprite_growth(frame, p);
     var tau = -log(max(1.0 - frame.smoke_color.w, 1e-6));
-    if (has_flag(frame, FLAG_UNIFIED_EXTINCTION)) {
+    if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
         tau = frame.sprite_motion.z;
     }
-    tau = tau * sprite_amount(frame, p, growth) * particle_look(frame, p).extinction;
+    tau = tau * sprite_amount(frame, switches, p, growth) * particle_look(frame, switches, p).extinction;
     let radius = frame.sprite.x * growth;
     let cell = frame.volume_min.w;
     // Extinction (1/m) the whole particle adds to one cell's volume.
