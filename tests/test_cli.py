@@ -28,8 +28,6 @@ def run_cli_here(*args):
     import contextlib
     import io
 
-    from pywgsmoke import cli
-
     assert "--adapter" not in args
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):

@@ -15,6 +15,7 @@ import wgpu
 
 from pywgsmoke import gpu, scenefile
 from pywgsmoke.render import Renderer
+from pywgsmoke.render.readback import read_texture
 from pywgsmoke.sim import Simulation
 
 #: Allowed growth of the resident set after the warm-up, MB (10^6 bytes).
@@ -51,8 +52,11 @@ def test_a_short_run_of_frames_does_not_grow_the_process(device):
     sim = Simulation(config.sim, device=device)
     sim.advance(0.2)
     renderer = Renderer(device, SIZE, config.scene, config.render.with_(slices=8))
-    grown = growth_over(30, 10, lambda _i: renderer.render(sim, config.camera), device)
+    images = []
+    grown = growth_over(30, 10, lambda _i: images.append(renderer.render(sim, config.camera)),
+                        device)
     assert grown <= GROWTH_MB, f"{grown:.1f} MB over 20 frames"
+    assert images[-1][..., :3].std() > 2  # frames of the scene, not blank
 
 
 @pytest.mark.parametrize("fast_encode, to_texture", [(True, False), (False, True)],
@@ -70,17 +74,15 @@ def test_frames_do_not_grow_the_process(device, fast_encode, to_texture):
     sim.advance(0.2)
     images = []
 
-    def frame(i):
+    def frame(_i):
         sim.step()
-        image = renderer.render(sim, config.camera, target=target)
-        if image is not None and i == FRAMES - 1:
-            images.append(image)
+        images[:] = [renderer.render(sim, config.camera, target=target)]
 
     grown = growth_over(FRAMES, WARM_UP, frame, device)
     assert grown <= GROWTH_MB, f"{grown:.1f} MB over {FRAMES - WARM_UP} frames"
     assert sim.alive_count > 0
-    if images:
-        assert np.asarray(images[0])[..., :3].std() > 2  # frames of the scene, not blank
+    last = images[0] if target is None else read_texture(device, target)
+    assert last[..., :3].std() > 2  # frames of the scene, not blank
 
 
 @pytest.mark.slow
@@ -93,9 +95,12 @@ def test_window_frames_do_not_grow_the_process(device):
     canvas = RenderCanvas(size=SIZE)
     app = SmokeApp(canvas, small_default(), device=device, clock=lambda: clock[0], gui=False)
 
+    images = []
+
     def frame(_i):
         clock[0] += 1 / 30
-        assert canvas.draw() is not None, "the draw function raised"
+        images[:] = [canvas.draw()]
+        assert images[0] is not None, "the draw function raised"
 
     try:
         grown = growth_over(FRAMES, WARM_UP, frame, device)
@@ -103,6 +108,7 @@ def test_window_frames_do_not_grow_the_process(device):
         canvas.close()
     assert grown <= GROWTH_MB, f"{grown:.1f} MB over {FRAMES - WARM_UP} window frames"
     assert app.frames == FRAMES
+    assert np.asarray(images[0])[..., :3].std() > 2  # frames of the scene, not blank
 
 
 @pytest.mark.slow
