@@ -7,6 +7,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from .hoststruct import generated
+
 
 def shader_dir() -> Path:
     """Where the .wgsl files are: the checkout's top-level wgsl/, or the installed copy."""
@@ -43,7 +45,8 @@ def load_source(name: str, root: Path | None = None) -> ShaderSource:
     """Read ``name`` (relative to the shader folder) and expand ``#include "file"`` lines.
 
     Includes are relative to the shader folder and each file is included once (later includes
-    of the same file are dropped), so shared structs are defined a single time.
+    of the same file are dropped), so shared structs are defined a single time. A name under
+    ``gen/`` is WGSL generated from Python declarations (:mod:`.hoststruct`).
     """
     root = root or shader_dir()
     lines: list[str] = []
@@ -56,6 +59,12 @@ def load_source(name: str, root: Path | None = None) -> ShaderSource:
         if rel in seen:
             return
         seen.add(rel)
+        text = generated(rel) if rel.startswith("gen/") else None
+        if text is not None:
+            for number, line in enumerate(text.splitlines(), start=1):
+                lines.append(line)
+                line_map.append((rel, number))
+            return
         path = root / rel
         if not path.is_file():
             where = f" (included from {stack[-1]})" if stack else ""
