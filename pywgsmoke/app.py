@@ -384,7 +384,7 @@ class SmokeApp:
         self.set_scene(light_direction=direction)
 
     def set_scene(self, **changes) -> None:
-        self.scene = self.scene.with_(**changes).validated()
+        self.scene = self.scene.replace(**changes).validated()
         self.renderer.set_scene(self.scene)
 
     def set_render_params(self, **changes) -> None:
@@ -392,7 +392,7 @@ class SmokeApp:
         a texture (Renderer.SIZED) makes a new renderer."""
         from .render.renderer import Renderer
 
-        params = self.render_params.with_(**changes)
+        params = self.render_params.replace(**changes)
         if params == self.render_params:
             return
         self.render_params = params

@@ -237,7 +237,7 @@ def parse_size(text: str, option: str = "--size", alternative: str = "") -> tupl
 def follow_spheres(renderer, sim) -> None:
     """Draw the spheres where the simulation has moved them (paths, a drag)."""
     if sim.spheres != renderer.scene.spheres:
-        renderer.set_scene(renderer.scene.with_(spheres=sim.spheres))
+        renderer.set_scene(renderer.scene.replace(spheres=sim.spheres))
 
 
 def cmd_render(args) -> int:

@@ -14,8 +14,18 @@ class ParameterError(ValueError):
     """A value the user gave (an option, a scene file key, a parameter, an array) is unusable.
 
     The message names the value and what is allowed. A ValueError, so code that caught the
-    ValueErrors of earlier versions still does.
+    ValueErrors of earlier versions still does. ``owner`` (a parameter class), ``field`` (its
+    field's name) and ``reason`` (what is wrong with the value, without it) say which parameter
+    it is, where it is one: the scene file and the command line name it by its own key and the
+    value as the user wrote it.
     """
+
+    def __init__(self, message: str, *, owner: type | None = None, field: str | None = None,
+                 reason: str | None = None):
+        super().__init__(message)
+        self.owner = owner
+        self.field = field
+        self.reason = reason
 
 
 class OutputError(OSError):

@@ -71,6 +71,9 @@ def test_zoom_and_pan():
      ("near", -1.0), ("yaw", math.nan), ("pitch", 95.0), ("target", (0.0, math.nan, 0.0))],
 )
 def test_bad_values_are_value_errors_naming_the_field(field, value):
-    cam = OrbitCamera(**{field: value})
+    with pytest.raises(ValueError, match=field):
+        OrbitCamera(**{field: value})
+    cam = OrbitCamera()
+    setattr(cam, field, value)  # set by hand: validate() checks again
     with pytest.raises(ValueError, match=field):
         cam.validate()

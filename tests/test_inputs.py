@@ -100,7 +100,7 @@ def test_numbers_are_normalised_and_numpy_scalars_taken():
                                          ("sprite_size", 1j), ("color_attenuation", "abc"),
                                          ("color_attenuation", (0.5, True, 1.0))])
 def test_render_params_types(field, value):
-    with pytest.raises(ParameterError, match=f"RenderParams.{field}"):
+    with pytest.raises(ParameterError, match=f"^{field}[=[]"):
         RenderParams(**{field: value})
 
 
@@ -112,7 +112,7 @@ def test_render_params_types(field, value):
     ('[emitter]\nrate = "300"', "emitter.rate='300': must be a number"),
     ('[camera]\nyaw = "30"', "camera.yaw='30': must be a number"),
     ('[light]\ndirection = [1, "a", 2]', r"light.direction\[1\]='a': must be a number"),
-    ("[materials]\nsmoke = true", "materials.smoke=True: must be 3 numbers"),
+    ("[materials]\nsmoke = true", "materials.smoke=True: must be three numbers"),
     ("[render]\nslices = 32.0", "render.slices=32.0: must be an integer"),
     ("[render]\nexposure = false", "render.exposure=False: must be a number"),
 ])

@@ -51,7 +51,7 @@ def test_a_short_run_of_frames_does_not_grow_the_process(device):
     config = small_default()
     sim = Simulation(config.sim, device=device)
     sim.advance(0.2)
-    renderer = Renderer(device, SIZE, config.scene, config.render.with_(slices=8))
+    renderer = Renderer(device, SIZE, config.scene, config.render.replace(slices=8))
     images = []
     grown = growth_over(30, 10, lambda _i: images.append(renderer.render(sim, config.camera)),
                         device)

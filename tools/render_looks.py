@@ -138,8 +138,8 @@ def main(argv: list[str]) -> int:
             continue
         camera = dataclasses.replace(config.camera, **look.camera)
         source = floor_cloud if look.floor_cloud else None
-        on = frame(config.render.with_(**look.on), camera=camera, source=source)
-        off = frame(config.render.with_(**look.off), camera=camera, source=source)
+        on = frame(config.render.replace(**look.on), camera=camera, source=source)
+        off = frame(config.render.replace(**look.off), camera=camera, source=source)
         if look.crop:
             halves = [_crop(img, look.crop, size, camera) for img in (off, on)]
         else:

@@ -117,9 +117,9 @@ def measure(device, particles: int, size, slices: int, frames: int,
     from ..render.camera import OrbitCamera
     from ..render.graph import OUTPUT_FORMAT
 
-    params = (params or RenderParams()).with_(slices=slices)
+    params = (params or RenderParams()).replace(slices=slices)
     if eye_scale is not None:
-        params = params.with_(eye_scale=eye_scale)
+        params = params.replace(eye_scale=eye_scale)
     renderer = Renderer(device, size, None, params, fast_encode=fast_encode)
     source = ParticleSet.column(device, particles, (0.0, 0.1, 0.0), 0.3, 2.4, lifetime=16.0,
                                 capacity=max(particles, 1))
@@ -166,7 +166,7 @@ def _base_params(args):
     base = RenderParams.seed_look() if getattr(args, "seed_look", False) else RenderParams()
     changes = parse_set(getattr(args, "set", ""))
     try:
-        return base.with_(**changes)
+        return base.replace(**changes)
     except TypeError as exc:
         raise ValueError(f"--set: {exc}") from None
 
@@ -182,7 +182,7 @@ def techniques(device, particles, size, slices, frames, fast, eye_scale, base) -
     rows = []
     before = total(base)
     for name, off in TECHNIQUES.items():
-        off_result = total(base.with_(**{name: off}))
+        off_result = total(base.replace(**{name: off}))
         after = total(base)
         reference = 0.5 * (before["gpu_total_ms"] + after["gpu_total_ms"])
         rows.append({"setting": f"{name}={off}", "gpu_total_ms": off_result["gpu_total_ms"],

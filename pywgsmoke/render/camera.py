@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 from pyglm import glm
 
+from ..spec import Params, param
+
 #: Pitch is kept inside +-PITCH_LIMIT degrees so the view never looks straight up or down (the
 #: look-at up vector would be parallel to the view direction there).
 PITCH_LIMIT = 89.0
@@ -23,33 +25,30 @@ def _finite(*values: float) -> bool:
 
 
 @dataclass
-class OrbitCamera:
-    """Orbit camera. Angles in degrees, lengths in world metres."""
+class OrbitCamera(Params):
+    """Orbit camera. Angles in degrees, lengths in world metres. Checked when made and by
+    :meth:`validate` after fields were set by hand; the interaction methods keep it valid."""
 
-    target: tuple[float, float, float] = (0.0, 1.4, 0.0)
-    distance: float = 6.6
-    yaw: float = 30.0
-    pitch: float = 8.0
-    fov: float = 45.0  # vertical field of view, degrees
-    near: float = 0.05
-    far: float = 60.0
+    SECTION = "camera"
+
+    target: tuple[float, float, float] = param((0.0, 1.4, 0.0), unit="m",
+                                               doc="the point the camera circles, world space")
+    distance: float = param(6.6, unit="m", low=0.0, low_open=True, doc="from the target")
+    yaw: float = param(30.0, unit="degrees", doc="about +y; 0 puts the camera on the +z side")
+    pitch: float = param(8.0, unit="degrees", low=-PITCH_LIMIT, high=PITCH_LIMIT,
+                         doc="above the target's horizontal plane")
+    fov: float = param(45.0, unit="degrees", low=1.0, high=170.0,
+                       doc="vertical field of view")
+    near: float = param(0.05, unit="m", low=0.0, low_open=True, doc="near clip plane")
+    far: float = param(60.0, unit="m", low=0.0, low_open=True, doc="far clip plane")
+
+    def _check(self) -> None:
+        if not self.near < self.far:
+            raise self._bad("near", f"must be below far={self.far!r}")
 
     def validate(self) -> None:
-        """Raise ValueError naming the field when a value is unusable (NaN, out of range)."""
-        t = tuple(float(x) for x in self.target)
-        if len(t) != 3 or not _finite(*t):
-            raise ValueError(f"camera.target must be 3 finite numbers, got {self.target!r}")
-        for name in ("distance", "yaw", "pitch", "fov", "near", "far"):
-            if not _finite(getattr(self, name)):
-                raise ValueError(f"camera.{name} must be finite, got {getattr(self, name)!r}")
-        if not self.distance > 0:
-            raise ValueError(f"camera.distance={self.distance!r} must be > 0")
-        if not 1.0 <= self.fov <= 170.0:
-            raise ValueError(f"camera.fov={self.fov!r} outside 1..170 degrees")
-        if not 0 < self.near < self.far:
-            raise ValueError(f"camera.near={self.near!r}, far={self.far!r}: need 0 < near < far")
-        if abs(self.pitch) > PITCH_LIMIT:
-            raise ValueError(f"camera.pitch={self.pitch!r} outside -{PITCH_LIMIT}..{PITCH_LIMIT}")
+        """Check the fields again (ParameterError naming the first bad one)."""
+        self.__post_init__()
 
     # ---------------------------------------------------------------------------------------
     # Derived vectors and matrices
@@ -121,8 +120,3 @@ class OrbitCamera:
         up = glm.cross(right, forward)
         moved = glm.vec3(*self.target) + (right * dx + up * dy) * float(self.distance)
         self.target = (moved.x, moved.y, moved.z)
-
-    @classmethod
-    def looking_at(cls, target, yaw: float, pitch: float, distance: float, **kw) -> OrbitCamera:
-        """Convenience constructor."""
-        return cls(target=tuple(target), yaw=yaw, pitch=pitch, distance=distance, **kw)

@@ -3,70 +3,21 @@
 Lengths are in smoothing radii (h) where noted, so the same settings suit any particle scale.
 A bad value raises ParameterError (a ValueError) naming the field, the value and the allowed range.
 
-Every technique beyond the seed's renderer has its own field, so it can be compared and timed
-on its own; :meth:`RenderParams.seed_look` turns all of them off at once.
+Every technique beyond the report's renderer has its own field, so it can be compared and
+timed on its own; :meth:`RenderParams.report_look` turns all of them off at once.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+import warnings
+from dataclasses import dataclass
 
-from ..errors import ParameterError
-from ..typecheck import field_checks
-
-#: name -> (low, high, integer?) inclusive ranges
-_RANGES: dict[str, tuple[float, float, bool]] = {
-    "slices": (1, 512, True),
-    "sprite_size": (0.05, 50.0, False),
-    "sprite_alpha": (0.0, 1.0, False),
-    "shadow_alpha": (0.0, 1.0, False),
-    "fade_start": (0.0, 1.0, False),
-    "fade_in": (0.0, 100.0, False),
-    "top_fade": (0.0, 100.0, False),
-    "lone_fade": (0.0, 10.0, False),
-    "sprite_growth": (0.0, 20.0, False),
-    "noise_erosion": (0.0, 0.95, False),
-    "noise_scale": (0.05, 20.0, False),
-    "noise_speed": (0.0, 10.0, False),
-    "phase_g": (-0.95, 0.95, False),
-    "phase_back_g": (-0.95, 0.95, False),
-    "phase_back": (0.0, 1.0, False),
-    "scattering_octaves": (1, 4, True),
-    "volume_resolution": (8, 128, True),
-    "light_blur": (0.0, 8.0, False),
-    "light_buffer_size": (16, 4096, True),
-    "shadow_map_size": (16, 8192, True),
-    "shaft_scale": (0.05, 1.0, False),
-    "eye_scale": (0.25, 1.0, False),
-    "shaft_samples": (1, 256, True),
-    "shaft_density": (0.0, 2.0, False),
-    "shaft_weight": (0.0, 10.0, False),
-    "shaft_decay": (0.0, 1.0, False),
-    "shaft_exposure": (0.0, 100.0, False),
-    "haze": (0.0, 10.0, False),
-    "haze_g": (-0.95, 0.95, False),
-    "shutter": (0.0, 1.0, False),
-    "exposure": (0.0, 100.0, False),
-    "fire_temperature": (1.0, 5000.0, False),
-    "fire_brightness": (0.0, 1000.0, False),
-}
-
-#: name -> allowed strings
-CHOICES: dict[str, tuple[str, ...]] = {
-    "tone_map": ("agx", "aces"),
-    "shafts": ("march", "radial", "off"),
-}
-
-#: on/off switches
-_SWITCHES = ("smooth_falloff", "smoke_amount", "soft_particles", "per_pixel_light",
-             "ambient_occlusion", "unified_extinction", "depth_upsample", "materials")
-
-_COLOURS = ("color_attenuation", "extinction_tint")
+from ..spec import Params, param
 
 
 @dataclass(frozen=True)
-class RenderParams:
+class RenderParams(Params):
     """How the smoke and the scene are drawn.
 
     Slicing and buffers:
@@ -156,59 +107,151 @@ class RenderParams:
       image before it.
     """
 
-    slices: int = 64
-    sprite_size: float = 2.6
-    sprite_alpha: float = 0.15
-    shadow_alpha: float = 0.08
-    color_attenuation: tuple[float, float, float] = (0.5, 0.75, 1.0)
-    fade_start: float = 0.85
-    fade_in: float = 0.3
-    top_fade: float = 0.5
-    lone_fade: float = 0.35
-    sprite_growth: float = 1.2
-    smooth_falloff: bool = True
-    noise_erosion: float = 0.75
-    noise_scale: float = 0.5
-    noise_speed: float = 0.1
-    smoke_amount: bool = True
-    shutter: float = 1.0 / 60.0
-    soft_particles: bool = True
-    unified_extinction: bool = True
-    extinction_tint: tuple[float, float, float] = (0.96, 0.98, 1.0)
-    per_pixel_light: bool = True
-    phase_g: float = 0.6
-    phase_back_g: float = -0.3
-    phase_back: float = 0.3
-    scattering_octaves: int = 3
-    ambient_occlusion: bool = True
-    volume_resolution: int = 40
-    light_blur: float = 0.0
-    light_buffer_size: int = 256
-    shadow_map_size: int = 1024
-    eye_scale: float = 0.5
-    depth_upsample: bool = True
-    shafts: str = "march"
-    haze: float = 0.04
-    haze_g: float = 0.55
-    shaft_scale: float = 0.5
-    shaft_samples: int = 48
-    shaft_density: float = 0.9
-    shaft_weight: float = 0.5
-    shaft_decay: float = 0.95
-    shaft_exposure: float = 0.12
-    tone_map: str = "agx"
-    exposure: float = 1.0
-    materials: bool = True
-    fire_temperature: float = 150.0
-    fire_brightness: float = 3.0
+    slices: int = param(
+        64, unit="count", low=1, high=512, panel=(1, 512), change="pipeline",
+        doc="half-angle slices a frame")
+    sprite_size: float = param(
+        2.6, unit="smoothing radii", low=0.05, high=50.0, panel=(0.2, 5.0),
+        doc="a newborn particle's sprite radius (world size: this times h)")
+    sprite_alpha: float = param(
+        0.15, unit="dimensionless", low=0.0, high=1.0, panel=(0.0, 1.0),
+        doc="a newborn particle's opacity at its sprite's centre; with unified_extinction also the"
+            " light's")
+    shadow_alpha: float = param(
+        0.08, unit="dimensionless", low=0.0, high=1.0, panel=(0.0, 0.5),
+        doc="how much one particle darkens the light buffer (unified_extinction = false only)")
+    color_attenuation: tuple[float, float, float] = param(
+        (0.5, 0.75, 1.0), unit="dimensionless", low=0.0, high=1.0,
+        doc="sunlight absorbed per channel (unified_extinction = false only)")
+    fade_start: float = param(
+        0.85, unit="dimensionless", low=0.0, high=1.0,
+        doc="age fraction where the fade to transparent at the end of life starts")
+    fade_in: float = param(
+        0.3, unit="s", low=0.0, high=100.0,
+        doc="a newborn particle fades in over this")
+    top_fade: float = param(
+        0.5, unit="m", low=0.0, high=100.0,
+        doc="sprites fade out over this below an open box's top")
+    lone_fade: float = param(
+        0.35, unit="dimensionless", low=0.0, high=10.0,
+        doc="a particle is drawn whole once its density exceeds a lone particle's by this fraction"
+            " (0: no fade)")
+    sprite_growth: float = param(
+        1.2, unit="dimensionless", low=0.0, high=20.0,
+        doc="the radius grows to 1 + this over a life")
+    smooth_falloff: bool = param(
+        True, unit="switch",
+        doc="(1 - r^2)^2 across a sprite; false: 1 - r^2")
+    noise_erosion: float = param(
+        0.75, unit="dimensionless", low=0.0, high=0.95,
+        doc="how much noise eats the sprites' thin parts")
+    noise_scale: float = param(
+        0.5, unit="dimensionless", low=0.05, high=20.0,
+        doc="noise periods across a sprite radius")
+    noise_speed: float = param(
+        0.1, unit="1/s", low=0.0, high=10.0,
+        doc="noise periods a second the wisps drift")
+    smoke_amount: bool = param(
+        True, unit="switch",
+        doc="opacity follows the simulation's smoke amount")
+    shutter: float = param(
+        1.0 / 60.0, unit="s", low=0.0, high=1.0,
+        doc="sprites are stretched by their motion over this (0: off)")
+    soft_particles: bool = param(
+        True, unit="switch",
+        doc="spherical billboards fading into surfaces")
+    unified_extinction: bool = param(
+        True, unit="switch",
+        doc="one extinction for the eye and the light")
+    extinction_tint: tuple[float, float, float] = param(
+        (0.96, 0.98, 1.0), unit="dimensionless", low=0.0, high=1.0,
+        doc="per-channel factor of the light's extinction")
+    per_pixel_light: bool = param(
+        True, unit="switch",
+        doc="light looked up per fragment; false: per particle")
+    phase_g: float = param(
+        0.6, unit="dimensionless", low=-0.95, high=0.95,
+        doc="Henyey-Greenstein asymmetry (> 0 forward)")
+    phase_back_g: float = param(
+        -0.3, unit="dimensionless", low=-0.95, high=0.95,
+        doc="asymmetry of the second lobe")
+    phase_back: float = param(
+        0.3, unit="dimensionless", low=0.0, high=1.0,
+        doc="weight of the second lobe")
+    scattering_octaves: int = param(
+        3, unit="count", low=1, high=4, change="pipeline",
+        doc="multiple-scattering octaves")
+    ambient_occlusion: bool = param(True, unit="switch", doc="sky light dimmed by the smoke around")
+    volume_resolution: int = param(
+        40, unit="count", low=8, high=128, change="rebuild",
+        doc="smoke volume cells along the box's longest side")
+    light_blur: float = param(
+        0.0, unit="texels", low=0.0, high=8.0,
+        doc="light-buffer blur after each slice (0: off)")
+    light_buffer_size: int = param(
+        256, unit="texels", low=16, high=4096, change="rebuild",
+        doc="side of the light buffer")
+    shadow_map_size: int = param(
+        1024, unit="texels", low=16, high=8192, change="rebuild",
+        doc="side of the shadow map")
+    eye_scale: float = param(
+        0.5, unit="dimensionless", low=0.25, high=1.0, change="rebuild",
+        doc="the smoke's eye buffer, a fraction of the output size, 0.25..1")
+    depth_upsample: bool = param(
+        True, unit="switch",
+        doc="depth-aware upsampling of the eye buffer")
+    shafts: str = param(
+        "march", unit="choice", choices=("march", "radial", "off"),
+        doc="\"march\" (in-scattering), \"radial\" (screen-space) or \"off\"")
+    haze: float = param(
+        0.04, unit="1/m", low=0.0, high=10.0,
+        doc="the air's in-scattering at the box's centre")
+    haze_g: float = param(
+        0.55, unit="dimensionless", low=-0.95, high=0.95,
+        doc="the air's phase asymmetry")
+    shaft_scale: float = param(
+        0.5, unit="dimensionless", low=0.05, high=1.0, change="rebuild",
+        doc="radial shafts' occlusion image, a fraction of the output size")
+    shaft_samples: int = param(
+        48, unit="count", low=1, high=256, change="pipeline",
+        doc="steps of the in-scattering march or the radial blur")
+    shaft_density: float = param(
+        0.9, unit="dimensionless", low=0.0, high=2.0,
+        doc="length of the radial blur, a fraction of the way to the sun")
+    shaft_weight: float = param(
+        0.5, unit="dimensionless", low=0.0, high=10.0,
+        doc="weight of a blur sample")
+    shaft_decay: float = param(
+        0.95, unit="dimensionless", low=0.0, high=1.0,
+        doc="falloff from one blur sample to the next")
+    shaft_exposure: float = param(
+        0.12, unit="dimensionless", low=0.0, high=100.0, panel=(0.0, 1.0),
+        doc="scales the shafts added to the image")
+    tone_map: str = param(
+        "agx", unit="choice", choices=("agx", "aces"), change="pipeline",
+        doc="\"agx\" or \"aces\"")
+    exposure: float = param(
+        1.0, unit="dimensionless", low=0.0, high=100.0, panel=(0.1, 5.0), change="pipeline",
+        doc="multiplies the HDR image before tone mapping")
+    materials: bool = param(
+        True, unit="switch",
+        doc="particles drawn as their material (steam, soot, fire)")
+    fire_temperature: float = param(
+        150.0, unit="K", low=1.0, high=5000.0,
+        doc="above ambient, where a fire particle glows fully")
+    fire_brightness: float = param(
+        3.0, unit="dimensionless", low=0.0, high=1000.0,
+        doc="a fully glowing particle's radiance, HDR")
+
+    SECTION = "render"
 
     @classmethod
-    def seed_look(cls, **changes) -> RenderParams:
-        """The seed's renderer: every technique above it off, its defaults (32 slices, discs
+    def report_look(cls, **changes) -> RenderParams:
+        """The report's renderer: every technique above it off, its defaults (32 slices, discs
         with ``1 - r^2``, lit at their centres, two opacities, a hard depth test, bilinear
         upsampling, radial shafts, ACES), for side-by-side comparisons. ``changes`` override
         single fields."""
-        seed = dict(
+        report = dict(
             slices=32, sprite_size=1.6, sprite_alpha=0.12, shadow_alpha=0.08,
             color_attenuation=(0.5, 0.75, 1.0), fade_start=0.5, fade_in=0.0, top_fade=0.0,
             lone_fade=0.0, sprite_growth=0.0, smooth_falloff=False, noise_erosion=0.0,
@@ -218,33 +261,14 @@ class RenderParams:
             ambient_occlusion=False, light_blur=0.0, depth_upsample=False, shafts="radial",
             shaft_samples=64, tone_map="aces", exposure=1.0, materials=False,
         )
-        return cls(**{**seed, **changes})
+        return cls(**{**report, **changes})
 
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            name = f"RenderParams.{f.name}"
-            try:
-                value = _FIELD_CHECKS[f.name](name, getattr(self, f.name))
-            except ParameterError as exc:
-                if f.name not in _RANGES:
-                    raise
-                raise ParameterError(f"{exc} in {_RANGES[f.name][0]}..{_RANGES[f.name][1]}") \
-                    from None
-            if f.name in _COLOURS:
-                if not all(math.isfinite(x) and 0.0 <= x <= 1.0 for x in value):
-                    raise ParameterError(f"{name}={value!r} must be 3 numbers in 0..1")
-            elif f.name in CHOICES:
-                if value not in CHOICES[f.name]:
-                    raise ParameterError(f"{name}={value!r}: one of {', '.join(CHOICES[f.name])}")
-            elif f.name not in _SWITCHES:
-                low, high, _ = _RANGES[f.name]
-                if not (math.isfinite(value) and low <= value <= high):
-                    raise ParameterError(f"{name}={value!r} outside {low}..{high}")
-            object.__setattr__(self, f.name, value)
-
-    def with_(self, **changes) -> RenderParams:
-        """A validated copy with some fields changed."""
-        return replace(self, **changes)
+    @classmethod
+    def seed_look(cls, **changes) -> RenderParams:
+        """Deprecated name of :meth:`report_look`."""
+        warnings.warn("RenderParams.seed_look() is now RenderParams.report_look()",
+                      DeprecationWarning, stacklevel=2)
+        return cls.report_look(**changes)
 
     @property
     def sprite_growth_max(self) -> float:
@@ -256,7 +280,3 @@ class RenderParams:
         """Optical depth of a newborn particle at its sprite's centre: -ln(1 - sprite_alpha),
         ``sprite_alpha`` at most 0.999 (an optical depth of 6.9)."""
         return -math.log1p(-min(self.sprite_alpha, 0.999))
-
-
-# Integers must be ints and numbers real numbers (pywgsmoke.typecheck), before the ranges.
-_FIELD_CHECKS = field_checks(RenderParams)
