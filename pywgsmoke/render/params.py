@@ -270,6 +270,12 @@ class RenderParams(Params):
                       DeprecationWarning, stacklevel=2)
         return cls.report_look(**changes)
 
+    def with_(self, **changes) -> RenderParams:
+        """Deprecated name of :meth:`replace`."""
+        warnings.warn("RenderParams.with_() is now RenderParams.replace()", DeprecationWarning,
+                      stacklevel=2)
+        return self.replace(**changes)
+
     @property
     def sprite_growth_max(self) -> float:
         """The largest sprite radius over a particle's life, in newborn radii."""

@@ -128,6 +128,11 @@ class Scene(Params):
             **overrides,
         )
 
+    def with_(self, **changes) -> Scene:
+        """Deprecated name of :meth:`replace`."""
+        warnings.warn("Scene.with_() is now Scene.replace()", DeprecationWarning, stacklevel=2)
+        return self.replace(**changes)
+
     def validated(self) -> Scene:
         """A checked copy, after fields were set by hand (ParameterError if unusable)."""
         return self.replace()
