@@ -154,12 +154,6 @@ def positive_int(name: str, value: int, high: int) -> int:
     return value
 
 
-def positive_float(name: str, value: float, high: float) -> float:
-    if not (math.isfinite(value) and 0 < value <= high):
-        raise UserError(f"{name}={value}: allowed range (0, {high}]")
-    return value
-
-
 def load_scene(args):
     """The scene of ``--scene`` (or the default), with ``--seed`` applied when given."""
     from . import scenefile
@@ -167,11 +161,11 @@ def load_scene(args):
     config = scenefile.load(args.scene) if getattr(args, "scene", None) else scenefile.default()
     seed = getattr(args, "seed", None)
     if seed is not None:
-        from .sim.params import MAX_SEED
-
-        if not 0 <= seed <= MAX_SEED:
-            raise UserError(f"--seed={seed}: allowed range 0..{MAX_SEED}")
-        config = scenefile.replace_sim(config, seed=seed)
+        # SimParams.seed's declaration checks it; the message names the option.
+        try:
+            config = scenefile.replace_sim(config, seed=seed)
+        except ParameterError as exc:
+            raise UserError(f"--seed={seed}: {exc.reason or exc}") from None
     return config
 
 
