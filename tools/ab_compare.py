@@ -10,6 +10,7 @@ prints per-pass medians and the median of the per-round ratios new/old.
     git worktree add /tmp/old HEAD~1
     .venv/bin/python tools/ab_compare.py /tmp/old [--particles 50000] [--rounds 16]
     .venv/bin/python tools/ab_compare.py /tmp/old --state saved.npz [--capacity N]
+    .venv/bin/python tools/ab_compare.py /tmp/old --sph-path plain
 
 ``--state`` takes an .npz with ``position``, ``velocity`` and ``lifetime`` arrays (a state
 saved from any run, e.g. the dense smoke of ``bench growth``); without it the scene is the
@@ -71,6 +72,8 @@ def build(pkg: str, args, state, extensions: bool = False):
     else:
         pos, vel, life = state["position"], state["velocity"], state["lifetime"]
         params = seed_model(max_particles=args.capacity or max(len(pos), 1), emit_rate=0.0)
+    if args.sph_path != "auto":
+        params = params.replace(sph_path=args.sph_path)
     sim = sim_mod.Simulation(params, device=device)
     sim.set_particles(pos, vel, life)
     for _ in range(3):
@@ -100,6 +103,9 @@ def main(argv=None) -> int:
     parser.add_argument("--rounds", type=int, default=16, help="ABBA rounds (default 16)")
     parser.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
     parser.add_argument("--new-first", action="store_true", help="build the new tree first")
+    parser.add_argument("--sph-path", choices=("auto", "plain", "lanes"), default="auto",
+                        help="SPH path of both (SimParams.sph_path; default auto: lanes on a "
+                        "CPU adapter)")
     args = parser.parse_args(argv)
     if args.particles < 1 or args.rounds < 1 or args.capacity < 0:
         parser.error("--particles and --rounds must be >= 1, --capacity >= 0")
