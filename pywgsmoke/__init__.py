@@ -41,7 +41,7 @@ __all__ = ["BitonicSorter", "Renderer", "SimParams", "Simulation", "__version__"
 def __getattr__(name):
     # Lazy, so `import pywgsmoke` (and `pywgsmoke --help`) does not load wgpu.
     if name in ("BitonicSorter", "sort_pairs"):
-        from . import sort
+        from .gpu import sort
 
         return getattr(sort, name)
     if name in ("Simulation",):

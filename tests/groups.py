@@ -1,6 +1,7 @@
-"""wgsl/sim/grid/groups.wgsl in numpy: the sorted ranges the density groups are cut from.
+"""wgsl/sim/sph/lanes/groups.wgsl in numpy: the sorted ranges the density groups are cut from.
 
-The GPU forms the density groups in grid_order_copy (wgsl/sim/grid/order_copy.wgsl); this
+The GPU forms the density groups in the lane path's grid_order_copy
+(wgsl/sim/sph/lanes/order_copy.wgsl); this
 twin serves
 ``tools/ceiling.py``, which replays the density passes' searches to count their work, and the
 tests, which check the GPU's group lists against it.

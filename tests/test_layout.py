@@ -1,29 +1,30 @@
-"""Every host-shared struct: the numpy dtype and the WGSL struct agree on size and offsets."""
+"""The simulation's records: generated from one declaration each (pywgsmoke.sim.layout), laid
+out for the vec4 views the shaders take of them, and filled from the parameters."""
 
-import pytest
+import numpy as np
 
 from pywgsmoke.gpu import load_source
 from pywgsmoke.sim import layout
 
-STRUCTS = [
-    ("Particle", layout.PARTICLE_DTYPE, "sim/common.wgsl"),
-    ("SortedParticle", layout.SORTED_DTYPE, "sim/common.wgsl"),
-    ("Counters", layout.COUNTERS_DTYPE, "sim/common.wgsl"),
-    ("DispatchArgs", layout.DISPATCH_ARGS_DTYPE, "sim/common.wgsl"),
-    ("SimUniforms", layout.SIM_UNIFORMS_DTYPE, "sim/common.wgsl"),
-    ("Sphere", layout.SPHERE_DTYPE, "sim/common.wgsl"),
-    ("EmitterStep", layout.EMITTER_DTYPE, "sim/emit.wgsl"),
-]
+
+def test_the_shaders_declare_the_generated_records():
+    code = load_source("sim/emit.wgsl").code
+    for struct in (layout.PARTICLE, layout.SORTED_PARTICLE, layout.COUNTERS,
+                   layout.DISPATCH_ARGS, layout.SIM_UNIFORMS, layout.SPHERE,
+                   layout.EMITTER_STEP):
+        assert code.count(f"struct {struct.name} {{") == 1, struct.name
+        size, _ = layout.wgsl_struct_layout(code, struct.name)
+        assert size == struct.dtype.itemsize, struct.name
+    # The renderer's shaders get the particle records alone: it declares its own consts.
+    render = load_source("render/half_keys.wgsl").code
+    assert "struct Particle {" in render and "MAX_SPHERES" not in load_source(
+        "sim/particle.wgsl").code
 
 
-@pytest.mark.parametrize("name,dtype,path", STRUCTS, ids=[s[0] for s in STRUCTS])
-def test_dtype_matches_wgsl(name, dtype, path):
-    code = load_source(path).code
-    wgsl_size, wgsl_fields = layout.wgsl_struct_layout(code, name)
-    np_size, np_fields = layout.dtype_layout(dtype)
-    assert list(wgsl_fields) == list(np_fields), "field names or order differ"
-    assert wgsl_fields == np_fields
-    assert wgsl_size == np_size
+def test_the_renderer_allows_as_many_spheres():
+    from pywgsmoke.sim.params import MAX_SPHERES
+
+    assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in load_source("render/frame.wgsl").code
 
 
 def test_particle_is_sixteen_words():
@@ -37,27 +38,16 @@ def test_layout_rules_catch_a_misaligned_vec3():
     assert size == 32
 
 
-def test_wgsl_constants_match_python():
+def test_the_switches_stay_pipeline_constants():
     code = load_source("sim/common.wgsl").code
-    assert f"SIM_WORKGROUP: u32 = {layout.SIM_WORKGROUP}u" in code
-    # The switches sim.py passes as pipeline constants are declared there.
-    for name in ("OPEN_TOP", "CLAMP_PRESSURE", "NEIGHBOUR_LIST", "SPHERE_COUNT"):
+    for name in ("OPEN_TOP", "CLAMP_PRESSURE", "SPHERE_COUNT", "TURBULENCE", "EMIT_STREAM",
+                 "EMITTER_COUNT"):
         assert f"override {name}:" in code
-    sph = load_source("sim/sph/lanes/search.wgsl").code
-    assert f"NEIGHBOUR_ENTRIES: u32 = {layout.NEIGHBOUR_ENTRIES}u" in sph
-    assert f"LIST_OVERFLOW: u32 = {layout.LIST_OVERFLOW:#x}u" in sph
-    assert f"LIST_WINDOW: u32 = {layout.LIST_WINDOW}u" in sph
-    assert f"EIGHT_LANE_ENTRIES: u32 = {layout.EIGHT_LANE_ENTRIES}u" in sph
-    assert f"GROUP_SIZE: u32 = {layout.GROUP_SIZE}u" in code
-    from pywgsmoke.sim.params import MAX_SPHERES
-    assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in code
-    assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in load_source("render/frame.wgsl").code
-    from pywgsmoke.sim.params import EMITTER_SHAPES, MAX_EMITTERS
-    assert f"MAX_EMITTERS: u32 = {MAX_EMITTERS}u" in code
+    lanes = load_source("sim/sph/lanes/density.wgsl").code
+    for name in ("NEIGHBOUR_LIST", "WIDE_CELL", "FOUR_LANES"):
+        assert f"override {name}:" in lanes
+    from pywgsmoke.sim.params import EMITTER_SHAPES
     assert EMITTER_SHAPES == ("disc", "sphere", "box")  # emit.wgsl's shape indices 0, 1, 2
-    assert f"MAX_GROUPS_X: u32 = {layout.MAX_GROUPS_X}u" in code
-    from pywgsmoke.scan import BLOCK
-    assert f"SCAN_BLOCK: u32 = {BLOCK}u" in load_source("scan.wgsl").code
 
 
 def test_particle_is_four_vec4s_for_the_vec4_views():
@@ -94,3 +84,23 @@ def test_every_wgsl_struct_is_defined_once():
             where.setdefault(name, []).append(str(path.relative_to(root)))
     twice = {name: files for name, files in where.items() if len(files) > 1}
     assert not twice, f"structs defined in more than one file: {twice}"
+
+
+def test_every_uniform_is_filled():
+    # Parameters with every term on: a SimUniforms field left at zero is one the fill missed
+    # (a SimParams field renamed, say). The fan's are Simulation.set_fan's.
+    from pywgsmoke.sim.emitter import EmissionStep
+    from pywgsmoke.sim.params import SimParams
+    from pywgsmoke.sim.uniforms import COPIED, parameter_block, step_block
+
+    p = SimParams(wind=(0.1, 0.2, 0.3), gravity=(0.5, -9.81, 0.25), air_drag=2.0,
+                  turbulence=0.3, cooling=0.5, dissipation=0.1, seed=7, emit_jitter=0.2,
+                  thermal_expansion=0.003, emit_temperature=50.0, buoyancy=1.5,
+                  emit_velocity=(0.3, 1.0, 0.2), emit_spread=10.0, lifetime_jitter=0.5)
+    u = step_block(parameter_block(p, 4096, 37), p, 1.25, 1 / 120,
+                   EmissionStep(17, 99, 0.001, 0.02, cut=3))
+    unfilled = [name for name in u.dtype.names
+                if not np.any(u[name]) and not name.startswith("fan_")]
+    assert not unfilled
+    for name in COPIED:
+        np.testing.assert_allclose(u[name], np.asarray(getattr(p, name), u[name].dtype))

@@ -94,7 +94,7 @@ def test_simulation_runs_on_a_default_limits_device(default_limits_device):
 
 
 def test_sort_runs_on_a_default_limits_device(default_limits_device):
-    from pywgsmoke.sort import sort_pairs
+    from pywgsmoke.gpu.sort import sort_pairs
 
     rng = np.random.default_rng(0)
     keys = rng.integers(0, 2**32, 70001, dtype=np.uint64).astype(np.uint32)

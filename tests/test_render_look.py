@@ -744,7 +744,7 @@ def test_every_technique_switch_changes_the_frame(device, switch_scene, name):
 
 @pytest.mark.slow
 def test_one_sort_a_frame(device, monkeypatch, switch_scene):
-    from pywgsmoke.sort import BitonicSorter
+    from pywgsmoke.gpu.sort import BitonicSorter
 
     scene, src, camera = switch_scene
     renderer = Renderer(device, (64, 36), scene, RenderParams(slices=8, light_blur=1.0))

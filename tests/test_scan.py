@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from pywgsmoke.gpu import load_source
-from pywgsmoke.scan import BLOCK, exclusive_scan, level_sizes
+from pywgsmoke.gpu.scan import BLOCK, exclusive_scan, level_sizes
 
 
 def test_level_sizes():

@@ -9,7 +9,7 @@ import pytest
 import wgpu
 
 from pywgsmoke import gpu
-from pywgsmoke.sort import (
+from pywgsmoke.gpu.sort import (
     BitonicSorter,
     float_keys,
     float_keys_inverse,
@@ -97,7 +97,9 @@ def test_the_check_can_fail():
 
 def run(device, sorter, keys_buf, values_buf, count):
     encoder = device.create_command_encoder()
-    sorter.encode(encoder, keys_buf, values_buf, count)
+    rec = gpu.PassRecorder(encoder)
+    sorter.encode(rec, keys_buf, values_buf, count)
+    rec.close()
     device.queue.submit([encoder.finish()])
 
 
@@ -165,9 +167,11 @@ def test_one_sorter_two_buffer_pairs_and_cached_bind_groups(device):
     counter = counter_buffer(device, 6000, 0)
     # two sorts with different int counts and a GPU count in one submission
     encoder = device.create_command_encoder()
-    sorter.encode(encoder, *bufs_a, 9000)
-    sorter.encode(encoder, *bufs_b, (counter, 0))
-    sorter.encode(encoder, *bufs_a, 4000)  # already sorted: must stay so
+    rec = gpu.PassRecorder(encoder)
+    sorter.encode(rec, *bufs_a, 9000)
+    sorter.encode(rec, *bufs_b, (counter, 0))
+    sorter.encode(rec, *bufs_a, 4000)  # already sorted: must stay so
+    rec.close()
     device.queue.submit([encoder.finish()])
     for bufs, keys in ((bufs_a, a), (bufs_b, b)):
         n = keys.size
@@ -196,7 +200,9 @@ def test_pass_timer_names(device):
     timer = gpu.PassTimer(device)
     timer.begin()
     encoder = device.create_command_encoder()
-    sorter.encode(encoder, kbuf, vbuf, 4097, timer=timer)
+    rec = gpu.PassRecorder(encoder, timer)
+    sorter.encode(rec, kbuf, vbuf, 4097)
+    rec.close()
     timer.resolve(encoder)
     device.queue.submit([encoder.finish()])
     times = timer.read()
@@ -240,24 +246,26 @@ def test_bad_counts_and_buffers(device):
     vbuf = gpu.storage_buffer(device, 4000)
     small = gpu.storage_buffer(device, 3996)
     encoder = device.create_command_encoder()
+    rec = gpu.PassRecorder(encoder)
     with pytest.raises(ValueError, match="count=1001.*capacity=1000"):
-        sorter.encode(encoder, kbuf, vbuf, 1001)
+        sorter.encode(rec, kbuf, vbuf, 1001)
     with pytest.raises(ValueError, match="count=-1.*1000"):
-        sorter.encode(encoder, kbuf, vbuf, -1)
+        sorter.encode(rec, kbuf, vbuf, -1)
     with pytest.raises(ValueError, match="int or"):
-        sorter.encode(encoder, kbuf, vbuf, True)
+        sorter.encode(rec, kbuf, vbuf, True)
     with pytest.raises(ValueError, match="3996 bytes.*4000 bytes.*capacity=1000"):
-        sorter.encode(encoder, kbuf, small, 10)
+        sorter.encode(rec, kbuf, small, 10)
     counter = gpu.storage_buffer(device, 64)
     with pytest.raises(ValueError, match="byte_offset=6.*multiple of 4"):
-        sorter.encode(encoder, kbuf, vbuf, (counter, 6))
+        sorter.encode(rec, kbuf, vbuf, (counter, 6))
     with pytest.raises(ValueError, match="byte_offset=64.*0 .. 60"):
-        sorter.encode(encoder, kbuf, vbuf, (counter, 64))
+        sorter.encode(rec, kbuf, vbuf, (counter, 64))
     uniform = device.create_buffer(size=64, usage=wgpu.BufferUsage.UNIFORM)
     with pytest.raises(ValueError, match="STORAGE"):
-        sorter.encode(encoder, kbuf, vbuf, (uniform, 0))
+        sorter.encode(rec, kbuf, vbuf, (uniform, 0))
     with pytest.raises(ValueError, match="STORAGE"):
-        sorter.encode(encoder, uniform, vbuf, 10)
+        sorter.encode(rec, uniform, vbuf, 10)
+    rec.close()
     encoder.finish()  # nothing was recorded: finishing an empty encoder is fine
 
 
@@ -346,7 +354,7 @@ def test_wgsl_float_keys_match_numpy(device, tmp_path):
 
 
 def test_struct_of_a_step_slot():
-    from pywgsmoke.sort import plan
+    from pywgsmoke.gpu.sort import plan
 
     s = plan(5000)[1]
     assert struct.unpack("<4I", s.slot()) == (1, s.stage, s.dist_log2, len(s.distances))

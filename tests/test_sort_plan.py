@@ -4,8 +4,8 @@ network it describes, which must sort any length with the out-of-range compares 
 import numpy as np
 import pytest
 
-from pywgsmoke import sort
-from pywgsmoke.sort import BLOCK, THREADS, format_plan, plan
+from pywgsmoke.gpu import sort
+from pywgsmoke.gpu.sort import BLOCK, THREADS, format_plan, plan
 
 
 def stages_of(n):

@@ -1,5 +1,5 @@
 // Exclusive prefix sum of u32, for the counting-sort grid build. One level scans blocks of
-// SCAN_BLOCK elements and writes each block's total to `sums`; pywgsmoke/scan.py scans `sums`
+// SCAN_BLOCK elements and writes each block's total to `sums`; pywgsmoke/gpu/scan.py scans `sums`
 // the same way, level by level, then adds each block's scanned total back (scan_add).
 //
 // Each invocation scans SCAN_PER_THREAD consecutive elements in registers, one invocation
@@ -7,9 +7,10 @@
 // A tree scan (Blelloch) needs eighteen, and CPU drivers such as llvmpipe pay for every
 // barrier with a switch through all the workgroup's invocations (measured: 7x slower).
 
+#include "gen/scan.wgsl"
+
 const SCAN_THREADS: u32 = 64u;
-const SCAN_PER_THREAD: u32 = 16u;
-const SCAN_BLOCK: u32 = 1024u;  // SCAN_THREADS * SCAN_PER_THREAD
+const SCAN_PER_THREAD: u32 = SCAN_BLOCK / SCAN_THREADS;
 
 struct ScanLevel {
     n: u32,        // elements at this level

@@ -1,6 +1,6 @@
 // Bitonic sort of u32 key/value pairs, ascending by key, in place (the report's sort; Peters,
 // Schulz-Hildebrandt & Luttenberger 2010). The dispatch plan is made on the CPU by
-// pywgsmoke/sort.py, which also holds the twin of step_workgroups() below.
+// pywgsmoke/gpu/sort.py, which also holds the twin of step_workgroups() below.
 //
 // The network is the "flip then disperse" form: the first step of a stage with blocks of 2^b
 // compares i with its mirror in the block, the following steps compare i with i + d for
@@ -10,20 +10,15 @@
 // part (a real key 0xFFFFFFFF ties with it and stays put). Any count works without padding
 // in memory.
 
-const BLOCK: u32 = 512u;        // elements per workgroup in the local kernels
-const BLOCK_LOG2: u32 = 9u;
-const THREADS: u32 = 256u;      // invocations per workgroup of the global kernel
+// BLOCK, BLOCK_LOG2, THREADS and the kinds of step, as the plan has them
+// (pywgsmoke/gpu/sort.py).
+#include "gen/sort.wgsl"
 
 // Invocations per workgroup of the local kernels: a round keeps BLOCK / GROUP = 64 of them
 // busy. 256 (192 idle ones waiting at every barrier) measured 2.2x slower on llvmpipe; any
 // value >= 64 gives the same result.
 override LOCAL_THREADS: u32 = 64u;
 const PAD_KEY: u32 = 0xFFFFFFFFu;
-
-// Kinds of step, as in the plan; also the first field of a Step.
-const KIND_LOCAL: u32 = 0u;
-const KIND_GLOBAL: u32 = 1u;
-const KIND_LOCAL_INNER: u32 = 2u;
 
 // One dispatch of the plan, one 256-byte uniform slot each (dynamic offset).
 struct Step {
@@ -397,7 +392,7 @@ struct PrepareArgs {
 @group(0) @binding(7) var<storage, read> plan_slots: array<vec4<u32>>;  // 16 per Step slot
 @group(0) @binding(8) var<uniform> prepare_args: PrepareArgs;
 
-// Workgroups a step needs for n elements; twin of pywgsmoke.sort.step_workgroups.
+// Workgroups a step needs for n elements; twin of pywgsmoke.gpu.sort.step_workgroups.
 fn step_workgroups(s: vec4<u32>, n: u32) -> u32 {
     if (n <= 1u) {
         return 0u;

@@ -1,5 +1,5 @@
 // Order-preserving map from f32 to u32 keys, for sorting floats (depth, distance) with the u32
-// bitonic sort. The numpy twin is pywgsmoke.sort.float_keys; a test checks they agree bit for
+// bitonic sort. The numpy twin is pywgsmoke.gpu.sort.float_keys; a test checks they agree bit for
 // bit.
 
 // Positive floats order like their bit patterns, negative ones in reverse: setting the sign

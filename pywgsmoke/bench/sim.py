@@ -22,6 +22,7 @@ _STAGE_OF = {
     "grid_scatter": "grid_particle_find_start",
     "grid_order_copy": "grid_particle_find_start",
     "group_dispatch_args": "grid_particle_find_start",
+    "grid_dispatch_args": "grid_particle_find_start",
     "simulate_particle_density_wide": "simulate_particle_density",
     "simulate_particle_density_four": "simulate_particle_density",
     "dense_dispatch_args": "simulate_particle",

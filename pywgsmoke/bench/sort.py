@@ -36,7 +36,7 @@ def default_args(quick: bool = True) -> argparse.Namespace:
 def _time_gpu(device, n: int, repeats: int, seed: int) -> tuple[list[float], str, bool]:
     """Milliseconds per sort of n random pairs, the timing method, and whether it sorted."""
     from .. import gpu
-    from ..sort import BitonicSorter
+    from ..gpu.sort import BitonicSorter
 
     keys = np.random.default_rng(seed).integers(0, 2**32, n, dtype=np.uint64).astype(np.uint32)
     values = np.arange(n, dtype=np.uint32)
@@ -55,7 +55,9 @@ def _time_gpu(device, n: int, repeats: int, seed: int) -> tuple[list[float], str
         gpu.sync(device)
         encoder = device.create_command_encoder()
         timer.begin()
-        sorter.encode(encoder, kbuf, vbuf, n, timer=timer)
+        rec = gpu.PassRecorder(encoder, timer)
+        sorter.encode(rec, kbuf, vbuf, n)
+        rec.close()
         timer.resolve(encoder)
         device.queue.submit([encoder.finish()])
         ms = sum(timer.read().values())
@@ -92,7 +94,7 @@ def run(device, sizes, repeats: int) -> list[dict]:
 
 def main(args) -> int:
     from .. import gpu
-    from ..sort import max_capacity
+    from ..gpu.sort import max_capacity
 
     sizes = list(args.n or DEFAULT_SIZES)
     device = gpu.get_device()

@@ -24,6 +24,11 @@ _SCALARS = {"f32": "<f4", "u32": "<u4", "i32": "<i4"}
 #: include name -> "module:function" returning its WGSL text. Imported on first use, so the
 #: shader loader does not depend on the modules that declare the layouts.
 GENERATED: dict[str, str] = {
+    "gen/particle.wgsl": "pywgsmoke.sim.layout:particle_wgsl",
+    "gen/sim_layout.wgsl": "pywgsmoke.sim.layout:sim_layout_wgsl",
+    "gen/lanes.wgsl": "pywgsmoke.sim.lanes:lanes_wgsl",
+    "gen/scan.wgsl": "pywgsmoke.gpu.scan:scan_wgsl",
+    "gen/sort.wgsl": "pywgsmoke.gpu.sort:sort_wgsl",
 }
 
 

@@ -9,19 +9,19 @@ class PassRecorder:
     """The compute work of one command encoder: consecutive dispatches share a compute pass
     (WebGPU orders the dispatches of a pass as it orders passes, each dispatch being a usage
     scope of its own), which saves a pass's begin and end per dispatch: Python calls and
-    wgpu's tracking (with the simulation's cached uniforms, a step's encode went from 0.86 to
-    0.56 ms on lavapipe at 15 dispatches). Under a
-    :class:`PassTimer` each dispatch gets a pass of its own, for its timestamps. Buffer clears
-    and copies end the open pass (they are encoder commands); :meth:`close` ends it before
-    the encoder is finished or used directly.
+    wgpu's tracking. Under a :class:`PassTimer` each dispatch gets a pass of its own, for its
+    timestamps. Buffer clears and copies end the open pass (they are encoder commands);
+    :meth:`close` ends it before the encoder is finished or used directly.
     """
 
     def __init__(self, encoder, timer: PassTimer | None = None):
         self.encoder, self.timer = encoder, timer
         self._open = None
 
-    def dispatch(self, label: str, pipeline, bind_group, groups=None, indirect=None) -> None:
-        """``groups`` (x, y, z) workgroups, or ``indirect`` (buffer, byte offset)."""
+    def dispatch(self, label: str, pipeline, bind_group, groups=None, indirect=None,
+                 offsets=None) -> None:
+        """``groups`` (x, y, z) workgroups, or ``indirect`` (buffer, byte offset); ``offsets``
+        the bind group's dynamic offsets (bytes), if it has any."""
         if self.timer is not None:
             cpass = self.timer.compute_pass(self.encoder, label)
         else:
@@ -29,7 +29,10 @@ class PassRecorder:
                 self._open = self.encoder.begin_compute_pass(label=label)
             cpass = self._open
         cpass.set_pipeline(pipeline)
-        cpass.set_bind_group(0, bind_group)
+        if offsets is None:
+            cpass.set_bind_group(0, bind_group)
+        else:
+            cpass.set_bind_group(0, bind_group, offsets)
         if indirect is not None:
             cpass.dispatch_workgroups_indirect(*indirect)
         else:

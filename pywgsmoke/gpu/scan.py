@@ -10,10 +10,17 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from . import gpu
+from .. import gpu
+from .hoststruct import Const, wgsl_text
 
-BLOCK = 1024  # SCAN_BLOCK in scan.wgsl
+#: Elements a workgroup scans (SCAN_BLOCK in scan.wgsl); a multiple of its 64 invocations.
+BLOCK = 1024
 FILE = "scan.wgsl"
+
+
+def scan_wgsl() -> str:
+    """``gen/scan.wgsl``: the block length the levels are sized by."""
+    return wgsl_text(Const("SCAN_BLOCK", BLOCK, doc="Elements a workgroup scans."))
 
 
 def level_sizes(n: int) -> list[int]:
@@ -47,9 +54,8 @@ class PrefixScan:
                 data=data, usage=usage.UNIFORM))
         blocks = gpu.compute_pipeline(device, FILE, "scan_blocks")
         add = gpu.compute_pipeline(device, FILE, "scan_add")
-        self._blocks, self._add = blocks, add
         self._passes = []
-        ins = [input_buf, *self.scanned_inputs()]
+        ins = [input_buf, *self.raw[:-1]]
         outs = [output_buf, *self.scanned]
         for k, s in enumerate(self.sizes):
             group = gpu.bind_group(device, blocks, {
@@ -64,9 +70,6 @@ class PrefixScan:
     def nbytes(self) -> int:
         """Bytes of the scan's own GPU buffers (the levels' totals and uniforms)."""
         return sum(b.size for b in (*self.raw, *self.scanned, *self._uniforms))
-
-    def scanned_inputs(self) -> list:
-        return self.raw[:-1]
 
     @property
     def total(self) -> tuple[object, int]:

@@ -18,7 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 import wgpu
 
-from . import gpu
+from .. import gpu
+from .hoststruct import Const, wgsl_text
+from .recorder import PassRecorder
 
 SHADER = "sort.wgsl"
 
@@ -39,6 +41,21 @@ PASS_NAMES = {
     "sort_particle": "sort_global",
     "sort_particle_local_inner": "sort_local_inner",
 }
+
+
+
+def sort_wgsl() -> str:
+    """``gen/sort.wgsl``: the sizes and step kinds sort.wgsl shares with the plan."""
+    return wgsl_text(
+        Const("BLOCK", BLOCK, doc="Elements per workgroup in the local kernels."),
+        Const("BLOCK_LOG2", BLOCK_LOG2),
+        Const("THREADS", THREADS, doc="Invocations per workgroup of the global kernel."),
+        Const("KIND_LOCAL", KIND["sort_particle_local"], doc="Kinds of step (a Step's first "
+              "field)."),
+        Const("KIND_GLOBAL", KIND["sort_particle"]),
+        Const("KIND_LOCAL_INNER", KIND["sort_particle_local_inner"]),
+    )
+
 
 _SLOT = 256  # bytes per uniform slot: WebGPU's min-uniform-buffer-offset-alignment
 _INT_COUNT_SLOTS = 64  # int counts encoded before one submit, at most (a ring)
@@ -418,15 +435,15 @@ class BitonicSorter:
 
     # -- recording ----------------------------------------------------------------------------
 
-    def encode(self, encoder, keys_buf, values_buf, count, timer=None) -> None:
-        """Record the sort of ``keys_buf`` / ``values_buf`` [0, count) into ``encoder``.
+    def encode(self, rec: PassRecorder, keys_buf, values_buf, count) -> None:
+        """Record the sort of ``keys_buf`` / ``values_buf`` [0, count) through ``rec``.
 
         ``count`` is an int (0 .. capacity) or ``(buffer, byte_offset)`` of a u32 in a
         STORAGE buffer, read on the GPU (clamped to the capacity). Elements at index >= count
-        are left untouched. With ``timer`` (a :class:`gpu.PassTimer`) the passes are timed as
-        "sort_local", "sort_global" and "sort_local_inner"; resolving it is the caller's.
-        An int count is written with ``queue.write_buffer`` into one of 64 ring slots, so up
-        to 64 int-count sorts can be encoded before one submit.
+        are left untouched. Under the recorder's timer the passes are timed as "sort_local",
+        "sort_global" and "sort_local_inner". An int count is written with
+        ``queue.write_buffer`` into one of 64 ring slots, so up to 64 int-count sorts can be
+        encoded before one submit.
         """
         self._check_buffer("keys_buf", keys_buf)
         self._check_buffer("values_buf", values_buf)
@@ -445,44 +462,20 @@ class BitonicSorter:
             )
             work = [(i, s, s.workgroups_for(count)) for i, s in enumerate(self.steps)]
             work = [(i, s, wg) for i, s, wg in work if wg > 0]
-            indirect = False
         else:
             state_offset = 0
             work = [(i, s, None) for i, s in enumerate(self.steps)]
-            indirect = True
-
-        current = None
-        cpass = None
-
-        def begin(name):
-            nonlocal cpass, current
-            if cpass is not None and (timer is None or name == current):
-                return
-            if cpass is not None:
-                cpass.end()
-            cpass = (
-                timer.compute_pass(encoder, name)
-                if timer is not None
-                else encoder.begin_compute_pass(label="sort")
-            )
-            current = name
-
-        if indirect:
-            begin("sort_local")
-            cpass.set_pipeline(self._prepare)
-            cpass.set_bind_group(0, self._prepare_group(*count))
-            cpass.dispatch_workgroups(1)
+            # The count on the GPU becomes every step's indirect arguments.
+            rec.dispatch("sort_local", self._prepare, self._prepare_group(*count), (1, 1, 1))
         for i, s, wg in work:
-            begin(PASS_NAMES[s.kernel])
             wide = s.kernel == "sort_particle" and len(s.distances) == 4
-            cpass.set_pipeline(self._wide if wide else self._pipelines[s.kernel])
-            cpass.set_bind_group(0, group, [state_offset, _SLOT * i])
-            if indirect:
-                cpass.dispatch_workgroups_indirect(self._indirect, 12 * i)
+            pipeline = self._wide if wide else self._pipelines[s.kernel]
+            if wg is None:
+                rec.dispatch(PASS_NAMES[s.kernel], pipeline, group,
+                             indirect=(self._indirect, 12 * i), offsets=[state_offset, _SLOT * i])
             else:
-                cpass.dispatch_workgroups(wg)
-        if cpass is not None:
-            cpass.end()
+                rec.dispatch(PASS_NAMES[s.kernel], pipeline, group, (wg, 1, 1),
+                             offsets=[state_offset, _SLOT * i])
 
 
 def _entry(binding: int, buf, offset: int, size: int) -> dict:
@@ -523,6 +516,9 @@ def sort_pairs(keys: np.ndarray, values: np.ndarray, device=None) -> tuple[np.nd
     kbuf = gpu.upload(device, keys, label="sort keys")
     vbuf = gpu.upload(device, values, label="sort values")
     encoder = device.create_command_encoder()
-    sorter.encode(encoder, kbuf, vbuf, n)
+    rec = PassRecorder(encoder)
+    sorter.encode(rec, kbuf, vbuf, n)
+    rec.close()
     device.queue.submit([encoder.finish()])
-    return gpu.download(device, kbuf, np.uint32, n), gpu.download(device, vbuf, np.uint32, n)
+    return (gpu.download(device, kbuf, np.uint32, n),
+            gpu.download(device, vbuf, np.uint32, n))

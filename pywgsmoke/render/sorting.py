@@ -2,7 +2,7 @@
 
 On the GPU, with no readback: clear a counter; ``build_keys`` appends (key, slot) for every
 living slot (lifetime > 0), key = ``f32_to_sortable_u32(dot(position, half_vector))``;
-:class:`pywgsmoke.sort.BitonicSorter` sorts the pairs ascending, reading the count from the
+:class:`pywgsmoke.gpu.sort.BitonicSorter` sorts the pairs ascending, reading the count from the
 counter; ``slice_args`` writes one ``draw_indirect`` record per slice from that count. After
 :meth:`encode`, ``values`` holds the pool slots in drawing order and ``draw_args`` the slices.
 """
@@ -12,7 +12,7 @@ from __future__ import annotations
 import wgpu
 
 from .. import gpu
-from ..sort import BitonicSorter
+from ..gpu.sort import BitonicSorter
 
 SHADER = "render/half_keys.wgsl"
 _BU = wgpu.BufferUsage
@@ -65,8 +65,7 @@ class HalfVectorSort:
         rec = gpu.PassRecorder(encoder, timer)
         rec.clear_buffer(self.counter, 0, 16)
         rec.dispatch("sort_keys", self.keys_pipeline, self._keys_group, (self.workgroups, 1, 1))
-        rec.close()
-        self.sorter.encode(encoder, self.keys, self.values, (self.counter, 0), timer=timer)
+        self.sorter.encode(rec, self.keys, self.values, (self.counter, 0))
         rec.dispatch("slice_args", self.args_pipeline, self.args_group,
                      (-(-self.slices // 64), 1, 1))
         rec.close()

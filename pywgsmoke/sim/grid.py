@@ -1,15 +1,15 @@
-"""The uniform grid, rebuilt every step (the seed's stages 2-4): two builds, one result.
+"""The uniform grid, rebuilt every step (the report's stages 2-4): two builds, one result.
 
 - :class:`CountingGrid` (the default): an atomic count per cell that also hands each particle
   its rank in the cell, an exclusive prefix sum over the cells (the StartIndexList), a scatter
   to start + rank. O(n + cells).
-- :class:`BitonicGrid`: the seed's way: each particle's cell appended to the GridList, the
-  GridList sorted by cell (``sort.BitonicSorter``), the start of each cell found.
+- :class:`BitonicGrid`: the report's way: each particle's cell appended to the GridList, the
+  GridList sorted by cell (``gpu.sort.BitonicSorter``), the start of each cell found.
 
-Both end in ``grid_order_copy``, which orders each cell by slot and copies the particles into
-ParticlePoolSorted in that order, so the GridList, StartIndexList and ParticlePoolSorted come
-out identical whichever build ran, every run; then ``group_dispatch_args`` sizes the SPH
-passes' indirect dispatches. The passes over particles run over the slots in use
+Both end in the SPH path's ``order_cells`` (grid_order_copy), which orders each cell by slot
+and copies the particles into ParticlePoolSorted in that order, so the GridList,
+StartIndexList and ParticlePoolSorted come out identical whichever build ran, every run, and
+sizes the SPH passes' indirect dispatches. The passes over particles run over the slots in use
 (``pool_args``, Counters.high_water) and stop at Counters.grid.
 """
 
@@ -17,12 +17,9 @@ from __future__ import annotations
 
 from .layout import counters_offset
 
-#: Kernels both builds use.
-_SHARED = ("grid_order_copy", "group_dispatch_args")
-
 
 class _Grid:
-    kernels: tuple[str, ...] = ()
+    kernel_names: tuple[str, ...] = ()
 
     def __init__(self, sim):
         self.sim = sim
@@ -33,16 +30,11 @@ class _Grid:
         self.sort(rec)
         self.find_start(rec)
 
-    def _finish(self, rec) -> None:
-        k = self.sim.kernels
-        k.dispatch(rec, "grid_order_copy", indirect="pool_args")
-        k.dispatch(rec, "group_dispatch_args", (1, 1, 1))
-
 
 class CountingGrid(_Grid):
     """Counting-sort build (wgsl/sim/grid/counting.wgsl, scan.wgsl)."""
 
-    kernels = ("grid_count_divide", "grid_scatter", *_SHARED)
+    kernel_names = ("grid_count_divide", "grid_scatter")
 
     def divide(self, rec) -> None:
         rec.clear_buffer(self.sim.buffers["cell_counts"])
@@ -63,13 +55,13 @@ class CountingGrid(_Grid):
         # The prefix sum is the StartIndexList; the scatter writes the GridList (its values
         # where grid_order_copy reads them).
         self.sim.kernels.dispatch(rec, "grid_scatter", indirect="pool_args")
-        self._finish(rec)
+        self.sim.sph.order_cells(rec)
 
 
 class BitonicGrid(_Grid):
-    """The seed's build (wgsl/sim/grid/bitonic.wgsl around sort.wgsl)."""
+    """The report's build (wgsl/sim/grid/bitonic.wgsl around sort.wgsl)."""
 
-    kernels = ("grid_particle_divide", "grid_particle_find_start", *_SHARED)
+    kernel_names = ("grid_particle_divide", "grid_particle_find_start")
 
     def divide(self, rec) -> None:
         rec.clear_buffer(self.sim.buffers["counters"], counters_offset("grid"), 4)
@@ -77,9 +69,8 @@ class BitonicGrid(_Grid):
 
     def sort(self, rec) -> None:
         sim = self.sim
-        rec.close()
-        sim.sorter.encode(rec.encoder, sim.buffers["grid_keys"], sim.buffers["grid_values"],
-                          (sim.buffers["counters"], counters_offset("grid")), timer=rec.timer)
+        sim.sorter.encode(rec, sim.buffers["grid_keys"], sim.buffers["grid_values"],
+                          (sim.buffers["counters"], counters_offset("grid")))
 
     def find_start(self, rec) -> None:
         sim = self.sim
@@ -88,7 +79,7 @@ class BitonicGrid(_Grid):
         # grid_order_copy orders each cell from the values in `unordered`.
         rec.copy_buffer_to_buffer(sim.buffers["grid_values"], 0, sim.buffers["unordered"], 0,
                                   4 * sim.capacity)
-        self._finish(rec)
+        self.sim.sph.order_cells(rec)
 
 
 GRIDS = {"counting": CountingGrid, "bitonic": BitonicGrid}

@@ -2,17 +2,20 @@
 binds (``bindings.py``), and the pipelines and bind groups made from them.
 
 A kernel is the entry point of its name unless it says otherwise; a variant of an entry point
-(the four-lane density pipeline) has its own override constants and binds some of its
-variables to other buffers.
+(the lane path's four-lane density pipeline) has its own override constants and binds some of
+its variables to other buffers. The lane path's kernels are in its own table
+(``lanes.KERNELS``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import wgpu
+
 from .. import gpu
 from .bindings import entries
-from .layout import MAX_GROUPS_X, SIM_WORKGROUP
+from .layout import DISPATCH_ARGS_DTYPE, MAX_GROUPS_X, SIM_WORKGROUP
 
 
 @dataclass(frozen=True)
@@ -25,9 +28,8 @@ class Kernel:
 
 
 _GRID_WRITE = ("u", "pool", "released")
-_LANES_DENSITY = ("u", "sorted", "starts", "neighbours", "groups", "group_args", "list_refs",
-                  "counters", "dense_groups")
-_INTEGRATE = ("pool", "grid_values", "released", "spheres")
+#: What the force passes write: the integrated particle into its slot.
+INTEGRATE = ("pool", "grid_values", "released", "spheres")
 
 KERNELS: dict[str, Kernel] = {
     # Emission (wgsl/sim/emit.wgsl).
@@ -39,34 +41,19 @@ KERNELS: dict[str, Kernel] = {
                                                            "slot_cell")),
     "grid_scatter": Kernel("sim/grid/counting.wgsl", ("u", "grid_keys", "starts", "slot_cell",
                                                       "unordered")),
-    # The seed's bitonic grid build (wgsl/sim/grid/bitonic.wgsl, around sort.wgsl).
+    # The report's bitonic grid build (wgsl/sim/grid/bitonic.wgsl, around sort.wgsl).
     "grid_particle_divide": Kernel("sim/grid/bitonic.wgsl", (*_GRID_WRITE, "grid_keys",
                                                              "grid_values", "counters")),
     "grid_particle_find_start": Kernel("sim/grid/bitonic.wgsl", ("grid_keys", "starts",
                                                                  "counters")),
-    # Both builds end here (wgsl/sim/grid/order_copy.wgsl).
+    # Both builds end here on the plain path (wgsl/sim/grid/order_copy.wgsl).
     "grid_order_copy": Kernel("sim/grid/order_copy.wgsl", (
-        "u", "pool", "sorted", "grid_keys", "grid_values", "starts", "counters", "unordered",
-        "groups")),
-    "group_dispatch_args": Kernel("sim/grid/order_copy.wgsl", (
-        "counters", "args_out", "group_args_out", "wide_args_out", "four_args_out")),
+        "pool", "sorted", "grid_keys", "grid_values", "starts", "counters", "unordered")),
+    "grid_dispatch_args": Kernel("sim/grid/order_copy.wgsl", ("counters", "args_out")),
     # The plain SPH path (wgsl/sim/sph): a particle an invocation.
     "density": Kernel("sim/sph/density.wgsl", ("u", "sorted", "starts", "args")),
     "force_and_integrate": Kernel("sim/sph/force.wgsl", ("u", "sorted", "starts", "args",
-                                                         *_INTEGRATE)),
-    # The lane path (wgsl/sim/sph/lanes): density groups of up to eight, a neighbour list.
-    "simulate_particle_density": Kernel("sim/sph/lanes/density.wgsl", _LANES_DENSITY),
-    "simulate_particle_density_four": Kernel(
-        "sim/sph/lanes/density.wgsl", _LANES_DENSITY, entry="simulate_particle_density",
-        constants={"FOUR_LANES": True}, rebind={"group_args": "four_args"}),
-    "simulate_particle_density_wide": Kernel("sim/sph/lanes/density.wgsl", (
-        "u", "sorted", "starts", "groups", "wide_args", "list_refs", "counters",
-        "dense_groups")),
-    "simulate_particle": Kernel("sim/sph/lanes/force.wgsl", (
-        "u", "sorted", "args", "neighbours", "list_refs", *_INTEGRATE)),
-    "dense_dispatch_args": Kernel("sim/sph/lanes/force.wgsl", ("counters", "dense_args_out")),
-    "simulate_particle_groups": Kernel("sim/sph/lanes/force.wgsl", (
-        "u", "sorted", "starts", "dense_groups", "dense_args", *_INTEGRATE)),
+                                                         *INTEGRATE)),
     # The end of every step: released slots back to DeadList, in slot order.
     "dead_return": Kernel("sim/dead.wgsl", ("dead_list", "counters", "released")),
 }
@@ -81,15 +68,22 @@ def dispatch_size(count: int) -> tuple[int, int, int]:
     return (MAX_GROUPS_X, -(-groups // MAX_GROUPS_X), 1)
 
 
-class KernelSet:
-    """Pipelines and bind groups of the named kernels over ``buffers`` (name -> GPUBuffer),
-    with the override constants ``constants`` shared by all."""
+def args_buffer(device, label: str):
+    """Indirect dispatch arguments written on the GPU (DispatchArgs)."""
+    return gpu.storage_buffer(device, DISPATCH_ARGS_DTYPE.itemsize, label=label,
+                              extra_usage=wgpu.BufferUsage.INDIRECT)
 
-    def __init__(self, device, buffers: dict, names, constants: dict):
+
+class KernelSet:
+    """Pipelines and bind groups of the named kernels of ``table`` over ``buffers`` (name ->
+    GPUBuffer), with the override constants ``constants`` shared by all."""
+
+    def __init__(self, device, buffers: dict, names, constants: dict,
+                 table: dict[str, Kernel] = KERNELS):
         self.buffers = buffers
         self._made = {}
         for name in names:
-            kernel = KERNELS[name]
+            kernel = table[name]
             pipeline = gpu.compute_pipeline(device, kernel.file, kernel.entry or name,
                                             {**constants, **kernel.constants})
             group = gpu.bind_group(device, pipeline,

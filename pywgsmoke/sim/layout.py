@@ -1,8 +1,10 @@
-"""The GPU buffers of the simulation as numpy dtypes, defined once.
+"""The simulation's GPU records and shared constants, declared once.
 
-Each dtype mirrors a WGSL struct of ``wgsl/sim/common.wgsl``; ``tests/test_layout.py`` parses the
-WGSL and checks sizes and offsets against these dtypes with WGSL's alignment rules
-(:func:`wgsl_struct_layout`).
+Each record is a :class:`~pywgsmoke.gpu.hoststruct.HostStruct`: its numpy dtype (``*_DTYPE``
+below, WGSL's alignment padding left unnamed) and its WGSL struct are made from the same
+field list, and the shaders include the WGSL as ``gen/particle.wgsl`` (Particle,
+SortedParticle; the renderer includes it too) and ``gen/sim_layout.wgsl`` (the rest, with the
+shared constants; ``wgsl/sim/common.wgsl`` includes it).
 
 Buffers (all sized for ``capacity`` particles unless noted):
 
@@ -25,173 +27,194 @@ import re
 
 import numpy as np
 
-_V3 = ("<f4", (3,))
+from ..gpu.hoststruct import Const, HostStruct, wgsl_text
 
-PARTICLE_DTYPE = np.dtype(
-    [
-        ("position", *_V3),
-        ("density", "<f4"),
-        ("velocity", *_V3),
-        ("pressure", "<f4"),
-        ("force", *_V3),
-        ("lifetime", "<f4"),
-        ("temperature", "<f4"),
-        ("smoke", "<f4"),
-        ("age", "<f4"),
-        ("material", "<u4"),
-    ]
-)
-assert PARTICLE_DTYPE.itemsize == 64
+PARTICLE = HostStruct("Particle", [
+    ("position", "vec3<f32>", "world space, m"),
+    ("density", "f32", "kg/m^3 (eq. 2, self term included)"),
+    ("velocity", "vec3<f32>", "m/s"),
+    ("pressure", "f32", "Pa (eq. 6)"),
+    ("force", "vec3<f32>", "internal force density f^p + f^v, N/m^3 (eqs. 5, 8)"),
+    ("lifetime", "f32", "remaining life, s; <= 0 marks a free slot"),
+    ("temperature", "f32", "excess over the ambient air, K"),
+    ("smoke", "f32", "visible amount, 1 at emission, 0..1 as it dissipates"),
+    ("age", "f32", "s since emission"),
+    ("material", "u32", "the emitter's material index (0: the scene's smoke)"),
+], doc="The ParticlePool record (ParticlePoolSorted has its own, below), shared by the\n"
+       "simulation and the renderer.")
 
-# ParticlePoolSorted's record (SortedParticle in wgsl/sim/particle.wgsl): a particle in grid order
-# as the SPH passes use it; its force and lifetime stay in ParticlePool.
-SORTED_DTYPE = np.dtype(
-    [
-        ("position", *_V3),
-        ("density", "<f4"),
-        ("velocity", *_V3),
-        ("pressure", "<f4"),
-    ]
-)
-assert SORTED_DTYPE.itemsize == 32
+SORTED_PARTICLE = HostStruct("SortedParticle", [
+    ("position", "vec3<f32>", "world space, m"),
+    ("density", "f32", "kg/m^3 (written by the density pass)"),
+    ("velocity", "vec3<f32>", "m/s"),
+    ("pressure", "f32", "Pa (written by the density pass)"),
+], doc="ParticlePoolSorted's record: what the SPH passes read and write of a particle in grid\n"
+       "order (the force and the lifetime stay in ParticlePool: the force pass integrates each\n"
+       "particle into its slot as soon as its force is summed, and reads the lifetime there).\n"
+       "Two fields to a vec4, so a pass that reads both fields of a vec4 loads it as one\n"
+       "(SortedVec4s); 32 bytes, where a whole Particle was 48, is a third less for the\n"
+       "candidate loads to fetch.")
 
-COUNTERS_DTYPE = np.dtype(
-    [
-        ("dead", "<u4"),
-        ("grid", "<u4"),
-        ("emit_take", "<u4"),
-        ("emit_base", "<u4"),
-        ("emitted", "<u4"),
-        ("killed", "<u4"),
-        ("high_water", "<u4"),
-        ("dropped", "<u4"),
-        ("groups", "<u4"),
-        ("dense_groups", "<u4"),
-        ("wide_groups", "<u4"),
-        ("four_groups", "<u4"),
-    ]
-)
+COUNTERS = HostStruct("Counters", [
+    ("dead", "atomic<u32>", "DeadList[0, dead) holds the free slots"),
+    ("grid", "atomic<u32>", "GridList entries written this frame"),
+    ("emit_take", "atomic<u32>", "slots reserved for emission this frame"),
+    ("emit_base", "atomic<u32>", "DeadList index of the first reserved slot"),
+    ("emitted", "atomic<u32>", "particles emitted since the last reset"),
+    ("killed", "atomic<u32>", "particles returned to DeadList since the last reset"),
+    ("high_water", "atomic<u32>", "slots [0, high_water) are all ever handed out since the reset"),
+    ("dropped", "atomic<u32>", "particles not emitted for want of free slots, since the reset"),
+    ("groups", "atomic<u32>", "lane path: density groups of more than GROUP_SIZE"),
+    ("dense_groups", "atomic<u32>", "lane path: groups whose list did not fit"),
+    ("wide_groups", "atomic<u32>", "lane path: wide density groups"),
+    ("four_groups", "atomic<u32>", "lane path: density groups of at most GROUP_SIZE"),
+], doc="The simulation's atomic counters (the DeadList and GridList counters of the report; the\n"
+       "SortList and its counter belong to the renderer), in one buffer so a single binding\n"
+       "serves every stage. The last four are the lane path's lists of the step, zeroed\n"
+       "together at its start (sim/lanes.py).")
 
-DISPATCH_ARGS_DTYPE = np.dtype([("x", "<u4"), ("y", "<u4"), ("z", "<u4"), ("count", "<u4")])
+DISPATCH_ARGS = HostStruct("DispatchArgs", [
+    ("x", "u32", "workgroups"),
+    ("y", "u32"),
+    ("z", "u32"),
+    ("count", "u32", "invocations wanted (particles, slots or groups)"),
+], doc="Indirect dispatch arguments written on the GPU (dispatch_over in common.wgsl). A buffer\n"
+       "each: a pass may use a buffer as INDIRECT only where it is bound read-only, and the\n"
+       "counters are written by the passes that read these.")
 
-#: Invocations per workgroup of the simulation kernels (SIM_WORKGROUP in common.wgsl).
+SPHERE = HostStruct("Sphere", [
+    ("center", "vec3<f32>", "world m"),
+    ("radius", "f32", "m"),
+    ("velocity", "vec3<f32>", "m/s; a sphere moved by the application pushes the smoke it meets"),
+], doc="A sphere obstacle.")
+
+SIM_UNIFORMS = HostStruct("SimUniforms", [
+    ("domain_min", "vec3<f32>", "grid / domain lower corner, world m"),
+    ("cell_size", "f32", "grid cell edge, m (= h / cell_reach)"),
+    ("domain_max", "vec3<f32>", "upper corner, world m"),
+    ("particle_mass", "f32", "kg"),
+    ("grid_dims", "vec3<u32>", "cells per axis"),
+    ("num_cells", "u32"),
+    ("gravity", "vec3<f32>", "m/s^2"),
+    ("dt", "f32", "s"),
+    ("wind", "vec3<f32>", "external force density, N/m^3"),
+    ("rest_density", "f32", "kg/m^3"),
+    ("stiffness", "f32", "J (k of eq. 6)"),
+    ("viscosity", "f32", "Pa s (mu of eq. 8)"),
+    ("buoyancy", "f32", "b of eq. 9, dimensionless"),
+    ("restitution", "f32", "collision velocity kept along the normal, 0..1"),
+    ("h", "f32", "smoothing radius, m"),
+    ("h2", "f32", "m^2"),
+    ("poly6", "f32", "315 / (64 pi h^9)"),
+    ("spiky_grad", "f32", "45 / (pi h^6)"),
+    ("visc_lap", "f32", "45 / (pi h^6)"),
+    ("capacity", "u32", "ParticlePool length"),
+    ("emitter_center", "vec3<f32>", "world m"),
+    ("emitter_radius", "f32", "m"),
+    ("emitter_velocity", "vec3<f32>", "m/s"),
+    ("emit_jitter", "f32", "position jitter, fraction of the lattice spacing"),
+    ("emitter_u", "vec3<f32>", "unit vectors spanning the emitter disc"),
+    ("lifetime", "f32", "s"),
+    ("emitter_v", "vec3<f32>"),
+    ("lifetime_jitter", "f32", "s, uniform +-"),
+    ("emit_count", "u32", "particles requested this frame"),
+    ("emit_serial", "u32", "particles requested before this frame (random stream id)"),
+    ("seed", "u32"),
+    ("emit_layer_points", "u32", "lattice points in one emitted layer"),
+    ("emit_age0", "f32", "age at the end of this step of the frame's first layer, s"),
+    ("emit_layer_interval", "f32", "s between layers"),
+    ("emit_spacing", "f32", "lattice spacing of emitted particles, m"),
+    ("cell_reach", "u32", "cells per h: a neighbour is at most this many cells away"),
+    ("air_drag", "f32", "1/s: drag toward the air, a = air_drag (v_air - v) (0: none)"),
+    ("emit_temperature", "f32", "K above ambient, of emitted smoke"),
+    ("emit_cos_spread", "f32", "cosine of the emitted velocities' cone half-angle (stream)"),
+    ("thermal_expansion", "f32", "1/K: Boussinesq buoyancy a = -g thermal_expansion T'"),
+    ("air_velocity", "vec3<f32>", "m/s: the wind and this step's gust"),
+    ("turbulence", "f32", "m/s: the curl noise's speed scale"),
+    ("noise_frequency", "f32", "1/m: 1 / the eddies' size"),
+    ("noise_weight0", "f32", "weights of the two noise fields blended at this step"),
+    ("noise_weight1", "f32"),
+    ("noise_seed0", "u32", "seeds of those two fields (sim/noise.wgsl)"),
+    ("noise_seed1", "u32"),
+    ("cooling_factor", "f32", "exp(-cooling dt): a step's cooling of T'"),
+    ("smoke_factor", "f32", "exp(-dissipation dt): a step's thinning of the smoke"),
+    ("cooling", "f32", "1/s (emission: smoke cools from its moment of emission on)"),
+    ("dissipation", "f32", "1/s (emission: smoke thins from its moment of emission on)"),
+    ("fan_radius", "f32", "m: the fan's jet's radius (Simulation.set_fan)"),
+    ("fan_length", "f32", "m: how far it blows"),
+    ("emit_cut", "u32", "particles this step's emitters wanted beyond the pool's size"),
+    ("fan_position", "vec3<f32>", "world m: where it blows from"),
+    ("fan_velocity", "vec3<f32>", "m/s: the air's velocity on its axis (0: no fan)"),
+], doc="The uniform block every simulation kernel reads (sim/uniforms.py fills it). The sphere\n"
+       "count and the switches are pipeline constants, not fields (common.wgsl says why).")
+
+EMITTER_STEP = HostStruct("EmitterStep", [
+    ("center0", "vec3<f32>", "world m: the centre at the step's start"),
+    ("shape", "u32", "an index of params.EMITTER_SHAPES: 0 disc, 1 sphere, 2 box"),
+    ("center1", "vec3<f32>", "and at its end (a moving source leaves a trail)"),
+    ("first", "u32", "its particles are [first, first + count) of the step's"),
+    ("axis_u", "vec3<f32>", "unit vectors spanning a disc's plane"),
+    ("count", "u32"),
+    ("axis_v", "vec3<f32>"),
+    ("burst", "u32", "the first `burst` of them are a burst, all of one moment"),
+    ("velocity", "vec3<f32>", "m/s"),
+    ("outward", "f32", "m/s away from the centre"),
+    ("size", "vec3<f32>", "box half-extents, m"),
+    ("radius", "f32", "disc or sphere radius, m"),
+    ("cos_spread", "f32", "cosine of the velocity cone's half-angle"),
+    ("burst_age", "f32", "s before the step's end that the burst left"),
+    ("temperature", "f32", "K above ambient"),
+    ("lifetime", "f32", "s"),
+    ("lifetime_jitter", "f32", "s, uniform +-"),
+    ("material", "u32"),
+    ("serial", "u32", "serial number of its first particle this step (random stream)"),
+], doc="One emitter's share of a step (emitter.StreamEmission fills them, emit.wgsl reads them).")
+
+PARTICLE_DTYPE = PARTICLE.dtype
+SORTED_DTYPE = SORTED_PARTICLE.dtype
+COUNTERS_DTYPE = COUNTERS.dtype
+DISPATCH_ARGS_DTYPE = DISPATCH_ARGS.dtype
+SPHERE_DTYPE = SPHERE.dtype
+SIM_UNIFORMS_DTYPE = SIM_UNIFORMS.dtype
+EMITTER_DTYPE = EMITTER_STEP.dtype
+
+#: Invocations per workgroup of the simulation kernels.
 SIM_WORKGROUP = 64
 #: WebGPU's limit of workgroups per dispatch dimension; wider dispatches fold into y.
 MAX_GROUPS_X = 65535
-
-SIM_UNIFORMS_DTYPE = np.dtype(
-    [
-        ("domain_min", *_V3),
-        ("cell_size", "<f4"),
-        ("domain_max", *_V3),
-        ("particle_mass", "<f4"),
-        ("grid_dims", "<u4", (3,)),
-        ("num_cells", "<u4"),
-        ("gravity", *_V3),
-        ("dt", "<f4"),
-        ("wind", *_V3),
-        ("rest_density", "<f4"),
-        ("stiffness", "<f4"),
-        ("viscosity", "<f4"),
-        ("buoyancy", "<f4"),
-        ("restitution", "<f4"),
-        ("h", "<f4"),
-        ("h2", "<f4"),
-        ("poly6", "<f4"),
-        ("spiky_grad", "<f4"),
-        ("visc_lap", "<f4"),
-        ("capacity", "<u4"),
-        ("_pad6", "<u4"),
-        ("_pad7", "<u4"),
-        ("emitter_center", *_V3),
-        ("emitter_radius", "<f4"),
-        ("emitter_velocity", *_V3),
-        ("emit_jitter", "<f4"),
-        ("emitter_u", *_V3),
-        ("lifetime", "<f4"),
-        ("emitter_v", *_V3),
-        ("lifetime_jitter", "<f4"),
-        ("emit_count", "<u4"),
-        ("emit_serial", "<u4"),
-        ("seed", "<u4"),
-        ("emit_layer_points", "<u4"),
-        ("emit_age0", "<f4"),
-        ("emit_layer_interval", "<f4"),
-        ("emit_spacing", "<f4"),
-        ("cell_reach", "<u4"),
-        ("air_drag", "<f4"),
-        ("emit_temperature", "<f4"),
-        ("emit_cos_spread", "<f4"),
-        ("thermal_expansion", "<f4"),
-        ("air_velocity", *_V3),
-        ("turbulence", "<f4"),
-        ("noise_frequency", "<f4"),
-        ("noise_weight0", "<f4"),
-        ("noise_weight1", "<f4"),
-        ("noise_seed0", "<u4"),
-        ("noise_seed1", "<u4"),
-        ("cooling_factor", "<f4"),
-        ("smoke_factor", "<f4"),
-        ("cooling", "<f4"),
-        ("dissipation", "<f4"),
-        ("fan_radius", "<f4"),
-        ("fan_length", "<f4"),
-        ("emit_cut", "<u4"),
-        ("fan_position", *_V3),
-        ("_pad4", "<f4"),
-        ("fan_velocity", *_V3),
-        ("_pad5", "<f4"),
-    ]
-)
-
-#: The neighbour list (wgsl/sim/sph/lanes/search.wgsl), kept per density group in LIST_SLOTS vec4
-#: of u32 a particle from the group's first sorted index f on: a group of two to four has up to
-#: NEIGHBOUR_ENTRIES slots (the last a spare, so one fewer windows fit), each a window of
-#: LIST_WINDOW candidates: (first sorted index, lane 0 | lane 1 << 16, first, lane 2 | lane 3 <<
-#: 16), one neighbour bit per candidate and lane; a group of five to eight has up to
-#: EIGHT_LANE_ENTRIES slots of two such vec4 (lanes 0-3, then 4-7); a particle alone in its group
-#: has up to NEIGHBOUR_ENTRIES entries (first, bits), two to a vec4. Per sorted particle its
-#: reference into the list, a vec2 of u32 (buffer "list_refs"): (LIST_SLOTS * f, count | lane << 8
-#: | alone << 11 | eight lanes << 12 | slots << 16), LIST_OVERFLOW in the second when the list did
-#: not fit and the force pass searches the grid.
-NEIGHBOUR_ENTRIES = 12
-LIST_WINDOW = 16
-#: Slots of a group of more than four particles: two vec4 each, lanes 0-3 then 4-7.
-EIGHT_LANE_ENTRIES = 15
-LIST_SLOTS = 6
-LIST_OVERFLOW = 0xFFFFFFFF
-#: Particles in one vec4 of a density group's lanes (GROUP_SIZE in common.wgsl); a group has
-#: two, up to eight particles of a cell or of a pair of x-neighbour cells (sim/grid/groups.wgsl).
-GROUP_SIZE = 4
-
-#: One emitter's share of a step (EmitterStep in wgsl/sim/emit.wgsl; emitter.StreamEmission
-#: fills them): its centre at the step's start and end (world m), its shape (an index of
-#: params.EMITTER_SHAPES), its particles [first, first + count) of the step's, the first
-#: ``burst`` of them its burst's (emitted ``burst_age`` s before the step's end), the disc's
-#: plane, velocity and outward speed (m/s), box half-extents and radius (m), the cosine of the
-#: cone's half-angle, temperature (K), lifetime and its jitter (s), material index, and the
-#: serial number of its first particle (its random stream).
-EMITTER_DTYPE = np.dtype([
-    ("center0", *_V3), ("shape", "<u4"),
-    ("center1", *_V3), ("first", "<u4"),
-    ("axis_u", *_V3), ("count", "<u4"),
-    ("axis_v", *_V3), ("burst", "<u4"),
-    ("velocity", *_V3), ("outward", "<f4"),
-    ("size", *_V3), ("radius", "<f4"),
-    ("cos_spread", "<f4"), ("burst_age", "<f4"), ("temperature", "<f4"), ("lifetime", "<f4"),
-    ("lifetime_jitter", "<f4"), ("material", "<u4"), ("serial", "<u4"), ("_pad", "<u4"),
-])
-assert EMITTER_DTYPE.itemsize == 128
-
-#: A sphere obstacle on the GPU (Sphere in wgsl/sim/common.wgsl): centre (world m), radius (m),
-#: velocity (m/s).
-SPHERE_DTYPE = np.dtype([("center", *_V3), ("radius", "<f4"), ("velocity", *_V3),
-                         ("_pad", "<f4")])
+#: How far inside a wall simulate_particle puts a particle, m: the next grid build then sees
+#: it inside the half-open domain.
+WALL_GAP = 1e-5
+#: A cell index or rank that is none (a particle not in the grid).
+INVALID = 0xFFFFFFFF
 
 
 def counters_offset(name: str) -> int:
     """Byte offset of a counter in the Counters buffer."""
     return COUNTERS_DTYPE.fields[name][1]
+
+
+def particle_wgsl() -> str:
+    """``gen/particle.wgsl``: the particle records, which the renderer's shaders share."""
+    return wgsl_text(PARTICLE, SORTED_PARTICLE)
+
+
+def sim_layout_wgsl() -> str:
+    """``gen/sim_layout.wgsl``: the rest of the simulation's records and its shared consts."""
+    from .params import MAX_EMITTERS, MAX_SPHERES
+
+    return wgsl_text(
+        COUNTERS, SPHERE, DISPATCH_ARGS, SIM_UNIFORMS, EMITTER_STEP,
+        Const("SIM_WORKGROUP", SIM_WORKGROUP, doc="Invocations per workgroup of the simulation "
+              "kernels."),
+        Const("MAX_GROUPS_X", MAX_GROUPS_X, doc="Dispatches wider than this many workgroups "
+              "fold into y (WebGPU's per-dimension limit)."),
+        Const("MAX_SPHERES", MAX_SPHERES, doc="Most sphere obstacles."),
+        Const("MAX_EMITTERS", MAX_EMITTERS, doc="Most emitters."),
+        Const("INVALID", INVALID),
+        Const("WALL_GAP", WALL_GAP, "f32", doc="m inside a wall that simulate_particle puts a "
+              "particle."),
+    )
 
 
 # --------------------------------------------------------------------------------------------

@@ -12,6 +12,8 @@ One :meth:`Simulation.step` records, in order::
   (:mod:`.sph`).
 - ``return_released``: the slots released during the step back to the DeadList.
 
+Before them the SPH path empties what it lists afresh each step (``sph.begin``).
+
 No CPU readback inside a step: the particle count after emission and culling lives only on the
 GPU (the seed's atomic counters), and the passes after the grid build run as indirect
 dispatches sized from it.
@@ -29,37 +31,34 @@ import wgpu
 
 from .. import gpu
 from ..errors import ParameterError
-from ..scan import PrefixScan
+from ..gpu.scan import PrefixScan
 from .emitter import EmissionStep, disc_lattice, make_clock
 from .grid import GRIDS
-from .kernels import KernelSet, dispatch_size
+from .kernels import KernelSet, args_buffer, dispatch_size
 from .layout import (
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
     EMITTER_DTYPE,
-    LIST_SLOTS,
     PARTICLE_DTYPE,
     SIM_UNIFORMS_DTYPE,
     SORTED_DTYPE,
     SPHERE_DTYPE,
-    counters_offset,
+    WALL_GAP,
 )
 from .params import MAX_DT, MAX_EMITTERS, MAX_SPHERES, SimParams, path_point, path_velocity
 from .sph import PATHS, resolve_path
 from .uniforms import parameter_block, step_block
 
-#: The seed's stages, in its order (bench sim reports its passes under these names; tests run
-#: them one by one with :meth:`Simulation.run_stages`). The seed's simulate_particle_pressure
-#: is done by the density pass and its simulate_particle_force by the pass that integrates
-#: (simulate_particle).
 #: Fastest speed set_particles takes, m/s: the speed of light; far faster than any smoke, and
 #: far below what would overflow float32 in a step.
 MAX_SPEED = 299_792_458.0
 #: Largest finite float32: the particle buffers' type.
 FLOAT32_MAX = float(np.finfo(np.float32).max)
-#: How far inside a wall simulate_particle puts a particle (integrate.wgsl's WALL_GAP), m.
-WALL_GAP = 1e-5
 
+#: The report's stages, in its order (bench sim reports its passes under these names; tests
+#: run them one by one with :meth:`Simulation.run_stages`). The report's
+#: simulate_particle_pressure is done by the density pass and its simulate_particle_force by
+#: the pass that integrates (simulate_particle).
 STAGES = (
     "emit_particle",
     "grid_particle_divide",
@@ -152,7 +151,7 @@ class Simulation:
     def _make_buffers(self) -> None:
         """The buffers whose size follows the capacity alone."""
         dev, n = self.device, self.capacity
-        self.buffers = {
+        self._capacity_buffers = {
             "uniforms": dev.create_buffer(
                 label="SimUniforms", size=SIM_UNIFORMS_DTYPE.itemsize,
                 usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST),
@@ -166,8 +165,8 @@ class Simulation:
             "counters": gpu.storage_buffer(dev, COUNTERS_DTYPE.itemsize, label="Counters"),
             # Indirect dispatches over the grid's particles and over the slots in use
             # (Counters.high_water; emit_reserve and _write_state keep it).
-            "args": _args_buffer(dev, "DispatchArgs"),
-            "pool_args": _args_buffer(dev, "PoolArgs"),
+            "args": args_buffer(dev, "DispatchArgs"),
+            "pool_args": args_buffer(dev, "PoolArgs"),
             # Per slot (cell, rank in the cell) of the counting build, and the GridList
             # values before each cell is ordered (sim/grid/counting.wgsl, order_copy.wgsl).
             "slot_cell": gpu.storage_buffer(dev, 8 * n, label="GridCount.slot_cell"),
@@ -176,13 +175,14 @@ class Simulation:
             # dead.wgsl clears them when it returns the slots).
             "released": gpu.storage_buffer(dev, 4 * released_words(n), label="Released"),
         }
+        self.buffers = dict(self._capacity_buffers)
         self.particle_buffer = self.buffers["pool"]
-        self.counters_buffer = self.buffers["counters"]
 
     def _make_scene_buffers(self) -> None:
-        """The buffers whose size follows the parameters: grid cells, spheres, emitter, and
-        the lane path's groups and neighbour list."""
+        """The buffers whose size follows the parameters: grid cells, spheres, emitter."""
         dev, p = self.device, self.params
+        # The capacity's buffers, then these; the SPH path adds its own.
+        b = self.buffers = dict(self._capacity_buffers)
         self._emit_points = disc_lattice(p.emitter_radius, p.lattice_spacing)
         points4 = np.zeros((len(self._emit_points), 4), np.float32)
         points4[:, :2] = self._emit_points
@@ -191,8 +191,7 @@ class Simulation:
         # llvmpipe.
         spheres = np.zeros(MAX_SPHERES, SPHERE_DTYPE)
         for i, (center, radius) in enumerate(p.spheres):
-            spheres[i] = (center, radius, (0.0, 0.0, 0.0), 0.0)
-        b = self.buffers
+            spheres[i] = (center, radius, (0.0, 0.0, 0.0))
         b["cell_counts"] = gpu.storage_buffer(dev, 4 * p.num_cells, label="GridCount.cell_counts")
         # The StartIndexList: num_cells + 1 starts (the counting build's prefix sum and its
         # total), so that cell c holds starts[c] .. starts[c + 1].
@@ -208,41 +207,6 @@ class Simulation:
             label="Emitters", size=MAX_EMITTERS * EMITTER_DTYPE.itemsize,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         b["emit_points"] = gpu.upload(dev, points4, label="EmitterLattice")
-        self._make_lane_buffers(self.sph_path == "lanes")
-
-    def _make_lane_buffers(self, lanes: bool) -> None:
-        """The lane path's density groups and neighbour list; 16-byte stand-ins for the plain
-        path (grid_order_copy binds the group lists whichever path runs)."""
-        dev, n, b = self.device, self.capacity, self.buffers
-        limits = dev.limits
-        list_bytes = 16 * LIST_SLOTS * n
-        fits = list_bytes <= min(
-            limits["max-storage-buffer-binding-size"], limits["max-buffer-size"])
-        #: The force pass reads a neighbour list written by the density pass, when the list
-        #: fits the device's buffer limit (LIST_SLOTS vec4 a particle); otherwise it
-        #: searches the grid again. Same sums either way.
-        self.neighbour_list = lanes and self.params.neighbour_list and fits
-
-        def size(nbytes: int) -> int:
-            return nbytes if lanes else 16
-
-        b["neighbours"] = gpu.storage_buffer(
-            dev, list_bytes if self.neighbour_list else 16, label="Neighbours")
-        # Density groups (up to 2 GROUP_SIZE particles of a cell or a pair of cells;
-        # order_copy.wgsl) in three lists: n entries for the groups of more than GROUP_SIZE
-        # from the front and the others from the back, then n / 4 for the wide groups (enough
-        # for cells of wide_cell >= 2 GROUP_SIZE particles).
-        b["groups"] = gpu.storage_buffer(dev, size(4 * (n + -(-n // 4))), label="DensityGroups")
-        # Per sorted particle, its reference into the neighbour list (the density pass
-        # writes it, the force pass reads it; layout.LIST_SLOTS).
-        b["list_refs"] = gpu.storage_buffer(dev, size(8 * n), label="NeighbourListRefs")
-        # The density groups whose list did not fit, and the dispatches over them.
-        b["dense_groups"] = gpu.storage_buffer(dev, size(4 * n), label="DenseGroups")
-        for name, label in (("dense_args", "DenseGroups.args"),
-                            ("wide_args", "DensityGroups.wide_args"),
-                            ("group_args", "DensityGroups.args"),
-                            ("four_args", "DensityGroups.four_args")):
-            b[name] = _args_buffer(dev, label)
 
     def _make_stages(self) -> None:
         """The grid build, the SPH path and every kernel's pipeline and bind group, for the
@@ -255,21 +219,19 @@ class Simulation:
         self.sph = PATHS[self.sph_path](self)
         # The switches of common.wgsl, as pipeline constants.
         constants = {"OPEN_TOP": p.open_top, "CLAMP_PRESSURE": p.clamp_pressure,
-                     "NEIGHBOUR_LIST": self.neighbour_list, "SPHERE_COUNT": len(p.spheres),
-                     "WIDE_CELL": p.wide_cell, "DENSITY_GROUPS": self.sph.density_groups,
-                     "TURBULENCE": p.turbulence > 0,
+                     "SPHERE_COUNT": len(p.spheres), "TURBULENCE": p.turbulence > 0,
                      "EMIT_STREAM": p.emit_pattern == "stream" or bool(p.emitters),
                      "EMITTER_COUNT": len(p.emitter_list)}
-        names = ("emit_reserve", "emit_particle", *self.grid.kernels, *self.sph.kernels,
-                 "dead_return")
+        names = ("emit_reserve", "emit_particle", *self.grid.kernel_names, "dead_return")
         self.kernels = KernelSet(self.device, self.buffers, names, constants)
+        self.sph.make_kernels(constants)
 
     @property
     def sorter(self):
         """The bitonic sorter of the GridList (made on first use: the counting build needs
         none)."""
         if getattr(self, "_sorter", None) is None:
-            from ..sort import BitonicSorter
+            from ..gpu.sort import BitonicSorter
 
             self._sorter = BitonicSorter(self.device, self.capacity)
         return self._sorter
@@ -545,8 +507,7 @@ class Simulation:
             queue.write_buffer(self.buffers["emitters"], 0, self._emission.emitters.tobytes())
         encoder = self.device.create_command_encoder(label="simulation step")
         rec = gpu.PassRecorder(encoder, timer)
-        # The lists this step fills start empty (Counters, from `groups` on).
-        rec.clear_buffer(self.buffers["counters"], counters_offset("groups"), 16)
+        self.sph.begin(rec)
         record(rec)
         rec.close()
         if timer is not None:
@@ -575,12 +536,6 @@ class Simulation:
     def return_released(self, rec) -> None:
         """The slots released by this step's stages back to DeadList, in slot order."""
         self.kernels.dispatch(rec, "dead_return", (1, 1, 1))
-
-
-def _args_buffer(device, label: str):
-    """Indirect dispatch arguments written on the GPU (DispatchArgs)."""
-    return gpu.storage_buffer(device, DISPATCH_ARGS_DTYPE.itemsize, label=label,
-                              extra_usage=wgpu.BufferUsage.INDIRECT)
 
 
 def _as_array(name: str, value, shape) -> np.ndarray:

@@ -4,6 +4,7 @@ the parameters' part made once per set of parameters, the step's own fields fill
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 
 import numpy as np
 
@@ -27,38 +28,36 @@ def self_density(mass: float, h: float) -> float:
     return mass * kernel_constants(h)["poly6"] * h**6
 
 
+#: SimUniforms fields that are the SimParams attribute of the same name (same unit and
+#: meaning). ``dt`` is the step's own, ``seed`` its u32 and ``emit_spacing`` None-able in
+#: SimParams (the uniform holds the lattice spacing), so those are filled below.
+_PARAMETERS = {f.name for f in fields(SimParams)} | {
+    name for name, value in vars(SimParams).items() if isinstance(value, property)}
+COPIED = tuple(name for name in SIM_UNIFORMS_DTYPE.names
+               if name in _PARAMETERS and name not in ("dt", "seed", "emit_spacing"))
+
+
 def parameter_block(p: SimParams, capacity: int, layer_points: int) -> np.ndarray:
-    """The fields of SimUniforms that follow from the parameters alone (a numpy struct of 40
+    """The fields of SimUniforms that follow from the parameters alone (a numpy struct of 60
     fields and the emitter's basis cost 0.1 ms: made once per set of parameters)."""
     u = np.zeros((), SIM_UNIFORMS_DTYPE)
+    for name in COPIED:
+        u[name] = getattr(p, name)
     h = p.smoothing_radius
     _, eu, ev = disc_basis(p.emit_velocity)
-    u["domain_min"], u["domain_max"] = p.domain_min, p.domain_max
-    u["cell_size"], u["particle_mass"] = p.cell_size, p.particle_mass
     u["cell_reach"] = p.cells_per_h
-    u["air_drag"] = p.air_drag
-    u["grid_dims"], u["num_cells"] = p.grid_dims, p.num_cells
-    u["gravity"], u["wind"] = p.gravity, p.wind
-    u["rest_density"], u["stiffness"] = p.rest_density, p.stiffness
-    u["viscosity"] = p.viscosity
-    u["buoyancy"], u["restitution"] = p.buoyancy, p.restitution
     u["h"], u["h2"] = h, h * h
     for name, value in kernel_constants(h).items():
         u[name] = value
     u["capacity"] = capacity
-    u["emitter_center"], u["emitter_radius"] = p.emitter_position, p.emitter_radius
-    u["emitter_velocity"], u["emit_jitter"] = p.emit_velocity, p.emit_jitter
+    u["emitter_center"] = p.emitter_position
+    u["emitter_velocity"] = p.emit_velocity
     u["emitter_u"], u["emitter_v"] = eu, ev
-    u["lifetime"], u["lifetime_jitter"] = p.lifetime, p.lifetime_jitter
     u["seed"] = p.seed & 0xFFFFFFFF
     u["emit_layer_points"] = layer_points
     u["emit_spacing"] = p.lattice_spacing
-    u["emit_temperature"] = p.emit_temperature
     u["emit_cos_spread"] = math.cos(math.radians(p.emit_spread))
-    u["thermal_expansion"] = p.thermal_expansion
-    u["turbulence"] = p.turbulence
     u["noise_frequency"] = 1.0 / p.turbulence_scale
-    u["cooling"], u["dissipation"] = p.cooling, p.dissipation
     return u
 
 
@@ -67,7 +66,9 @@ def step_block(base: np.ndarray, p: SimParams, time: float, dt: float,
     """``base`` (from :func:`parameter_block`) with one step's fields: dt (s), what the step
     emits, and the air of the step starting at ``time`` (s): its wind and gust (taken at the
     step's middle), its turbulence's two fields, its cooling and dissipation factors."""
-    u = base.copy()
+    # A copy of a struct with padding leaves the padding as it found it: start from zeros.
+    u = np.zeros((), base.dtype)
+    u[()] = base
     u["dt"] = dt
     u["air_velocity"] = air_velocity(p, time + 0.5 * dt)
     seed0, seed1, w0, w1 = noise_fields(p, time)

@@ -7,8 +7,13 @@ import re
 import pytest
 
 from pywgsmoke.gpu import load_source, shader_dir
+from pywgsmoke.sim import lanes
 from pywgsmoke.sim.bindings import BINDINGS
 from pywgsmoke.sim.kernels import KERNELS
+
+#: Every kernel table: the simulation's and the lane path's.
+TABLES = {"sim": KERNELS, "lanes": lanes.KERNELS}
+ALL = [(table, name) for table, kernels in TABLES.items() for name in sorted(kernels)]
 
 DECLARATION = re.compile(r"@group\((\d+)\)\s*@binding\((\d+)\)\s*var(?:<[^>]*>)?\s+(\w+)")
 SIM_WGSL = sorted(p.relative_to(shader_dir()).as_posix()
@@ -45,9 +50,9 @@ def test_a_wrong_number_is_caught():
     assert number != BINDINGS[name].number
 
 
-@pytest.mark.parametrize("kernel", sorted(KERNELS))
-def test_kernel_variables_are_declared_in_its_file(kernel):
-    spec = KERNELS[kernel]
+@pytest.mark.parametrize("table,kernel", ALL, ids=[f"{t}:{k}" for t, k in ALL])
+def test_kernel_variables_are_declared_in_its_file(table, kernel):
+    spec = TABLES[table][kernel]
     declared = {name for _, _, name in declarations(load_source(spec.file).code)}
     missing = set(spec.variables) - declared
     assert not missing, f"{kernel} binds {missing}, which {spec.file} does not declare"
@@ -62,10 +67,20 @@ def test_every_kernel_of_a_build_binds_on_the_device(device, path, grid_sort):
     from simcase import make
 
     sim = make(device, sph_path=path, grid_sort=grid_sort)
-    used = {*sim.grid.kernels, *sim.sph.kernels, "emit_reserve", "emit_particle",
-            "dead_return"}
-    assert all(name in sim.kernels for name in used)
-    for name in used:
-        for variable in KERNELS[name].variables:
-            buffer = KERNELS[name].rebind.get(variable, BINDINGS[variable].buffer)
-            assert buffer in sim.buffers, (name, variable)
+    table = TABLES["lanes"] if path == "lanes" else KERNELS
+    made = [(KERNELS, sim.kernels, ("emit_reserve", "emit_particle", *sim.grid.kernel_names,
+                                    "dead_return")),
+            (table, sim.sph.kernels, sim.sph.kernel_names)]
+    for kernels, kernel_set, names in made:
+        assert all(name in kernel_set for name in names)
+        for name in names:
+            for variable in kernels[name].variables:
+                buffer = kernels[name].rebind.get(variable, BINDINGS[variable].buffer)
+                assert buffer in sim.buffers, (name, variable)
+
+
+def test_the_plain_path_binds_none_of_the_lane_paths_buffers(device):
+    from simcase import make
+
+    sim = make(device, sph_path="plain")
+    assert not {"neighbours", "groups", "list_refs", "dense_groups"} & set(sim.buffers)

@@ -50,7 +50,7 @@ def test_neighbour_list_gives_the_grid_search_sums_exactly(device):
     results = []
     for listed in (True, False):
         sim = make(device, neighbour_list=listed, clamp_pressure=False)
-        assert sim.neighbour_list is listed
+        assert sim.sph.neighbour_list is listed
         pos, vel, life = block(sim, 500, seed=31, speed=0.2)
         sim.set_particles(pos, vel, life)
         sim.step(dt=1e-4)
@@ -63,7 +63,7 @@ def test_neighbour_list_gives_the_grid_search_sums_exactly(device):
 
 def decode_neighbour_list(sim, n):
     """Per sorted particle: its listed neighbours in list order, or None for LIST_OVERFLOW."""
-    from pywgsmoke.sim.layout import (
+    from pywgsmoke.sim.lanes import (
         EIGHT_LANE_ENTRIES,
         LIST_OVERFLOW,
         LIST_WINDOW,
@@ -121,7 +121,7 @@ def test_neighbour_list_holds_exactly_the_pairs_within_h(device):
 
 @pytest.mark.parametrize("cells_per_h, spacing", [(1, (0.121, 0.058)), (2, (0.061, 0.04))])
 def test_particles_alone_in_their_groups_keep_their_lists(device, cells_per_h, spacing):
-    from pywgsmoke.sim.layout import LIST_SLOTS
+    from pywgsmoke.sim.lanes import LIST_SLOTS
 
     # A lattice coarser than two cells in x (a group range is a pair of x-neighbour cells) and
     # a little coarser than a cell in y and z: nearly every particle is alone in its group
@@ -152,7 +152,7 @@ def test_particles_alone_in_their_groups_keep_their_lists(device, cells_per_h, s
 
 
 def test_overfull_neighbour_lists_fall_back_to_the_grid(device):
-    from pywgsmoke.sim.layout import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
+    from pywgsmoke.sim.lanes import LIST_OVERFLOW, LIST_WINDOW, NEIGHBOUR_ENTRIES
 
     n = 600
     sim = make(device, clamp_pressure=False, max_particles=n)
@@ -179,7 +179,7 @@ def test_dense_groups_beside_listed_particles(device):
     # A clump whose lists overflow beside a block whose lists fit: each particle's force comes
     # from exactly one of the two force passes, and both give the sums of the grid search (the
     # same step without a list) to the bit.
-    from pywgsmoke.sim.layout import LIST_OVERFLOW
+    from pywgsmoke.sim.lanes import LIST_OVERFLOW
 
     rng = np.random.default_rng(8)
     clump = (np.array([0.2, 0.9, 0.1]) + (rng.random((300, 3)) - 0.5) * 0.05)
@@ -215,6 +215,6 @@ def test_neighbour_list_can_be_switched_live(device):
     off = sim.read_particles().force
     sim.set_particles(pos, vel, life)
     sim.set_params(sim.params.replace(neighbour_list=True))
-    assert sim.neighbour_list and sim.buffers["neighbours"].size > 16
+    assert sim.sph.neighbour_list and sim.buffers["neighbours"].size > 16
     sim.step(dt=1e-4)
     np.testing.assert_array_equal(sim.read_particles().force, off)

@@ -8,9 +8,9 @@ import sph_reference as ref
 from groups import group_ranges
 from simcase import block, group_lists, make
 
+from pywgsmoke.sim.lanes import GROUP_SIZE
 from pywgsmoke.sim.layout import (
     DISPATCH_ARGS_DTYPE,
-    GROUP_SIZE,
     PARTICLE_DTYPE,
     SIM_WORKGROUP,
     SORTED_DTYPE,
@@ -168,7 +168,7 @@ def test_counting_and_bitonic_builds_agree(device):
 
 
 def test_plain_path_lists_no_density_groups(device):
-    # The plain path's order copy compiles the group lists out (DENSITY_GROUPS): the same
+    # The plain path's order copy lists no groups (the lane path's variant does): the same
     # GridList and ParticlePoolSorted, no groups.
     sims = {path: make(device, sph_path=path) for path in ("plain", "lanes")}
     for sim in sims.values():

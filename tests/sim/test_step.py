@@ -116,8 +116,8 @@ def test_neighbour_list_and_grid_search_agree_over_the_default_scene(device):
     # under the lid): the force pass over the density pass's list and the force pass's own
     # grid search give the same particles, to the bit.
     def run(listed):
-        sim = Simulation(SimParams(neighbour_list=listed), device=device)
-        assert sim.neighbour_list is listed
+        sim = Simulation(SimParams(neighbour_list=listed, sph_path="lanes"), device=device)
+        assert sim.sph.neighbour_list is listed
         for _ in range(400):
             sim.step()
         s = sim.read_particles()

@@ -5,31 +5,6 @@
 // seed's lattice layers or from every emitter's stream (one dispatch whatever their number).
 #include "sim/common.wgsl"
 
-// One emitter's share of this step (pywgsmoke.sim.layout.EMITTER_DTYPE).
-struct EmitterStep {
-    center0: vec3<f32>,    // world m: the centre at the step's start
-    shape: u32,            // 0 disc, 1 sphere, 2 box
-    center1: vec3<f32>,    // and at its end (a moving source leaves a trail)
-    first: u32,            // its particles are [first, first + count) of the step's
-    axis_u: vec3<f32>,     // unit vectors spanning a disc's plane
-    count: u32,
-    axis_v: vec3<f32>,
-    burst: u32,            // the first `burst` of them are a burst, all of one moment
-    velocity: vec3<f32>,   // m/s
-    outward: f32,          // m/s away from the centre
-    size: vec3<f32>,       // box half-extents, m
-    radius: f32,           // disc or sphere radius, m
-    cos_spread: f32,       // cosine of the velocity cone's half-angle
-    burst_age: f32,        // s before the step's end that the burst left
-    temperature: f32,      // K above ambient
-    lifetime: f32,         // s
-    lifetime_jitter: f32,  // s, uniform +-
-    material: u32,
-    serial: u32,           // serial number of its first particle this step (random stream)
-    _pad: u32,
-}
-
-
 @group(0) @binding(0) var<uniform> u: SimUniforms;
 @group(0) @binding(1) var<storage, read_write> pool: array<Particle>;
 @group(0) @binding(3) var<storage, read_write> dead_list: array<u32>;

@@ -21,10 +21,6 @@
 
 #include "sim/noise.wgsl"
 
-// Particles are put back this far (m) inside a wall, so that the next grid_particle_divide
-// sees them inside the half-open domain.
-const WALL_GAP: f32 = 1e-5;
-
 // The air a fan blows at world point x (m/s): a jet along fan_velocity from fan_position, of
 // Gaussian profile fan_radius across, fading in over its first tenth and out over its last
 // two fifths of fan_length (Simulation.set_fan; zero when there is none).

@@ -112,7 +112,7 @@ fn lane_bits(ids: vec4<u32>, valid: vec4<bool>, first: u32, bits: vec4<u32>) -> 
 }
 
 // Density (eq. 2) for a group of up to 2 GROUP_SIZE particles of a cell or of a pair of cells
-// (sim/grid/groups.wgsl: group_range), as two vec4 of lanes: every candidate position is loaded once
+// (lanes/groups.wgsl: group_range), as two vec4 of lanes: every candidate position is loaded once
 // for the eight, which is what the neighbour search costs (on llvmpipe a load of another
 // invocation's data is a loop over the SIMD lanes: groups of four of one cell took a third
 // more time). The rows searched cover the group's bounding box grown by h, a superset of each

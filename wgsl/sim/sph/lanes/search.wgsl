@@ -1,7 +1,7 @@
 // What the lane path's passes share (lanes/density.wgsl, lanes/force.wgsl) beyond the plain
 // search (sim/sph/search.wgsl): the density groups' members and the neighbour list's layout.
 #include "sim/sph/search.wgsl"
-#include "sim/grid/groups.wgsl"
+#include "sim/sph/lanes/groups.wgsl"
 
 // The neighbour list the density pass writes and the force pass reads (when NEIGHBOUR_LIST is
 // set), kept per density group in the LIST_SLOTS vec4 a particle from the group's first
@@ -23,22 +23,7 @@
 // lanes and a bounds check per component, and the density pass stores one vec4 a window for
 // all four lanes (a store costs per SIMD lane, whatever its width; tools/access_cost.py).
 
-// Slots per group in the neighbour list (pywgsmoke.sim.layout.NEIGHBOUR_ENTRIES): a row of cells
-// within reach gives one slot per LIST_WINDOW candidates that hold a neighbour, and with one
-// cell per h a group sees about 9 rows. The last slot is a spare that the branch-free writes
-// dump into, so NEIGHBOUR_ENTRIES - 1 windows fit.
-const NEIGHBOUR_ENTRIES: u32 = 12u;
-// vec4 of the list a particle: a group of two or more needs NEIGHBOUR_ENTRIES (12 <= 6 * 2), a
-// particle alone NEIGHBOUR_ENTRIES vec2, so every group fits in its members' room.
-const LIST_SLOTS: u32 = 6u;
-const LIST_WINDOW: u32 = 16u;
-// Slots of a group of more than four (pywgsmoke.sim.layout.EIGHT_LANE_ENTRIES): two vec4 a slot,
-// (first, lane 0 | lane 1 << 16, first, lane 2 | lane 3 << 16) then the same for lanes 4-7, in
-// the 6 x 5 or more vec4 of its members' room; the last a spare as above.
-const EIGHT_LANE_ENTRIES: u32 = 15u;
-const LIST_OVERFLOW: u32 = 0xffffffffu;
-
-// Four lanes of a density group (sim/grid/order_copy.wgsl: grid_order_copy): the particles from sorted index
+// Four lanes of a density group (lanes/order_copy.wgsl): the particles from sorted index
 // `first` up to `end` (the group's end), at most GROUP_SIZE, one per vec4 lane. Lanes past
 // `end` repeat its last particle (their results are dropped); with `first >= end` no lane is
 // valid (and the ids are not to be used).
@@ -57,7 +42,7 @@ fn group_members(first: u32, end: u32) -> GroupMembers {
 // The eight lanes of the density group that starts at sorted index `first` in cell `key`, as
 // two vec4: its first four particles, and the next four when `eight` (more than four), else
 // the first four again (their results are dropped: valid2 is all false). The group ends where
-// its range does (sim/grid/groups.wgsl), at most 2 GROUP_SIZE on.
+// its range does (lanes/groups.wgsl), at most 2 GROUP_SIZE on.
 struct GroupLanes {
     ids: vec4<u32>,
     valid: vec4<bool>,
