@@ -17,18 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .lattice import disc_lattice
+from .layout import EMITTER_DTYPE
+from .params import EMITTER_SHAPES, MAX_EMITTERS
 
-def disc_lattice(radius: float, spacing: float) -> np.ndarray:
-    """Square-lattice points (u, v) of ``spacing`` inside a disc of ``radius``, metres, in the
-    disc's own plane; always at least the centre. Shape (n, 2), float32, sorted by radius."""
-    n = int(math.floor(radius / spacing))
-    ticks = np.arange(-n, n + 1, dtype=np.float64) * spacing
-    u, v = np.meshgrid(ticks, ticks, indexing="ij")
-    pts = np.stack([u.ravel(), v.ravel()], axis=1)
-    r2 = (pts**2).sum(axis=1)
-    pts = pts[r2 <= radius * radius * (1 + 1e-9)]
-    order = np.lexsort((pts[:, 1], pts[:, 0], (pts**2).sum(axis=1)))
-    return pts[order].astype(np.float32)
+__all__ = ["disc_lattice"]  # its home is .lattice; the emission's users find it here too
 
 
 def disc_basis(direction) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -122,9 +115,6 @@ class StreamEmission:
             self.carry, self.serials = list(other.carry), list(other.serials)
 
     def advance(self, dt: float, time: float = 0.0) -> EmissionStep:
-        from .layout import EMITTER_DTYPE
-        from .params import EMITTER_SHAPES, MAX_EMITTERS
-
         records = np.zeros(MAX_EMITTERS, EMITTER_DTYPE)
         end = time + dt
         first = cut = 0

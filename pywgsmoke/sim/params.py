@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..spec import Params, param
 from ..typecheck import is_integer, is_number
+from .lattice import disc_lattice
 
 Vec3 = tuple[float, float, float]
 #: Obstacles: ((x, y, z), radius) each.
@@ -515,8 +516,6 @@ class SimParams(Params):
         if self.emit_pattern == "stream":
             area = math.pi * self.emitter_radius**2
             return self.rest_density / self.particle_mass * area * speed
-        from .emitter import disc_lattice
-
         points = len(disc_lattice(self.emitter_radius, self.lattice_spacing))
         return points * speed / self.lattice_spacing
 
