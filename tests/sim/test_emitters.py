@@ -90,7 +90,7 @@ def test_orbit_moves_the_centre():
     e = Emitter(position=(0.0, 0.5, 0.0), orbit_radius=0.3, orbit_period=2.0)
     np.testing.assert_allclose(e.center_at(0.0), (0.3, 0.5, 0.0))
     np.testing.assert_allclose(e.center_at(0.5), (0.0, 0.5, 0.3), atol=1e-12)
-    with pytest.raises(ValueError, match="path and orbit"):
+    with pytest.raises(ValueError, match="a path or an orbit"):
         Emitter(orbit_radius=0.3, path=((0, 0, 0, 0), (1, 1, 1, 1)))
 
 
