@@ -32,6 +32,7 @@ import wgpu
 from .. import gpu
 from ..errors import ParameterError
 from ..gpu.scan import PrefixScan
+from ..spec import CHANGES, specs
 from .emitter import EmissionStep, disc_lattice, make_clock
 from .grid import GRIDS
 from .kernels import KernelSet, args_buffer, dispatch_size
@@ -95,6 +96,14 @@ class ParticleState:
 
     def __len__(self) -> int:
         return len(self.index)
+
+
+def change_cost(old: SimParams, new: SimParams) -> str:
+    """What going from ``old`` to ``new`` costs: the most expensive ``Spec.change`` ("live",
+    "pipeline", "rebuild") among the fields that differ; "live" when none does."""
+    costs = [spec.change for name, spec in specs(SimParams).items()
+             if getattr(old, name) != getattr(new, name)]
+    return max(costs, key=CHANGES.index, default="live")
 
 
 def released_words(capacity: int) -> int:
@@ -186,37 +195,49 @@ class Simulation:
         self._emit_points = disc_lattice(p.emitter_radius, p.lattice_spacing)
         points4 = np.zeros((len(self._emit_points), 4), np.float32)
         points4[:, :2] = self._emit_points
-        # A uniform buffer of MAX_SPHERES: every invocation reads the same sphere at a time,
-        # and a uniform load is one load where a storage load is one per SIMD lane on
-        # llvmpipe.
-        spheres = np.zeros(MAX_SPHERES, SPHERE_DTYPE)
-        for i, (center, radius) in enumerate(p.spheres):
-            spheres[i] = (center, radius, (0.0, 0.0, 0.0))
         b["cell_counts"] = gpu.storage_buffer(dev, 4 * p.num_cells, label="GridCount.cell_counts")
         # The StartIndexList: num_cells + 1 starts (the counting build's prefix sum and its
         # total), so that cell c holds starts[c] .. starts[c + 1].
         b["cell_starts"] = gpu.storage_buffer(dev, 4 * (p.num_cells + 1), label="StartIndexList")
         self.scan = PrefixScan(dev, p.num_cells, b["cell_counts"], b["cell_starts"])
-        self._spheres = spheres
-        # Where each sphere is, exactly as given (the GPU's copy is float32).
-        self._sphere_centers = [tuple(center) for center, _ in p.spheres]
-        b["spheres"] = dev.create_buffer_with_data(
-            label="Spheres", data=spheres.tobytes(),
+        # A uniform buffer of MAX_SPHERES: every invocation reads the same sphere at a time,
+        # and a uniform load is one load where a storage load is one per SIMD lane on
+        # llvmpipe.
+        b["spheres"] = dev.create_buffer(
+            label="Spheres", size=MAX_SPHERES * SPHERE_DTYPE.itemsize,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        self._place_spheres()
         b["emitters"] = dev.create_buffer(
             label="Emitters", size=MAX_EMITTERS * EMITTER_DTYPE.itemsize,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         b["emit_points"] = gpu.upload(dev, points4, label="EmitterLattice")
 
+    def _place_spheres(self) -> None:
+        """The spheres where the parameters put them, at rest, into the GPU's sphere buffer."""
+        p = self.params
+        spheres = np.zeros(MAX_SPHERES, SPHERE_DTYPE)
+        for i, (center, radius) in enumerate(p.spheres):
+            spheres[i] = (center, radius, (0.0, 0.0, 0.0))
+        self._spheres = spheres
+        # Where each sphere is, exactly as given (the GPU's copy is float32).
+        self._sphere_centers = [tuple(center) for center, _ in p.spheres]
+        self.device.queue.write_buffer(self.buffers["spheres"], 0, spheres.tobytes())
+
     def _make_stages(self) -> None:
-        """The grid build, the SPH path and every kernel's pipeline and bind group, for the
-        current parameters (made again when they change)."""
+        """The buffers the parameters size, the grid build, the SPH path and every kernel, for
+        the current parameters (made again when a "rebuild" parameter changes)."""
         p = self.params
         adapter_type = gpu.device_adapter_info(self.device).get("adapter_type")
         self.sph_path = resolve_path(p.sph_path, adapter_type)
         self._make_scene_buffers()
         self.grid = GRIDS[p.grid_sort](self)
         self.sph = PATHS[self.sph_path](self)
+        self._make_kernels()
+
+    def _make_kernels(self) -> None:
+        """Every kernel's pipeline and bind group over the current buffers (made again when a
+        "pipeline" parameter changes: a switch or count compiled into the shaders)."""
+        p = self.params
         # The switches of common.wgsl, as pipeline constants.
         constants = {"OPEN_TOP": p.open_top, "CLAMP_PRESSURE": p.clamp_pressure,
                      "SPHERE_COUNT": len(p.spheres), "TURBULENCE": p.turbulence > 0,
@@ -258,9 +279,12 @@ class Simulation:
     def set_params(self, params: SimParams) -> None:
         """Change parameters live (a parameter panel, a scripted scene); the particles stay.
 
-        Everything may change but ``max_particles`` (make a new Simulation for that). A new
-        domain or smoothing radius rebuilds the grid; particles outside the new domain
-        return to the DeadList at the next step.
+        Everything may change but ``max_particles`` (make a new Simulation for that). What is
+        made again follows the changed fields' declared cost (``Spec.change``): "live" ones
+        only change the uniform block of the next step; "pipeline" ones remake the kernels
+        (and place the spheres again); "rebuild" ones, or an emitter lattice of other points,
+        also remake the buffers they size. A new domain or smoothing radius rebuilds the grid;
+        particles outside the new domain return to the DeadList at the next step.
         """
         if not isinstance(params, SimParams):
             raise ValueError(f"params={params!r}: must be a SimParams")
@@ -269,13 +293,20 @@ class Simulation:
                 f"max_particles={params.max_particles}: a running simulation keeps its "
                 f"capacity {self.capacity}; create a new Simulation instead")
         old = self.params
+        cost = change_cost(old, params)
         self.params = params
         try:
             self._check_device_limits()
         except ValueError:
             self.params = old
             raise
-        self._make_stages()
+        lattice = disc_lattice(params.emitter_radius, params.lattice_spacing)
+        if cost == "rebuild" or not np.array_equal(lattice, self._emit_points):
+            self._make_stages()
+        elif cost == "pipeline":
+            if params.spheres != old.spheres:
+                self._place_spheres()
+            self._make_kernels()
         # The emission goes on where it was: the same serial numbers, the time since the last
         # layer (lattice) or the fractions of a particle owed (stream).
         old_clock = self._clock

@@ -186,3 +186,32 @@ def test_dissipation_thins_emitted_smoke_with_age(device):
     assert len(s) > 400
     np.testing.assert_allclose(s.smoke, np.exp(-0.8 * s.age), rtol=2e-4)
     assert s.smoke.min() < 0.35 and s.smoke.max() > 0.95
+
+
+def test_set_params_remakes_only_what_the_change_needs(device):
+    # A slider tick on a live parameter rewrites the uniforms only; a switch compiled into the
+    # shaders remakes the kernels over the same buffers; a new domain remakes the buffers.
+    from pywgsmoke.sim.simulation import change_cost
+
+    sim = make(device, buoyancy=0.0)
+    buffers, kernels = dict(sim.buffers), sim.kernels
+    sim.set_params(sim.params.replace(viscosity=0.05, wind=(0.1, 0.0, 0.0)))
+    assert change_cost(sim.params, sim.params.replace(viscosity=0.2)) == "live"
+    assert sim.kernels is kernels and sim.buffers == buffers
+    sim.set_params(sim.params.replace(open_top=True))
+    assert sim.kernels is not kernels and sim.buffers == buffers
+    kernels = sim.kernels
+    sim.set_params(sim.params.replace(domain_max=(0.6, 1.6, 0.6)))
+    assert sim.kernels is not kernels
+    assert sim.buffers["cell_counts"] is not buffers["cell_counts"]
+    # After each kind of change a step is that of a new Simulation with the same params.
+    pos = np.array([[0.3, 1.2, 0.0], [0.0, 0.49, 0.0]], np.float32)
+    vel = np.array([[0, 1, 0], [0, 1.5, 0]], np.float32)
+    sim.set_params(sim.params.replace(viscosity=0.02))
+    sim.set_particles(pos, vel, np.ones(2))
+    sim.step(dt=0.01)
+    fresh = Simulation(sim.params, device=device)
+    fresh.set_particles(pos, vel, np.ones(2))
+    fresh.step(dt=0.01)
+    np.testing.assert_array_equal(sim.read_particles().position,
+                                  fresh.read_particles().position)
