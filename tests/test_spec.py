@@ -81,3 +81,14 @@ def test_a_scene_file_error_names_the_key_the_value_as_written_and_the_unit():
         scenefile.parse({"light": {"direction": [0, 0, 0]}}, "s.toml")
     assert str(info.value) == ("s.toml: light.direction = (0, 0, 0): has no direction "
                                "[dimensionless]")
+
+
+def test_the_old_names_of_the_report_presets_warn_and_give_the_same():
+    with pytest.warns(DeprecationWarning, match="report_model"):
+        assert SimParams.seed_model(dt=0.004) == SimParams.report_model(dt=0.004)
+    with pytest.warns(DeprecationWarning, match="report_look"):
+        assert RenderParams.seed_look() == RenderParams.report_look()
+    with pytest.warns(DeprecationWarning, match=r"Scene.report\(\)"):
+        assert Scene.seed() == Scene.report()
+    with pytest.warns(DeprecationWarning, match="replace"):
+        assert RenderParams().with_(slices=8) == RenderParams(slices=8)
