@@ -208,7 +208,7 @@ def test_backend_names_pick_their_module(monkeypatch):
     import sys
     import types
 
-    from pywgsmoke import app as app_module
+    from pywgsmoke.app import backends as app_module
 
     fake = types.ModuleType("rendercanvas.pyqt6")
     monkeypatch.setitem(sys.modules, "PyQt6", types.ModuleType("PyQt6"))
