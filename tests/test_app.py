@@ -144,10 +144,17 @@ def test_panel_with_imgui(device):
     pytest.importorskip("imgui_bundle")
     from rendercanvas.offscreen import RenderCanvas
 
+    from pywgsmoke.app.panel import widgets
+    from pywgsmoke.render.params import RenderParams
+    from pywgsmoke.sim.params import SimParams
+
     config = scenefile.replace_sim(scenefile.default(), max_particles=2000)
     canvas = RenderCanvas(size=(320, 240))
     viewer = SmokeApp(canvas, config, device=device, clock=FakeClock(), gui=True)
     assert viewer.gui is not None
+    # The sliders are the declared ones (tests/test_app_panel.py checks them against the specs).
+    assert viewer.panel.physics == widgets(SimParams)
+    assert viewer.panel.rendering == widgets(RenderParams)
     image = canvas.draw()
     assert image is not None
     viewer.set_sim_params(viscosity=0.05, wind=(0.5, 0.0, 0.0))

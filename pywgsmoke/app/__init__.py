@@ -11,7 +11,8 @@ extra, else printed to the terminal and shown in the title); Escape closes the w
 
 Modules: ``backends`` (the window's toolkit, the display check, the event loop), ``viewer``
 (:class:`SmokeApp`, the frame; :func:`notebook`), ``interaction`` (the pointer's geometry),
-``panel`` (the imgui panel), ``keys`` (the keys' help and the views they pick).
+``panel`` (the imgui panel, built from the parameters' declarations), ``keys`` (the
+keys' help and the views they pick).
 
 The backends' names load at once; the viewer's load when first used, since they import the
 renderer and wgpu, which the command line's parser must not wait for.

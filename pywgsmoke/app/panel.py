@@ -1,12 +1,128 @@
-"""The imgui panel beside the picture: the figures, the physics and rendering sliders, the
-view, the buttons, and a window of the keys.
+"""The imgui panel beside the picture: the figures, the parameters declared for it, the view,
+the buttons, and a window of the keys.
+
+Which parameters show, their slider ranges and their tooltips come from the parameters'
+declarations (:mod:`pywgsmoke.spec`): every field of SimParams ("Physics") and RenderParams
+("Rendering") whose Spec has a ``panel`` range, with the widget its type calls for.
 """
 
 from __future__ import annotations
 
+import math
+import typing
+from dataclasses import dataclass
+
+from ..errors import ParameterError
+from ..spec import Spec, specs
+
 #: Below this canvas width (logical px) the panel is narrower and starts with its sections
 #: closed, so it leaves most of a notebook-sized view free.
 COMPACT_WIDTH = 900
+
+#: The widgets a field can have (imgui function names): choices give a combo, a bool a
+#: checkbox, an int or a float a slider, three floats a slider of three.
+KINDS = ("combo", "checkbox", "slider_int", "slider_float", "slider_float3")
+
+
+@dataclass(frozen=True)
+class Widget:
+    """One field's control on the panel. ``name``: the field, also the label. ``kind``: one
+    of KINDS. ``low``/``high``: the slider's range, in the field's unit (Spec.panel).
+    ``tooltip``: the field's doc and unit. ``spec``: what the field allows."""
+
+    name: str
+    kind: str
+    low: float
+    high: float
+    tooltip: str
+    spec: Spec
+
+
+def widget_kind(name: str, hint, spec: Spec) -> str:
+    """The widget (one of KINDS) of field ``name`` annotated ``hint``."""
+    if spec.choices:
+        return "combo"
+    if hint is bool:
+        return "checkbox"
+    if hint is int:
+        return "slider_int"
+    if hint is float:
+        return "slider_float"
+    if typing.get_origin(hint) is tuple and typing.get_args(hint) == (float, float, float):
+        return "slider_float3"
+    raise TypeError(f"{name}: no panel widget for a field of type {hint}")
+
+
+def widgets(cls) -> tuple[Widget, ...]:
+    """The panel's controls for parameter class ``cls``: its fields with a panel range, in
+    declaration order."""
+    hints = typing.get_type_hints(cls)
+    out = []
+    for name, spec in specs(cls).items():
+        if spec.panel is None:
+            continue
+        low, high = spec.panel
+        out.append(Widget(name, widget_kind(name, hints[name], spec), low, high,
+                          f"{spec.doc} [{spec.unit}]", spec))
+    return tuple(out)
+
+
+def allowed(spec: Spec, value):
+    """``value`` as the field of ``spec`` may take it: clamped onto a closed bound of its
+    range; None (no change) when it is not finite or lies at or past an open bound, which
+    has no nearest allowed value (a slider's ctrl-click entry takes any number typed)."""
+    if isinstance(value, tuple):
+        items = tuple(allowed(spec, item) for item in value)
+        return None if None in items else items
+    if isinstance(value, (bool, str)):
+        return value if not spec.choices or value in spec.choices else None
+    if not math.isfinite(value):
+        return None
+    kind = type(value)
+    if spec.low is not None:
+        if spec.low_open and value <= spec.low:
+            return None
+        value = max(value, spec.low)
+    if spec.high is not None:
+        if spec.high_open and value >= spec.high:
+            return None
+        value = min(value, spec.high)
+    return kind(value)
+
+
+def draw_widget(imgui, widget: Widget, value):
+    """Draw ``widget`` showing ``value`` (the field's current value) with its tooltip:
+    (moved, the value it gives)."""
+    name = widget.name
+    if widget.kind == "combo":
+        choices = list(widget.spec.choices)
+        moved, index = imgui.combo(name, choices.index(value), choices)
+        new = choices[index]
+    elif widget.kind == "checkbox":
+        moved, new = imgui.checkbox(name, value)
+    elif widget.kind == "slider_int":
+        moved, new = imgui.slider_int(name, value, int(widget.low), int(widget.high))
+    elif widget.kind == "slider_float":
+        moved, new = imgui.slider_float(name, value, widget.low, widget.high)
+    else:
+        moved, new = imgui.slider_float3(name, list(value), widget.low, widget.high)
+        new = tuple(new)
+    imgui.set_item_tooltip(widget.tooltip)
+    return moved, new
+
+
+def draw_fields(imgui, params, controls) -> dict:
+    """Draw ``controls`` (Widgets) for the fields of ``params``: the changes the user made,
+    field -> value, each within what its Spec allows."""
+    changes = {}
+    for widget in controls:
+        value = getattr(params, widget.name)
+        moved, new = draw_widget(imgui, widget, value)
+        if moved:
+            new = allowed(widget.spec, new)
+            if new is not None and new != value:
+                changes[widget.name] = new
+    return changes
 
 
 def compact(canvas) -> bool:
@@ -24,8 +140,26 @@ class Panel:
     figures and parameters each frame and changes them through the app's methods."""
 
     def __init__(self, app, imgui):
+        from ..render.params import RenderParams
+        from ..sim.params import SimParams
+
         self.app = app
         self.imgui = imgui
+        self.physics = widgets(SimParams)
+        self.rendering = widgets(RenderParams)
+        #: The last change the parameters refused (a rule between fields), shown until the
+        #: next change is taken.
+        self.error: str | None = None
+
+    def _apply(self, setter, changes: dict) -> None:
+        if not changes:
+            return
+        try:
+            setter(**changes)
+        except ParameterError as exc:
+            self.error = str(exc)
+        else:
+            self.error = None
 
     def draw(self) -> None:
         """The panel's frame (ImguiRenderer's gui function)."""
@@ -49,36 +183,15 @@ class Panel:
             for name, ms in app.pass_ms.items():
                 imgui.text(f"{name:24s} {ms:7.3f}")
         if imgui.collapsing_header("Physics", section):
-            p = app.sim.params
-            changes = {}
-            for name, low, high in (("stiffness", 0.1, 20.0), ("viscosity", 0.0, 0.2),
-                                    ("buoyancy", 0.0, 20.0), ("air_drag", 0.0, 20.0),
-                                    ("emit_rate", 0.0, 2000.0)):
-                moved, value = imgui.slider_float(name, getattr(p, name), low, high)
-                if moved:
-                    changes[name] = max(value, 1e-6) if name == "stiffness" else value
-            moved, wind = imgui.slider_float3("wind", list(p.wind), -2.0, 2.0)
-            if moved:
-                changes["wind"] = tuple(wind)
-            if changes:
-                app.set_sim_params(**changes)
+            self._apply(app.set_sim_params, draw_fields(imgui, app.sim.params, self.physics))
         if imgui.collapsing_header("Rendering", section):
-            r = app.render_params
-            changes = {}
-            moved, slices = imgui.slider_int("slices", r.slices, 1, 256)
-            if moved:
-                changes["slices"] = slices
-            for name, low, high in (("sprite_size", 0.2, 5.0), ("sprite_alpha", 0.0, 1.0),
-                                    ("shadow_alpha", 0.0, 0.5), ("exposure", 0.1, 5.0),
-                                    ("shaft_exposure", 0.0, 1.0)):
-                moved, value = imgui.slider_float(name, getattr(r, name), low, high)
-                if moved:
-                    changes[name] = value
-            if changes:
-                app.set_render_params(**changes)
+            self._apply(app.set_render_params,
+                        draw_fields(imgui, app.render_params, self.rendering))
             moved, current = imgui.combo("view", VIEWS.index(app.view), list(VIEWS))
             if moved:
                 app.view = VIEWS[current]
+        if self.error:
+            imgui.text_wrapped(self.error)
         if imgui.button("pause" if not app.paused else "resume"):
             app.paused = not app.paused
         imgui.same_line()
