@@ -32,8 +32,9 @@ class Spec:
     """What one field is. ``low``/``high``: the allowed range (None: unbounded; a number
     must be finite either way), each bound closed unless ``low_open``/``high_open``; vectors
     are checked component by component. ``choices``: the allowed strings. ``key``: the scene
-    file's "section.key" ("" when the field has no key of its own). ``panel``: the app's
-    slider range (None: not on the panel). ``change``: one of CHANGES."""
+    file's "section.key" ("": the class's ``SECTION`` and the field's name; None: no key of
+    its own, as the tables of spheres and emitters). ``panel``: the app's slider range (True
+    for a switch or a choice; None: not on the panel). ``change``: one of CHANGES."""
 
     doc: str
     unit: str
@@ -43,10 +44,12 @@ class Spec:
     high_open: bool = False
     choices: tuple[str, ...] = ()
     key: str | None = ""
-    panel: tuple[float, float] | None = None
+    panel: tuple[float, float] | bool | None = None
     change: str = "live"
 
     def __post_init__(self):
+        if self.panel is True and not (self.unit == "switch" or self.choices):
+            raise ValueError("panel=True is for a switch or a choice; give a slider a range")
         if self.change not in CHANGES:
             raise ValueError(f"change={self.change!r}: one of {', '.join(CHANGES)}")
 

@@ -35,7 +35,10 @@ def test_the_panel_shows_each_declared_field_once_with_its_range(cls):
     assert [w.name for w in controls] == list(declared)  # each once, in declaration order
     for w in controls:
         spec = declared[w.name]
-        assert (w.low, w.high) == spec.panel
+        if isinstance(spec.panel, tuple):
+            assert (w.low, w.high) == spec.panel
+        else:  # a switch or a choice: no range
+            assert spec.panel is True and w.kind in ("checkbox", "combo")
         assert w.spec is spec
         assert w.tooltip == f"{spec.doc} [{spec.unit}]"
         value = getattr(cls(), w.name)

@@ -23,7 +23,7 @@ def test_every_field_has_a_spec(cls):
     for name, spec in got.items():
         assert spec.doc and spec.unit, name
         assert spec.change in CHANGES
-        if spec.panel is not None:
+        if isinstance(spec.panel, tuple):
             lo, hi = spec.panel
             assert lo < hi
             # The slider stays inside what the field allows.

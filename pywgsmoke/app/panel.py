@@ -61,7 +61,8 @@ def widgets(cls) -> tuple[Widget, ...]:
     for name, spec in specs(cls).items():
         if spec.panel is None:
             continue
-        low, high = spec.panel
+        # A switch or a choice is on the panel with panel=True, and has no range.
+        low, high = spec.panel if isinstance(spec.panel, tuple) else (0.0, 0.0)
         out.append(Widget(name, widget_kind(name, hints[name], spec), low, high,
                           f"{spec.doc} [{spec.unit}]", spec))
     return tuple(out)

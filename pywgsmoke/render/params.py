@@ -125,7 +125,8 @@ class RenderParams(Params):
         doc="sunlight absorbed per channel (unified_extinction = false only)")
     fade_start: float = param(
         0.85, unit="dimensionless", low=0.0, high=1.0,
-        doc="age fraction where the fade to transparent at the end of life starts")
+        doc="age fraction where the fade to transparent at the end of life starts",
+        panel=(0.0, 1.0))
     fade_in: float = param(
         0.3, unit="s", low=0.0, high=100.0,
         doc="a newborn particle fades in over this")
@@ -138,13 +139,13 @@ class RenderParams(Params):
             " (0: no fade)")
     sprite_growth: float = param(
         1.2, unit="dimensionless", low=0.0, high=20.0,
-        doc="the radius grows to 1 + this over a life")
+        doc="the radius grows to 1 + this over a life", panel=(0.0, 4.0))
     smooth_falloff: bool = param(
         True, unit="switch",
         doc="(1 - r^2)^2 across a sprite; false: 1 - r^2")
     noise_erosion: float = param(
         0.75, unit="dimensionless", low=0.0, high=0.95,
-        doc="how much noise eats the sprites' thin parts")
+        doc="how much noise eats the sprites' thin parts", panel=(0.0, 0.95))
     noise_scale: float = param(
         0.5, unit="dimensionless", low=0.05, high=20.0,
         doc="noise periods across a sprite radius")
@@ -159,7 +160,7 @@ class RenderParams(Params):
         doc="sprites are stretched by their motion over this (0: off)")
     soft_particles: bool = param(
         True, unit="switch",
-        doc="spherical billboards fading into surfaces")
+        doc="spherical billboards fading into surfaces", panel=True)
     unified_extinction: bool = param(
         True, unit="switch",
         doc="one extinction for the eye and the light")
@@ -171,7 +172,7 @@ class RenderParams(Params):
         doc="light looked up per fragment; false: per particle")
     phase_g: float = param(
         0.6, unit="dimensionless", low=-0.95, high=0.95,
-        doc="Henyey-Greenstein asymmetry (> 0 forward)")
+        doc="Henyey-Greenstein asymmetry (> 0 forward)", panel=(-0.9, 0.9))
     phase_back_g: float = param(
         -0.3, unit="dimensionless", low=-0.95, high=0.95,
         doc="asymmetry of the second lobe")
@@ -181,13 +182,14 @@ class RenderParams(Params):
     scattering_octaves: int = param(
         3, unit="count", low=1, high=4, change="pipeline",
         doc="multiple-scattering octaves")
-    ambient_occlusion: bool = param(True, unit="switch", doc="sky light dimmed by the smoke around")
+    ambient_occlusion: bool = param(True, unit="switch", panel=True,
+                                    doc="sky light dimmed by the smoke around")
     volume_resolution: int = param(
         40, unit="count", low=8, high=128, change="rebuild",
         doc="smoke volume cells along the box's longest side")
     light_blur: float = param(
         0.0, unit="texels", low=0.0, high=8.0,
-        doc="light-buffer blur after each slice (0: off)")
+        doc="light-buffer blur after each slice (0: off)", panel=(0.0, 4.0))
     light_buffer_size: int = param(
         256, unit="texels", low=16, high=4096, change="rebuild",
         doc="side of the light buffer")
@@ -202,10 +204,10 @@ class RenderParams(Params):
         doc="depth-aware upsampling of the eye buffer")
     shafts: str = param(
         "march", unit="choice", choices=("march", "radial", "off"),
-        doc="\"march\" (in-scattering), \"radial\" (screen-space) or \"off\"")
+        doc="\"march\" (in-scattering), \"radial\" (screen-space) or \"off\"", panel=True)
     haze: float = param(
         0.04, unit="1/m", low=0.0, high=10.0,
-        doc="the air's in-scattering at the box's centre")
+        doc="the air's in-scattering at the box's centre", panel=(0.0, 0.3))
     haze_g: float = param(
         0.55, unit="dimensionless", low=-0.95, high=0.95,
         doc="the air's phase asymmetry")
@@ -229,13 +231,13 @@ class RenderParams(Params):
         doc="scales the shafts added to the image")
     tone_map: str = param(
         "agx", unit="choice", choices=("agx", "aces"), change="pipeline",
-        doc="\"agx\" or \"aces\"")
+        doc="\"agx\" or \"aces\"", panel=True)
     exposure: float = param(
         1.0, unit="dimensionless", low=0.0, high=100.0, panel=(0.1, 5.0), change="pipeline",
         doc="multiplies the HDR image before tone mapping")
     materials: bool = param(
         True, unit="switch",
-        doc="particles drawn as their material (steam, soot, fire)")
+        doc="particles drawn as their material (steam, soot, fire)", panel=True)
     fire_temperature: float = param(
         150.0, unit="K", low=1.0, high=5000.0,
         doc="above ambient, where a fire particle glows fully")

@@ -316,7 +316,8 @@ class SimParams(Params):
                            "(false: the lid reflects it like the walls)", unit="switch",
                            change="pipeline")
     restitution: float = param(0.3, doc="normal velocity kept (reversed) on a bounce off a "
-                               "wall or a sphere", unit="dimensionless", low=0.0, high=1.0)
+                               "wall or a sphere", unit="dimensionless", low=0.0, high=1.0,
+                               panel=(0.0, 1.0))
     clamp_pressure: bool = param(True, doc="p = max(k (rho - rho0), 0): no attraction between "
                                  "sparse particles (false: eq. 6 as written)", unit="switch",
                                  change="pipeline")
@@ -329,9 +330,11 @@ class SimParams(Params):
     # (report_model()).
     emit_temperature: float = param(60.0, doc="of the emitted smoke, above the ambient air "
                                     "(hot smoke rises by Boussinesq buoyancy)", unit="K",
-                                    low=-200.0, high=5000.0, key="emitter.temperature")
+                                    low=-200.0, high=5000.0, key="emitter.temperature",
+                                    panel=(-50.0, 300.0))
     cooling: float = param(0.5, doc="rate the smoke's heat decays toward the ambient air, "
-                           "T' ~ exp(-cooling t)", unit="1/s", low=0.0, high=1000.0)
+                           "T' ~ exp(-cooling t)", unit="1/s", low=0.0, high=1000.0,
+                           panel=(0.0, 5.0))
     thermal_expansion: float = param(1.0 / 300.0, doc="beta of the Boussinesq buoyancy "
                                      "a = -g beta T' (air: about 1 / T_ambient)", unit="1/K",
                                      low=0.0, high=1.0)
@@ -339,12 +342,12 @@ class SimParams(Params):
                                 "the smoke toward", unit="m/s", key="wind.velocity")
     gust: float = param(0.15, doc="amplitude of horizontal gusts added to the wind, smooth in "
                         "time, the same for a seed", unit="m/s", low=0.0, high=100.0,
-                        key="wind.gust")
+                        key="wind.gust", panel=(0.0, 2.0))
     gust_period: float = param(5.0, doc="typical time between gusts", unit="s", low=0.0,
                                low_open=True, key="wind.gust_period")
     turbulence: float = param(0.3, doc="speed of the curl-noise turbulence added to the air "
                               "(0: none)", unit="m/s", low=0.0, high=100.0,
-                              key="turbulence.amplitude", change="pipeline")
+                              key="turbulence.amplitude", change="pipeline", panel=(0.0, 2.0))
     turbulence_scale: float = param(0.35, doc="size of the eddies", unit="m", low=1e-3,
                                     high=1e3, key="turbulence.scale")
     turbulence_period: float = param(2.0, doc="time for the turbulence to change into a new "
@@ -358,7 +361,8 @@ class SimParams(Params):
                                "(stream)", unit="degrees", low=0.0, high=90.0,
                                key="emitter.spread")
     dissipation: float = param(0.2, doc="rate the visible smoke thins: its amount is "
-                               "exp(-dissipation age)", unit="1/s", low=0.0, high=1000.0)
+                               "exp(-dissipation age)", unit="1/s", low=0.0, high=1000.0,
+                               panel=(0.0, 2.0))
     spheres: Spheres = param(default_factory=_default_spheres, doc="obstacles, ((x, y, z), "
                              "radius) each, world space (at most MAX_SPHERES); "
                              "Simulation.move_sphere moves them", unit="m", key=None,
