@@ -2,6 +2,7 @@
 the scene, and the GPU sort / slice-argument passes compared with numpy."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -9,17 +10,39 @@ from pyglm import glm
 
 from pywgsmoke import gpu
 from pywgsmoke.render import ParticleSet, Renderer, RenderParams
-from pywgsmoke.render.frame import FRAME_DTYPE, half_angle, light_matrices, sun_screen
+from pywgsmoke.render.frame import FRAME, FrameState, half_angle, light_matrices, sun_screen
 from pywgsmoke.render.scene import Scene
 from pywgsmoke.sim import layout
 
 
-def test_frame_struct_matches_numpy():
-    code = gpu.load_source("render/frame.wgsl").code
-    size, fields = layout.wgsl_struct_layout(code, "Frame")
-    np_size, np_fields = layout.dtype_layout(FRAME_DTYPE)
-    assert size == np_size
-    assert fields == np_fields
+def test_generated_frame_block_compiles(device):
+    # Every render shader includes it through render/frame.wgsl; one module is enough here.
+    gpu.shader_module(device, "render/shadow.wgsl")
+    assert "struct Frame {" in gpu.load_source("render/frame.wgsl").code
+
+
+def _frame_fields_read_by_shaders() -> set[str]:
+    code = "".join(p.read_text() for p in (gpu.shader_dir() / "render").glob("*.wgsl"))
+    return set(re.findall(r"\b(?:frame|switches)\.([a-z_]+)\b", code))
+
+
+def test_every_frame_field_is_read_by_a_shader():
+    assert set(FRAME.dtype.names) <= _frame_fields_read_by_shaders()
+
+
+def test_every_frame_field_is_written_by_frame_state():
+    # Each field is filled with a value that cannot be the dtype's zero: a field the frame
+    # state leaves at 0 is one it forgot (the spheres: the scene has some).
+    from pywgsmoke.render.camera import OrbitCamera
+
+    state = FrameState()
+    params = RenderParams(haze=0.1, haze_g=0.2, fade_in=0.5, noise_erosion=0.3, shutter=0.01,
+                          light_blur=1.0, phase_back_g=-0.3, phase_back=0.2)
+    state.set_scene(Scene.default().with_(open_top=True).validated(), params, 0.06)
+    state.set_view(OrbitCamera(), (64, 36), 128)
+    state.set_source(100, 10.0, 0.5)
+    forgotten = [name for name in FRAME.dtype.names if not np.any(state.record[name])]
+    assert forgotten == []
 
 
 def test_render_particle_struct_matches_pool_dtype():

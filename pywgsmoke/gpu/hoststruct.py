@@ -24,6 +24,7 @@ _SCALARS = {"f32": "<f4", "u32": "<u4", "i32": "<i4"}
 #: include name -> "module:function" returning its WGSL text. Imported on first use, so the
 #: shader loader does not depend on the modules that declare the layouts.
 GENERATED: dict[str, str] = {
+    "gen/frame.wgsl": "pywgsmoke.render.frame:wgsl_include",
 }
 
 

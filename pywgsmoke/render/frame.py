@@ -3,6 +3,9 @@
 Spaces: world (m, +Y up); eye clip = ``camera.view_projection(aspect) * world``; light clip =
 an orthographic view along the sun's rays (``-light_dir``) fitted around the box, NDC depth 0
 nearest the sun; uv = texture coordinates 0..1 with +Y down.
+
+:data:`FRAME` declares the frame block once: its numpy dtype (``FRAME.dtype``) is what
+:class:`FrameState` fills, and :func:`wgsl_include` is the shaders' ``gen/frame.wgsl``.
 """
 
 from __future__ import annotations
@@ -12,97 +15,138 @@ import math
 import numpy as np
 from pyglm import glm
 
-from .scene import MAX_SPHERES
-
-_V4 = ("<f4", (4,))
-_M4 = ("<f4", (16,))  # column-major, as glm's to_bytes() writes it
-
-FRAME_DTYPE = np.dtype(
-    [
-        ("view_proj", *_M4),
-        ("inv_view_proj", *_M4),
-        ("light_view_proj", *_M4),
-        ("inv_light_view_proj", *_M4),
-        ("camera_pos", *_V4),
-        ("camera_right", *_V4),
-        ("camera_up", *_V4),
-        ("light_right", *_V4),
-        ("light_up", *_V4),
-        ("light_dir", *_V4),
-        ("light_color", *_V4),
-        ("half_vector", *_V4),
-        ("sky_zenith", *_V4),
-        ("sky_horizon", *_V4),
-        ("ground_color", *_V4),
-        ("wall_color", *_V4),
-        ("sphere_color", *_V4),
-        ("smoke_color", *_V4),
-        ("color_attenuation", *_V4),
-        ("box_min", *_V4),
-        ("box_max", *_V4),
-        ("sprite", *_V4),
-        ("viewport", *_V4),
-        ("shafts", *_V4),
-        ("sun_screen", *_V4),
-        ("counts", "<u4", (4,)),
-        ("flags", "<u4", (4,)),
-        ("camera_forward", *_V4),
-        ("eye_viewport", *_V4),
-        ("sprite_look", *_V4),
-        ("sprite_motion", *_V4),
-        ("phase", *_V4),
-        ("extinction_tint", *_V4),
-        ("volume_min", *_V4),
-        ("volume_dims", *_V4),
-        ("haze", *_V4),
-        ("fades", *_V4),
-        ("materials", "<f4", (4, 4)),
-        ("fire", *_V4),
-        ("spheres", "<f4", (MAX_SPHERES, 4)),
-    ]
-)
+from ..gpu.hoststruct import Const, HostStruct, wgsl_text
+from ..sim.params import MAX_SPHERES
 
 #: Depth bias of shadow-map lookups, light NDC units (the map spans the box's depth).
 SHADOW_BIAS = 0.004
 
-#: Frame.flags.x bits: the techniques switched on (RenderParams and Scene), read by the
-#: shaders as uniform branches (loop counts are pipeline constants instead, see trace.wgsl).
-FLAG_SMOOTH_FALLOFF = 1
-FLAG_SMOKE_AMOUNT = 2
-FLAG_SOFT_PARTICLES = 4
-FLAG_UNIFIED_EXTINCTION = 8
-FLAG_PER_PIXEL_LIGHT = 16
-FLAG_AMBIENT_OCCLUSION = 32
-FLAG_DEPTH_UPSAMPLE = 64
-FLAG_GROUND_TILES = 128
-FLAG_SHAFTS_MARCH = 256
-FLAG_SHAFTS_RADIAL = 512
-FLAG_MATERIALS = 1024
+#: A glowing fire particle's extinction over the smoke's (a cool one has its material's).
+FIRE_EXTINCTION = 0.6
 
 #: Each material's extinction over the smoke's (params.MATERIALS order): steam is thinner,
 #: soot much thicker, fire (once cool) soot.
 MATERIAL_EXTINCTION = (1.0, 0.75, 2.5, 2.5)
 
-_PARAM_FLAGS = (
-    ("smooth_falloff", FLAG_SMOOTH_FALLOFF), ("smoke_amount", FLAG_SMOKE_AMOUNT),
-    ("soft_particles", FLAG_SOFT_PARTICLES), ("unified_extinction", FLAG_UNIFIED_EXTINCTION),
-    ("per_pixel_light", FLAG_PER_PIXEL_LIGHT), ("ambient_occlusion", FLAG_AMBIENT_OCCLUSION),
-    ("depth_upsample", FLAG_DEPTH_UPSAMPLE), ("materials", FLAG_MATERIALS),
+#: The techniques a frame may switch on (RenderParams and Scene): bit i of Frame.flags is
+#: technique i, ``FLAG_<NAME>`` in WGSL. The shaders read them as uniform branches (loop counts
+#: are pipeline constants instead, see trace.wgsl).
+TECHNIQUES = (
+    "smooth_falloff", "smoke_amount", "soft_particles", "unified_extinction",
+    "per_pixel_light", "ambient_occlusion", "depth_upsample", "ground_tiles", "shafts_march",
+    "shafts_radial", "materials",
 )
+FLAGS = {name: 1 << i for i, name in enumerate(TECHNIQUES)}
+
+#: Techniques that are a RenderParams switch of the same name.
+_PARAM_SWITCHES = ("smooth_falloff", "smoke_amount", "soft_particles", "unified_extinction",
+                   "per_pixel_light", "ambient_occlusion", "depth_upsample", "materials")
+
+FRAME = HostStruct("Frame", [
+    ("view_proj", "mat4x4<f32>", "world -> eye clip"),
+    ("inv_view_proj", "mat4x4<f32>", "eye clip -> world"),
+    ("light_view_proj", "mat4x4<f32>", "world -> light clip"),
+    ("inv_light_view_proj", "mat4x4<f32>", "light clip -> world"),
+    # The eye.
+    ("camera_pos", "vec3<f32>", "world m"),
+    ("near", "f32", "near plane, m along camera_forward"),
+    ("camera_forward", "vec3<f32>", "unit view direction, world"),
+    ("far", "f32", "far plane, m along camera_forward"),
+    ("camera_right", "vec3<f32>", "unit, world: eye sprites' x axis"),
+    ("eye_height", "f32", "eye buffer height, px"),
+    ("camera_up", "vec3<f32>", "unit, world: eye sprites' y axis"),
+    ("light_buffer_size", "f32", "light buffer side, px"),
+    # The sun.
+    ("light_right", "vec3<f32>", "unit, world: light sprites' x axis"),
+    ("cos_sun_radius", "f32", "cosine of the sun's angular radius"),
+    ("light_up", "vec3<f32>", "unit, world: light sprites' y axis"),
+    ("sun_intensity", "f32", "the sun's HDR scale"),
+    ("light_dir", "vec3<f32>", "unit, world, TOWARD the sun"),
+    ("sun_disc_radiance", "f32", "the sun disc's HDR radiance, times light_color"),
+    ("light_color", "vec3<f32>", "rgb 0..1"),
+    ("ambient", "f32", "sky light on surfaces and smoke, part of the sky colour"),
+    ("half_vector", "vec3<f32>", "unit slice axis, world: slices drawn by ascending dot"),
+    ("flags", "u32", "technique bits (FLAG_*)"),
+    ("sun_uv", "vec2<f32>", "the sun's screen position, uv (+Y down)"),
+    ("shaft_visibility", "f32", "0..1: 0 with the sun behind the viewer"),
+    ("shaft_density", "f32", "the radial blur's reach toward the sun, part of the way"),
+    ("shaft_weight", "f32", "each blur sample's weight"),
+    ("shaft_decay", "f32", "each further sample's weight over the one before"),
+    ("shaft_exposure", "f32", "the shafts' brightness"),
+    ("slices", "u32", "half-angle slices"),
+    # The scene's colours and box.
+    ("sky_zenith", "vec3<f32>", "rgb radiance"),
+    ("capacity", "u32", "particle pool slots"),
+    ("sky_horizon", "vec3<f32>", "rgb radiance"),
+    ("fog_start", "f32", "distance where the ground's aerial fog starts, m"),
+    ("ground_color", "vec3<f32>", "rgb albedo"),
+    ("top_fade", "f32", "band below an open box's top where sprites fade, m (0: none)"),
+    ("wall_color", "vec3<f32>", "rgb albedo"),
+    ("sphere_color", "vec3<f32>", "rgb albedo"),
+    ("box_min", "vec3<f32>", "world m"),
+    ("box_max", "vec3<f32>", "world m"),
+    # The smoke's sprites.
+    ("smoke_color", "vec3<f32>", "rgb albedo"),
+    ("sprite_alpha", "f32", "opacity of a newborn sprite's centre"),
+    ("color_attenuation", "vec3<f32>", "rgb absorbed from the light per sprite"),
+    ("shadow_alpha", "f32", "scale of color_attenuation"),
+    ("extinction_tint", "vec3<f32>", "per-channel factor of the light's extinction"),
+    ("falloff_cover", "f32", "the part of the unit disc the sprite's falloff covers"),
+    ("sprite_radius", "f32", "a newborn sprite's radius, m"),
+    ("lifetime", "f32", "a newborn particle's lifetime left, s"),
+    ("fade_start", "f32", "age fraction where the opacity starts its fade, 0..1"),
+    ("smoke_depth_ramp", "f32", "one sprite radius along the sun's rays, light NDC depth"),
+    ("sprite_growth", "f32", "radius 1 + sprite_growth times the newborn one at the end of life"),
+    ("fade_in", "f32", "s over which a newborn sprite fades in (0: none)"),
+    ("noise_erosion", "f32", "0..1 of a sprite the detail noise may cut away"),
+    ("noise_scale", "f32", "noise periods across a sprite's radius"),
+    ("noise_speed", "f32", "noise drift, periods/s"),
+    ("shutter", "f32", "motion blur exposure, s"),
+    ("extinction", "f32", "optical depth of a newborn sprite's centre"),
+    ("light_blur", "f32", "light buffer blur radius, texels"),
+    ("phase_g", "f32", "the smoke's forward lobe asymmetry"),
+    ("phase_back_g", "f32", "its back lobe's asymmetry"),
+    ("phase_back", "f32", "its back lobe's weight 0..1"),
+    ("lone_fade", "f32", "drawn whole from 1 + lone_fade times lone_density"),
+    ("lone_density", "f32", "a lone particle's density, kg/m^3 (0: unknown)"),
+    ("fire_temperature", "f32", "K above ambient of a fully glowing fire particle"),
+    ("fire_brightness", "f32", "the glow's HDR radiance there, over sun_intensity"),
+    # The air and the smoke volume.
+    ("haze", "f32", "air scattering at the box's centre, 1/m"),
+    ("haze_g", "f32", "its phase asymmetry"),
+    ("volume_min", "vec3<f32>", "smoke volume origin, world m"),
+    ("volume_cell", "f32", "smoke volume cell side, m"),
+    ("volume_dims", "vec3<f32>", "smoke volume cells along x, y, z"),
+    # Per particle material (params.MATERIALS: smoke, steam, soot, fire).
+    ("materials", "array<vec4<f32>, 4>", "rgb albedo, w extinction over the smoke's"),
+    ("spheres", f"array<vec4<f32>, {MAX_SPHERES}>", "xyz centre world m, w radius m"),
+], doc="The renderer's per-frame block (pywgsmoke.render.frame.FRAME).")
+
+def wgsl_include() -> str:
+    """``gen/frame.wgsl``: the Frame struct and the constants the shaders share with Python."""
+    return wgsl_text(
+        Const("MAX_SPHERES", MAX_SPHERES, doc="Most spheres a scene has "
+              "(pywgsmoke.sim.params.MAX_SPHERES)."),
+        Const("SHADOW_BIAS", SHADOW_BIAS, "f32", "Depth bias of shadow-map lookups, light NDC."),
+        Const("FIRE_EXTINCTION", FIRE_EXTINCTION, "f32",
+              "A glowing fire particle's extinction over the smoke's."),
+        *(Const(f"FLAG_{name.upper()}", bit) for name, bit in FLAGS.items()),
+        FRAME,
+    )
 
 
 def technique_flags(scene, params) -> int:
-    """Frame.flags.x for a scene and its render parameters."""
+    """Frame.flags for a scene and its render parameters."""
     flags = 0
-    for name, bit in _PARAM_FLAGS:
+    for name in _PARAM_SWITCHES:
         if getattr(params, name):
-            flags |= bit
+            flags |= FLAGS[name]
     if scene.ground_tiles:
-        flags |= FLAG_GROUND_TILES
+        flags |= FLAGS["ground_tiles"]
     if params.shafts == "march":
-        flags |= FLAG_SHAFTS_MARCH
+        flags |= FLAGS["shafts_march"]
     elif params.shafts == "radial":
-        flags |= FLAG_SHAFTS_RADIAL
+        flags |= FLAGS["shafts_radial"]
     return flags
 
 
@@ -200,23 +244,17 @@ def sun_vector(scene) -> glm.vec3:
     return glm.normalize(glm.vec3(*scene.light_direction))
 
 
-def _put(dst: np.ndarray, values, w: float = 0.0) -> None:
-    v = list(values)
-    dst[: len(v)] = v
-    if len(v) < 4:
-        dst[3] = w
-
-
 def finite_vec(name: str, v) -> None:
     if not all(math.isfinite(float(x)) for x in v):
         raise ValueError(f"{name} has a non-finite component: {tuple(v)!r}")
 
 
 class FrameState:
-    """Builds the FRAME_DTYPE record for one frame; one instance reused (no per-frame arrays)."""
+    """Fills the frame block (``FRAME.dtype``) for one frame; one instance reused (no
+    per-frame arrays)."""
 
     def __init__(self) -> None:
-        self.record = np.zeros((), FRAME_DTYPE)
+        self.record = np.zeros((), FRAME.dtype)
         self.front_to_back = True
         self.half_vector = glm.vec3(0.0, 0.0, -1.0)
 
@@ -226,56 +264,75 @@ class FrameState:
         radius, largest = sprite_radius(params, smoothing_radius)
         lvp, right, up = light_matrices(scene, largest)
         self.light_view_proj = lvp
-        r["light_view_proj"] = np.frombuffer(lvp.to_bytes(), np.float32)
-        r["inv_light_view_proj"] = np.frombuffer(glm.inverse(lvp).to_bytes(), np.float32)
-        _put(r["light_right"], right)
-        _put(r["light_up"], up)
-        cos_sun = math.cos(math.radians(scene.sun_angular_radius))
-        _put(r["light_dir"], scene.light_direction, cos_sun)
-        _put(r["light_color"], scene.light_color, scene.sun_intensity)
-        _put(r["sky_zenith"], scene.sky_zenith, scene.sun_disc_intensity)
-        _put(r["sky_horizon"], scene.sky_horizon, scene.ambient)
-        _put(r["ground_color"], scene.ground_color)
-        _put(r["wall_color"], scene.wall_color)
-        _put(r["sphere_color"], scene.sphere_color)
-        _put(r["smoke_color"], scene.smoke_color, params.sprite_alpha)
-        _put(r["color_attenuation"], params.color_attenuation, params.shadow_alpha)
-        _put(r["box_min"], scene.box_min)
-        _put(r["box_max"], scene.box_max)
+        r["light_view_proj"] = np.frombuffer(lvp.to_bytes(), np.float32).reshape(4, 4)
+        r["inv_light_view_proj"] = np.frombuffer(glm.inverse(lvp).to_bytes(),
+                                                 np.float32).reshape(4, 4)
+        r["light_right"] = right
+        r["light_up"] = up
+        r["light_dir"] = scene.light_direction
+        r["cos_sun_radius"] = math.cos(math.radians(scene.sun_angular_radius))
+        r["light_color"] = scene.light_color
+        r["sun_intensity"] = scene.sun_intensity
+        r["sky_zenith"] = scene.sky_zenith
+        r["sun_disc_radiance"] = scene.sun_disc_intensity
+        r["sky_horizon"] = scene.sky_horizon
+        r["ambient"] = scene.ambient
+        r["ground_color"] = scene.ground_color
+        r["wall_color"] = scene.wall_color
+        r["sphere_color"] = scene.sphere_color
+        r["smoke_color"] = scene.smoke_color
+        r["sprite_alpha"] = params.sprite_alpha
+        r["color_attenuation"] = params.color_attenuation
+        r["shadow_alpha"] = params.shadow_alpha
+        r["box_min"] = scene.box_min
+        r["box_max"] = scene.box_max
         # Light NDC depth per m along the sun's rays: turns a ramp of one sprite radius into NDC.
         centre = (glm.vec3(*scene.box_min) + glm.vec3(*scene.box_max)) * 0.5
         per_m = ((lvp * glm.vec4(centre - sun_vector(scene), 1.0)).z
                  - (lvp * glm.vec4(centre, 1.0)).z)
-        r["sprite"] = (radius, 1.0, params.fade_start, radius * per_m)
-        r["shafts"] = (
-            params.shaft_density, params.shaft_weight, params.shaft_decay, params.shaft_exposure
-        )
+        r["sprite_radius"] = radius
+        r["fade_start"] = params.fade_start
+        r["smoke_depth_ramp"] = radius * per_m
+        r["shaft_density"] = params.shaft_density
+        r["shaft_weight"] = params.shaft_weight
+        r["shaft_decay"] = params.shaft_decay
+        r["shaft_exposure"] = params.shaft_exposure
         r["spheres"] = 0.0
         for i, (c, rad) in enumerate(scene.spheres):
             r["spheres"][i] = (*c, rad)
-        # counts.x and .w are left 0: the sphere count and the shaft samples are pipeline
-        # constants of their passes (trace.wgsl, shafts.wgsl).
-        r["counts"][1] = params.slices
-        r["flags"] = (technique_flags(scene, params), 0, 0, 0)
-        r["sprite_look"] = (params.sprite_growth, params.fade_in, params.noise_erosion,
-                            params.noise_scale)
-        r["sprite_motion"] = (params.noise_speed, params.shutter, params.extinction,
-                              params.light_blur)
-        r["phase"] = (params.phase_g, params.phase_back_g, params.phase_back, 0.0)
+        # The sphere count and the shaft samples are pipeline constants of their passes
+        # (trace.wgsl, shafts.wgsl), not part of the block.
+        r["slices"] = params.slices
+        r["flags"] = technique_flags(scene, params)
+        r["sprite_growth"] = params.sprite_growth
+        r["fade_in"] = params.fade_in
+        r["noise_erosion"] = params.noise_erosion
+        r["noise_scale"] = params.noise_scale
+        r["noise_speed"] = params.noise_speed
+        r["shutter"] = params.shutter
+        r["extinction"] = params.extinction
+        r["light_blur"] = params.light_blur
+        r["phase_g"] = params.phase_g
+        r["phase_back_g"] = params.phase_back_g
+        r["phase_back"] = params.phase_back
         # The part of a sprite's disc its falloff covers (integral over the unit disc / pi):
         # the splat of a particle into the smoke volume carries the same extinction.
-        cover = 1.0 / 3.0 if params.smooth_falloff else 0.5
-        _put(r["extinction_tint"], params.extinction_tint, cover)
+        r["extinction_tint"] = params.extinction_tint
+        r["falloff_cover"] = 1.0 / 3.0 if params.smooth_falloff else 0.5
         origin, cell, dims = volume_grid(scene, params, smoothing_radius)
-        _put(r["volume_min"], origin, cell)
-        r["volume_dims"] = (*dims, 0.0)
-        r["haze"] = (params.haze, params.haze_g, 0.0, 0.0)
-        r["fades"][:3] = (params.top_fade if scene.open_top else 0.0, scene.fog_start,
-                          params.lone_fade)
+        r["volume_min"] = origin
+        r["volume_cell"] = cell
+        r["volume_dims"] = dims
+        r["haze"] = params.haze
+        r["haze_g"] = params.haze_g
+        r["top_fade"] = params.top_fade if scene.open_top else 0.0
+        r["fog_start"] = scene.fog_start
+        r["lone_fade"] = params.lone_fade
         albedos = (scene.smoke_color, scene.steam_color, scene.soot_color, scene.soot_color)
         for i, (albedo, extinction) in enumerate(zip(albedos, MATERIAL_EXTINCTION)):
             r["materials"][i] = (*albedo, extinction)
-        r["fire"] = (params.fire_temperature, params.fire_brightness, 0.6, 0.0)
+        r["fire_temperature"] = params.fire_temperature
+        r["fire_brightness"] = params.fire_brightness
         self.light_dir = glm.vec3(*scene.light_direction)
 
     def set_view(self, camera, size: tuple[int, int], light_size: int,
@@ -288,28 +345,31 @@ class FrameState:
         r = self.record
         vp = camera.view_projection(width / height)
         finite_vec("camera view-projection", vp.to_list()[0] + vp.to_list()[3])
-        r["view_proj"] = np.frombuffer(vp.to_bytes(), np.float32)
-        r["inv_view_proj"] = np.frombuffer(glm.inverse(vp).to_bytes(), np.float32)
+        r["view_proj"] = np.frombuffer(vp.to_bytes(), np.float32).reshape(4, 4)
+        r["inv_view_proj"] = np.frombuffer(glm.inverse(vp).to_bytes(), np.float32).reshape(4, 4)
         forward = camera.forward
         right, up = basis(forward)
-        _put(r["camera_pos"], camera.position)
-        _put(r["camera_forward"], forward, camera.near)
-        r["eye_viewport"] = (*eye_size, camera.far, 0.0)
-        _put(r["camera_right"], right)
-        _put(r["camera_up"], up)
+        r["camera_pos"] = camera.position
+        r["camera_forward"] = forward
+        r["near"] = camera.near
+        r["far"] = camera.far
+        r["eye_height"] = eye_size[1]
+        r["light_buffer_size"] = light_size
+        r["camera_right"] = right
+        r["camera_up"] = up
         half, front_to_back = half_angle(forward, self.light_dir)
         self.half_vector, self.front_to_back = half, front_to_back
-        _put(r["half_vector"], half, 1.0 if front_to_back else 0.0)
-        r["viewport"] = (width, height, light_size, light_size)
+        r["half_vector"] = half
         u, v, vis = sun_screen(vp, self.light_dir, forward)
-        r["sun_screen"] = (u, v, vis, SHADOW_BIAS)
+        r["sun_uv"] = (u, v)
+        r["shaft_visibility"] = vis
 
     def set_source(self, capacity: int, lifetime: float, self_density: float = 0.0) -> None:
         """The particle pool's size, the particles' initial lifetime (s) and the density a
         particle alone has (its kernel's self term, kg/m^3; 0: unknown, no lone fade)."""
-        self.record["counts"][2] = capacity
-        self.record["sprite"][1] = lifetime
-        self.record["fades"][3] = self_density
+        self.record["capacity"] = capacity
+        self.record["lifetime"] = lifetime
+        self.record["lone_density"] = self_density
 
     def tobytes(self) -> bytes:
         return self.record.tobytes()

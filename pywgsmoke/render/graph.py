@@ -11,7 +11,7 @@ import math
 import wgpu
 
 from .. import gpu
-from .frame import FRAME_DTYPE
+from .frame import FRAME
 from .noise import noise_texture
 from .params import RenderParams
 
@@ -71,7 +71,7 @@ class RenderGraph:
         # Bound twice: a uniform for its values, read-only storage for what the shaders branch
         # on (wgsl/render/frame.wgsl).
         self.uniforms = device.create_buffer(
-            label="frame block", size=FRAME_DTYPE.itemsize,
+            label="frame block", size=FRAME.size,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_DST,
         )
         self.linear_sampler = device.create_sampler(

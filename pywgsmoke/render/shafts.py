@@ -2,7 +2,7 @@
 
 At ``shaft_scale`` times the output size: an occlusion image (sun white, open sky dark blue,
 opaque objects and smoke black, from ``scene_depth`` and the eye buffer's coverage), then a
-radial blur toward the sun's screen position (``Frame.sun_screen``, uv +Y down) into
+radial blur toward the sun's screen position (``Frame.sun_uv``, +Y down) into
 ``graph.shafts``, which the composite adds. Off when the sun is behind the viewer.
 """
 

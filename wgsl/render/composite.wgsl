@@ -99,7 +99,7 @@ fn fs_composite(v: Fullscreen) -> @location(0) vec4<f32> {
     }
     if (has_flag(switches, FLAG_SHAFTS_RADIAL)) {
         let rays = textureSampleLevel(shafts, linear_sampler, uv, 0.0).rgb;
-        c = c + rays * (frame.light_color.rgb * frame.light_color.w);
+        c = c + rays * (frame.light_color * frame.sun_intensity);
     }
     return vec4<f32>(c, 1.0);
 }

@@ -19,7 +19,7 @@
 @compute @workgroup_size(256)
 fn build_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     let slot = gid.x;
-    if (slot >= switches.counts.z) {
+    if (slot >= switches.capacity) {
         return;
     }
     let p = particles[slot];
@@ -28,7 +28,7 @@ fn build_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let index = atomicAdd(&counter[0], 1u);
-    keys[index] = f32_to_sortable_u32(dot(p.position, frame.half_vector.xyz));
+    keys[index] = f32_to_sortable_u32(dot(p.position, frame.half_vector));
     values[index] = slot;
 }
 
@@ -47,11 +47,11 @@ fn slice_start(s: u32, n: u32, slices: u32) -> u32 {
 @compute @workgroup_size(64)
 fn slice_args(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = gid.x;
-    let slices = frame.counts.y;
+    let slices = frame.slices;
     if (s >= slices) {
         return;
     }
-    let n = min(sorted_count[0], frame.counts.z);
+    let n = min(sorted_count[0], frame.capacity);
     let start = slice_start(s, n, slices);
     let end = slice_start(s + 1u, n, slices);
     draw_args[s] = vec4<u32>(6u * (end - start), 1u, 6u * start, 0u);

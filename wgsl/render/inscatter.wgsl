@@ -37,12 +37,12 @@ fn jitter(px: vec2<f32>) -> f32 {
 fn fs_inscatter(v: Fullscreen) -> @location(0) vec4<f32> {
     let ray = ndc_ray(frame.inv_view_proj, v.ndc);  // from the near plane, unit direction
     let depth = textureLoad(scene_depth, vec2<i32>(v.position.xy), 0);
-    let cos_forward = max(dot(ray[1], frame.camera_forward.xyz), 1e-3);
-    let t_scene = (linear_depth(frame, depth) - frame.camera_forward.w) / cos_forward;
+    let cos_forward = max(dot(ray[1], frame.camera_forward), 1e-3);
+    let t_scene = (linear_depth(frame, depth) - frame.near) / cos_forward;
     // The haze: density haze.x at the box's centre, exp(-(d / radius)^2) around it; marched
     // where it is above 2 % (d < 2 radius).
-    let centre = 0.5 * (frame.box_min.xyz + frame.box_max.xyz);
-    let radius = 0.3 * length(frame.box_max.xyz - frame.box_min.xyz);
+    let centre = 0.5 * (frame.box_min + frame.box_max);
+    let radius = 0.3 * length(frame.box_max - frame.box_min);
     let oc = ray[0] - centre;
     let b = dot(oc, ray[1]);
     let c = dot(oc, oc) - 4.0 * radius * radius;
@@ -73,6 +73,6 @@ fn fs_inscatter(v: Fullscreen) -> @location(0) vec4<f32> {
         }
         t = t + dt;
     }
-    let phase = hg_phase(frame.haze.y, dot(frame.light_dir.xyz, ray[1]));
-    return vec4<f32>(sum * (frame.haze.x * phase * frame.light_color.w), 1.0);
+    let phase = hg_phase(frame.haze_g, dot(frame.light_dir, ray[1]));
+    return vec4<f32>(sum * (frame.haze * phase * frame.sun_intensity), 1.0);
 }

@@ -20,7 +20,7 @@ fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
 fn fs_blur(v: Fullscreen) -> @location(0) vec4<f32> {
     let size = vec2<f32>(textureDimensions(light_buffer));
     let uv = v.position.xy / size;
-    let spacing = frame.sprite_motion.w / size;
+    let spacing = frame.light_blur / size;
     var rgb = vec3<f32>(0.0);
     var depth = 1.0;
     for (var y = -1; y <= 1; y = y + 1) {

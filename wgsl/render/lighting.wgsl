@@ -13,7 +13,7 @@ fn shadow_visibility(frame: Frame, shadow_map: texture_depth_2d, shadow_sampler:
     if (!inside_unit_square(uvz.xy) || uvz.z >= 1.0) {
         return 1.0;
     }
-    let ref_depth = uvz.z - frame.sun_screen.w;
+    let ref_depth = uvz.z - SHADOW_BIAS;
     if (taps <= 1) {
         return textureSampleCompareLevel(shadow_map, shadow_sampler, uvz.xy, ref_depth);
     }
@@ -33,7 +33,7 @@ fn shadow_visibility(frame: Frame, shadow_map: texture_depth_2d, shadow_sampler:
 fn light_buffer_at(frame: Frame, light_buffer: texture_2d<f32>, linear: sampler,
                    uv: vec2<f32>) -> vec4<f32> {
     let value = textureSampleLevel(light_buffer, linear, uv, 0.0);
-    let border = vec4<f32>(1.0 - frame.light_color.rgb, 1.0);
+    let border = vec4<f32>(1.0 - frame.light_color, 1.0);
     return select(border, value, inside_unit_square(uv));
 }
 
@@ -44,9 +44,9 @@ fn smoke_transmittance(frame: Frame, light_buffer: texture_2d<f32>, linear: samp
                        world: vec3<f32>) -> vec3<f32> {
     let uvz = light_uvz(frame, world);
     let lb = light_buffer_at(frame, light_buffer, linear, uvz.xy);
-    let ramp = frame.sprite.w;
+    let ramp = frame.smoke_depth_ramp;
     let behind = smoothstep(lb.a - ramp, lb.a + ramp, uvz.z);
-    return mix(frame.light_color.rgb, max(1.0 - lb.rgb, vec3<f32>(0.0)), behind);
+    return mix(frame.light_color, max(1.0 - lb.rgb, vec3<f32>(0.0)), behind);
 }
 
 // Henyey-Greenstein phase function relative to isotropic scattering (4 pi p(theta)), so g = 0
@@ -57,11 +57,11 @@ fn hg_phase(g: f32, cos_theta: f32) -> f32 {
     return (1.0 - g2) / (denom * sqrt(denom));
 }
 
-// The smoke's two-lobe phase (Frame.phase: g, back lobe g, back lobe weight), both
+// The smoke's two-lobe phase (Frame.phase_g, phase_back_g, phase_back), both
 // asymmetries times `scale` (the multiple-scattering octaves flatten it).
 fn smoke_phase(frame: Frame, cos_theta: f32, scale: f32) -> f32 {
-    return mix(hg_phase(frame.phase.x * scale, cos_theta),
-               hg_phase(frame.phase.y * scale, cos_theta), frame.phase.z);
+    return mix(hg_phase(frame.phase_g * scale, cos_theta),
+               hg_phase(frame.phase_back_g * scale, cos_theta), frame.phase_back);
 }
 
 fn inside_volume(uvw: vec3<f32>) -> bool {
@@ -80,8 +80,8 @@ fn sky_visibility(frame: Frame, switches: Frame, volume: texture_3d<f32>, linear
     if (!inside_volume(uvw)) {
         return 1.0;
     }
-    let cells = uvw * frame.volume_dims.xyz;
-    let edge = min(cells, frame.volume_dims.xyz - cells);
+    let cells = uvw * frame.volume_dims;
+    let edge = min(cells, frame.volume_dims - cells);
     let inward = smoothstep(0.0, 4.0, min(edge.x, min(edge.y, edge.z)));
     return mix(1.0, textureSampleLevel(volume, linear, uvw, 0.0).r, inward);
 }

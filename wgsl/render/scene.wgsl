@@ -34,14 +34,14 @@ fn fs_depth(v: Fullscreen) -> @builtin(frag_depth) f32 {
 // glow around it (both tinted by the light colour).
 fn sky_color(d: vec3<f32>) -> vec3<f32> {
     let up = clamp(d.y, 0.0, 1.0);
-    var c = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, sqrt(up));
+    var c = mix(frame.sky_horizon, frame.sky_zenith, sqrt(up));
     c = c * select(1.0, 0.8, d.y < 0.0);
-    let cos_sun = dot(d, frame.light_dir.xyz);
-    let sun = frame.light_color.rgb;
-    let edge = 1.0 - frame.light_dir.w; // 1 - cos(angular radius)
+    let cos_sun = dot(d, frame.light_dir);
+    let sun = frame.light_color;
+    let edge = 1.0 - frame.cos_sun_radius; // 1 - cos(angular radius)
     let rim = 0.15 * edge;
-    let disc = smoothstep(frame.light_dir.w - rim, frame.light_dir.w + rim, cos_sun);
-    c = c + sun * (disc * frame.sky_zenith.w + pow(max(cos_sun, 0.0), 256.0) * 2.0
+    let disc = smoothstep(frame.cos_sun_radius - rim, frame.cos_sun_radius + rim, cos_sun);
+    c = c + sun * (disc * frame.sun_disc_radiance + pow(max(cos_sun, 0.0), 256.0) * 2.0
                    + pow(max(cos_sun, 0.0), 16.0) * 0.25);
     return c;
 }
@@ -49,30 +49,30 @@ fn sky_color(d: vec3<f32>) -> vec3<f32> {
 // Sky and ground light on a surface whose normal has vertical component ny: mostly the
 // horizon's colour, so shadows read grey-blue rather than saturated blue.
 fn ambient_light(ny: f32) -> vec3<f32> {
-    let sky = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, 0.3 + 0.3 * ny);
-    return sky * frame.sky_horizon.w * (0.7 + 0.3 * ny);
+    let sky = mix(frame.sky_horizon, frame.sky_zenith, 0.3 + 0.3 * ny);
+    return sky * frame.ambient * (0.7 + 0.3 * ny);
 }
 
 fn albedo(hit: Hit, p: vec3<f32>) -> vec3<f32> {
     if (hit.material == MAT_SPHERE) {
-        return frame.sphere_color.rgb;
+        return frame.sphere_color;
     }
     if (hit.material == MAT_WALL) {
-        return frame.wall_color.rgb;
+        return frame.wall_color;
     }
     // Ground: optionally 10 cm tiles on the box's floor (they make shadows easy to measure),
     // plain outside.
     let lo = frame.box_min.xz;
     let hi = frame.box_max.xz;
     if (!has_flag(switches, FLAG_GROUND_TILES)) {
-        return frame.ground_color.rgb;
+        return frame.ground_color;
     }
     if (all(p.xz >= lo) && all(p.xz <= hi)) {
         let tile = floor(p.xz / 0.1);
         let odd = fract(0.5 * (tile.x + tile.y)) > 0.25;
-        return frame.ground_color.rgb * select(1.0, 0.8, odd);
+        return frame.ground_color * select(1.0, 0.8, odd);
     }
-    return frame.ground_color.rgb * 0.85;
+    return frame.ground_color * 0.85;
 }
 
 @fragment
@@ -80,11 +80,11 @@ fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
     let ray = ndc_ray(frame.inv_view_proj, v.ndc);
     let hit = trace_scene(frame, ray[0], ray[1], true);
     if (hit.t >= NO_HIT) {
-        return vec4<f32>(sky_color(ray[1]), frame.eye_viewport.z);
+        return vec4<f32>(sky_color(ray[1]), frame.far);
     }
     let p = ray[0] + hit.t * ray[1];
     let n = hit.normal;
-    let sun_dir = frame.light_dir.xyz;
+    let sun_dir = frame.light_dir;
     let lambert = max(dot(n, sun_dir), 0.0);
     var direct = vec3<f32>(0.0);
     if (lambert > 0.0) {
@@ -92,13 +92,13 @@ fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
         let q = p + n * 0.004;
         let vis = shadow_visibility(frame, shadow_map, shadow_sampler, q, 3);
         let sunlight = smoke_transmittance(frame, light_buffer, linear_sampler, q);
-        direct = sunlight * (frame.light_color.w * lambert * vis);
+        direct = sunlight * (frame.sun_intensity * lambert * vis);
     }
     // The sky light is dimmed by the smoke above and around the point (the smoke volume).
     let ambient = ambient_light(n.y) * sky_visibility(frame, switches, volume, linear_sampler, p + n * 0.02);
     var c = albedo(hit, p) * (direct + ambient);
     // Aerial perspective: far ground fades into the horizon.
-    let fog = 1.0 - exp(-max(hit.t - frame.fades.y, 0.0) * 0.06);
-    c = mix(c, frame.sky_horizon.rgb, fog);
-    return vec4<f32>(c, dot(p - frame.camera_pos.xyz, frame.camera_forward.xyz));
+    let fog = 1.0 - exp(-max(hit.t - frame.fog_start, 0.0) * 0.06);
+    c = mix(c, frame.sky_horizon, fog);
+    return vec4<f32>(c, dot(p - frame.camera_pos, frame.camera_forward));
 }

@@ -37,10 +37,10 @@ fn fs_occlusion(v: Fullscreen) -> @location(0) vec4<f32> {
         return vec4<f32>(0.0, 0.0, 0.0, 1.0);
     }
     let ray = ndc_ray(frame.inv_view_proj, v.ndc);
-    let cos_sun = dot(ray[1], frame.light_dir.xyz);
+    let cos_sun = dot(ray[1], frame.light_dir);
     // The disc plus a tight halo (about 5 degrees): a light source a few pixels wide only
     // gives rays where an occluder cuts it exactly.
-    let sun = min(step(frame.light_dir.w, cos_sun) + 0.6 * pow(max(cos_sun, 0.0), 300.0), 1.0);
+    let sun = min(step(frame.cos_sun_radius, cos_sun) + 0.6 * pow(max(cos_sun, 0.0), 300.0), 1.0);
     let smoke = textureSampleLevel(eye_buffer, linear_sampler, uv, 0.0).a;
     let c = mix(BACKGROUND, vec3<f32>(1.0), sun) * (1.0 - clamp(smoke, 0.0, 1.0));
     return vec4<f32>(c, 1.0);
@@ -50,10 +50,10 @@ fn fs_occlusion(v: Fullscreen) -> @location(0) vec4<f32> {
 fn fs_blur(v: Fullscreen) -> @location(0) vec4<f32> {
     var uv = ndc_to_uv(v.ndc);
     let samples = max(SHAFT_SAMPLES, 1u);
-    let density = frame.shafts.x;
-    let weight = frame.shafts.y;
-    let decay = frame.shafts.z;
-    let delta = (uv - frame.sun_screen.xy) * (density / f32(samples));
+    let density = frame.shaft_density;
+    let weight = frame.shaft_weight;
+    let decay = frame.shaft_decay;
+    let delta = (uv - frame.sun_uv) * (density / f32(samples));
     var color = textureSampleLevel(occlusion, linear_sampler, uv, 0.0).rgb;
     var fall = 1.0;
     for (var i = 0u; i < samples; i = i + 1u) {
@@ -62,5 +62,5 @@ fn fs_blur(v: Fullscreen) -> @location(0) vec4<f32> {
         color = color + texel * (fall * weight);
         fall = fall * decay;
     }
-    return vec4<f32>(color * (frame.shafts.w * frame.sun_screen.z), 1.0);
+    return vec4<f32>(color * (frame.shaft_exposure * frame.shaft_visibility), 1.0);
 }

@@ -75,14 +75,14 @@ fn sprite_corner(vi: u32, right: vec3<f32>, up: vec3<f32>, normal: vec3<f32>) ->
     let p = particles[slot];
     let corner = CORNERS[vi % 6u];
     let growth = sprite_growth(frame, p);
-    let radius = frame.sprite.x * growth;
+    let radius = frame.sprite_radius * growth;
     var amount = sprite_amount(frame, switches, p, growth);
     var axis_x = right;
     var axis_y = up;
     var stretch = 1.0;
     // Motion blur: the sprite is lengthened by the distance it moves across the view in the
     // shutter time, and its opacity spread over the longer sprite.
-    let moved = (p.velocity - normal * dot(p.velocity, normal)) * frame.sprite_motion.y;
+    let moved = (p.velocity - normal * dot(p.velocity, normal)) * frame.shutter;
     let distance = length(moved);
     if (distance > 1e-3 * radius) {
         axis_x = moved / distance;
@@ -95,7 +95,7 @@ fn sprite_corner(vi: u32, right: vec3<f32>, up: vec3<f32>, normal: vec3<f32>) ->
 }
 
 fn noise_varying(c: Corner) -> vec4<f32> {
-    return vec4<f32>(noise_origin(frame, c.slot, c.particle), frame.sprite_look.w / c.radius);
+    return vec4<f32>(noise_origin(frame, c.slot, c.particle), frame.noise_scale / c.radius);
 }
 
 // The noise's mip level for a sprite seen through `view_proj` on a target `height` texels
@@ -105,7 +105,7 @@ fn noise_lod(c: Corner, view_proj: mat4x4<f32>, up: vec3<f32>, height: f32) -> f
     let centre = view_proj * vec4<f32>(c.particle.position, 1.0);
     let top = view_proj * vec4<f32>(c.particle.position + up * c.radius, 1.0);
     let texels = length(top.xy / top.w - centre.xy / centre.w) * 0.5 * height;
-    let noise_texels = frame.sprite_look.w * NOISE_TEXELS;
+    let noise_texels = frame.noise_scale * NOISE_TEXELS;
     return max(log2(noise_texels / max(texels, 1e-3)), 0.0);
 }
 
@@ -117,7 +117,7 @@ fn sprite_density(v: Sprite) -> f32 {
         discard;
     }
     var density = sprite_falloff(switches, r2);
-    if (switches.sprite_look.z > 0.0) {
+    if (switches.noise_erosion > 0.0) {
         let at = v.noise_origin.xyz + (v.world - v.centre.xyz) * v.noise_origin.w;
         let n = textureSampleLevel(noise, noise_sampler, at, v.noise_lod).r;
         density = sprite_erode(frame, density, n);
@@ -135,10 +135,10 @@ fn scene_fraction(v: Sprite) -> f32 {
         return select(0.0, 1.0, v.position.z < scene);
     }
     let z_scene = linear_depth(frame, scene);
-    let z_centre = dot(v.centre.xyz - frame.camera_pos.xyz, frame.camera_forward.xyz);
+    let z_centre = dot(v.centre.xyz - frame.camera_pos, frame.camera_forward);
     let r2 = dot(v.corner, v.corner);
     let half_chord = v.centre.w * sqrt(max(1.0 - r2, 0.0));
-    let front = max(z_centre - half_chord, frame.camera_forward.w);
+    let front = max(z_centre - half_chord, frame.near);
     let back = min(z_centre + half_chord, z_scene);
     return clamp((back - front) / max(2.0 * half_chord, 1e-6), 0.0, 1.0);
 }
@@ -153,13 +153,13 @@ fn smoke_light(world: vec3<f32>) -> vec3<f32> {
     let transmitted = max(1.0 - held, vec3<f32>(0.0));
     let vis = shadow_visibility(frame, shadow_map, shadow_sampler, world, 1);
     let sky = sky_visibility(frame, switches, volume, linear_sampler, world);
-    let ambient = mix(frame.sky_horizon.rgb, frame.sky_zenith.rgb, 0.5) * frame.sky_horizon.w;
-    let cos_theta = dot(frame.light_dir.xyz, normalize(world - frame.camera_pos.xyz));
+    let ambient = mix(frame.sky_horizon, frame.sky_zenith, 0.5) * frame.ambient;
+    let cos_theta = dot(frame.light_dir, normalize(world - frame.camera_pos));
     var sun = transmitted * smoke_phase(frame, cos_theta, 1.0);
     if (SCATTERING_OCTAVES > 1u) {
         // Octave i: weight 1/2^i, extinction 1/2^i (transmittance^(1/2^i)), asymmetry
         // 1/2^i; normalised, so thin smoke keeps its single-scattering brightness.
-        let color = max(frame.light_color.rgb, vec3<f32>(1e-4));
+        let color = max(frame.light_color, vec3<f32>(1e-4));
         let smoke = clamp(transmitted / color, vec3<f32>(1e-6), vec3<f32>(1.0));
         var sum = sun / color;
         var weight = 1.0;
@@ -172,25 +172,25 @@ fn smoke_light(world: vec3<f32>) -> vec3<f32> {
         }
         sun = color * sum / total;
     }
-    return sun * (frame.light_color.w * vis) + ambient * sky;
+    return sun * (frame.sun_intensity * vis) + ambient * sky;
 }
 
 @vertex
 fn vs_eye(@builtin(vertex_index) vi: u32) -> Sprite {
-    let c = sprite_corner(vi, frame.camera_right.xyz, frame.camera_up.xyz,
-                          frame.camera_forward.xyz);
+    let c = sprite_corner(vi, frame.camera_right, frame.camera_up,
+                          frame.camera_forward);
     let p = c.particle;
     let look = particle_look(frame, switches, p);
-    var opacity = frame.smoke_color.w * c.amount;
+    var opacity = frame.sprite_alpha * c.amount;
     if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
-        opacity = frame.sprite_motion.z * c.amount;  // optical depth at the centre
+        opacity = frame.extinction * c.amount;  // optical depth at the centre
     }
     opacity = opacity * look.extinction;
     var rgb = vec3<f32>(0.0);
     if (!has_flag(switches, FLAG_PER_PIXEL_LIGHT)) {
         rgb = look.albedo * smoke_light(p.position);  // lit once, at the centre
     }
-    let lod = noise_lod(c, frame.view_proj, frame.camera_up.xyz, frame.eye_viewport.y);
+    let lod = noise_lod(c, frame.view_proj, frame.camera_up, frame.eye_height);
     return Sprite(frame.view_proj * vec4<f32>(c.world, 1.0), c.corner, c.world,
                   vec4<f32>(rgb, opacity), vec4<f32>(p.position, c.radius), noise_varying(c),
                   lod, look.albedo, look.emission);
@@ -217,16 +217,16 @@ fn fs_eye(v: Sprite) -> @location(0) vec4<f32> {
 
 @vertex
 fn vs_light(@builtin(vertex_index) vi: u32) -> Sprite {
-    let c = sprite_corner(vi, frame.light_right.xyz, frame.light_up.xyz, -frame.light_dir.xyz);
+    let c = sprite_corner(vi, frame.light_right, frame.light_up, -frame.light_dir);
     let depth = light_uvz(frame, c.particle.position).z;
     let look = particle_look(frame, switches, c.particle);
-    var rgb = frame.color_attenuation.rgb * (frame.color_attenuation.w * c.amount);
+    var rgb = frame.color_attenuation * (frame.shadow_alpha * c.amount);
     if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
         // The eye's extinction, per channel times the (near grey) tint.
-        rgb = frame.extinction_tint.rgb * (frame.sprite_motion.z * c.amount);
+        rgb = frame.extinction_tint * (frame.extinction * c.amount);
     }
     rgb = rgb * look.extinction;
-    let lod = noise_lod(c, frame.light_view_proj, frame.light_up.xyz, frame.viewport.w);
+    let lod = noise_lod(c, frame.light_view_proj, frame.light_up, frame.light_buffer_size);
     return Sprite(frame.light_view_proj * vec4<f32>(c.world, 1.0), c.corner, c.world,
                   vec4<f32>(rgb, depth), vec4<f32>(c.particle.position, c.radius),
                   noise_varying(c), lod, look.albedo, vec3<f32>(0.0));

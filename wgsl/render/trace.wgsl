@@ -39,8 +39,8 @@ fn wall_hit(frame: Frame, o: vec3<f32>, d: vec3<f32>, axis: u32, plane: f32, inw
         return best;
     }
     let p = o + t * d;
-    let lo = frame.box_min.xyz;
-    let hi = frame.box_max.xyz;
+    let lo = frame.box_min;
+    let hi = frame.box_max;
     // The other two coordinates must lie on the wall's rectangle.
     var inside = p.y >= lo.y && p.y <= hi.y;
     if (axis == 0u) {
@@ -59,8 +59,8 @@ fn wall_hit(frame: Frame, o: vec3<f32>, d: vec3<f32>, axis: u32, plane: f32, inw
 // cut away for the eye can never darken the floor it shows).
 fn trace_scene(frame: Frame, o: vec3<f32>, d: vec3<f32>, walls: bool) -> Hit {
     var best = Hit(NO_HIT, vec3<f32>(0.0, 1.0, 0.0), MAT_SKY);
-    let lo = frame.box_min.xyz;
-    let hi = frame.box_max.xyz;
+    let lo = frame.box_min;
+    let hi = frame.box_max;
     // Ground: the plane y = box_min.y seen from above.
     if (d.y < -1e-7) {
         let t = (lo.y - o.y) / d.y;

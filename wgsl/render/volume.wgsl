@@ -30,7 +30,7 @@
 const CELL_SCALE: f32 = 1024.0;
 const PI: f32 = 3.14159265;
 fn dims() -> vec3<i32> {
-    return vec3<i32>(frame.volume_dims.xyz);
+    return vec3<i32>(frame.volume_dims);
 }
 
 fn cell_index(c: vec3<i32>) -> u32 {
@@ -45,7 +45,7 @@ fn inside(c: vec3<i32>) -> bool {
 @compute @workgroup_size(256)
 fn splat(@builtin(global_invocation_id) gid: vec3<u32>) {
     let slot = gid.x;
-    if (slot >= frame.counts.z) {
+    if (slot >= frame.capacity) {
         return;
     }
     let p = particles[slot];
@@ -53,16 +53,16 @@ fn splat(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let growth = sprite_growth(frame, p);
-    var tau = -log(max(1.0 - frame.smoke_color.w, 1e-6));
+    var tau = -log(max(1.0 - frame.sprite_alpha, 1e-6));
     if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
-        tau = frame.sprite_motion.z;
+        tau = frame.extinction;
     }
     tau = tau * sprite_amount(frame, switches, p, growth) * particle_look(frame, switches, p).extinction;
-    let radius = frame.sprite.x * growth;
-    let cell = frame.volume_min.w;
+    let radius = frame.sprite_radius * growth;
+    let cell = frame.volume_cell;
     // Extinction (1/m) the whole particle adds to one cell's volume.
-    let sigma = tau * frame.extinction_tint.w * PI * radius * radius / (cell * cell * cell);
-    let g = (p.position - frame.volume_min.xyz) / cell - 0.5;  // cell-centred coordinates
+    let sigma = tau * frame.falloff_cover * PI * radius * radius / (cell * cell * cell);
+    let g = (p.position - frame.volume_min) / cell - 0.5;  // cell-centred coordinates
     let base = vec3<i32>(floor(g));
     let f = g - floor(g);
     for (var corner = 0; corner < 8; corner = corner + 1) {
@@ -130,7 +130,7 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!inside(c)) {
         return;
     }
-    let cell = frame.volume_min.w;
+    let cell = frame.volume_cell;
     let sigma = f32(cell_sums[cell_index(c)]) / CELL_SCALE;
     var tau = 0.5 * sigma * cell;
     for (var y = c.y + 1; y < d.y; y = y + 1) {
