@@ -6,7 +6,7 @@
 // bilinearly. fs_tonemap: exposure, a tone curve (AgX or the seed's ACES fit), and the sRGB
 // encoding when the target format does not do it.
 #include "render/frame.wgsl"
-#include "render/trace.wgsl"
+#include "render/fullscreen.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 // What this shader branches on: the frame block's storage view (render/frame.wgsl).
@@ -25,11 +25,6 @@ override TARGET_IS_SRGB: f32 = 1.0;
 override EXPOSURE: f32 = 1.0;
 // Tone curve (RenderParams.tone_map): 0 ACES (Narkowicz's fit), 1 AgX.
 override TONE_MAP: u32 = 1u;
-
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
-    return fullscreen_vertex(i);
-}
 
 // Relative depth difference at which a low-resolution texel's weight falls to 1/e: a few
 // percent separates a silhouette from its background, while a floor seen at a grazing angle

@@ -9,6 +9,7 @@
 // not. A static per-pixel jitter of the first step turns banding into fine noise.
 #include "render/frame.wgsl"
 #include "render/trace.wgsl"
+#include "render/fullscreen.wgsl"
 #include "render/lighting.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -21,11 +22,6 @@
 
 // Steps along each ray (RenderParams.shaft_samples): a pipeline constant, as in shafts.wgsl.
 override MARCH_STEPS: u32 = 48u;
-
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
-    return fullscreen_vertex(i);
-}
 
 // Jimenez's interleaved gradient noise: a per-pixel offset in 0..1 whose neighbours differ
 // (fixed in screen space, so a still camera sees no flicker).

@@ -5,16 +5,11 @@
 // smoke depth from the sun) takes the taps' minimum, so the shadow spread outward keeps the
 // depth that gates it (lighting.wgsl: smoke_transmittance).
 #include "render/frame.wgsl"
-#include "render/trace.wgsl"
+#include "render/fullscreen.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var light_buffer: texture_2d<f32>;
 @group(0) @binding(2) var linear_sampler: sampler;
-
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
-    return fullscreen_vertex(i);
-}
 
 @fragment
 fn fs_blur(v: Fullscreen) -> @location(0) vec4<f32> {

@@ -4,6 +4,7 @@
 // composite's depth-aware upsampling compares with the eye buffer's scene depth.
 #include "render/frame.wgsl"
 #include "render/trace.wgsl"
+#include "render/fullscreen.wgsl"
 #include "render/lighting.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -14,11 +15,6 @@
 @group(0) @binding(3) var light_buffer: texture_2d<f32>;
 @group(0) @binding(4) var linear_sampler: sampler;
 @group(0) @binding(5) var volume: texture_3d<f32>;
-
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
-    return fullscreen_vertex(i);
-}
 
 @fragment
 fn fs_depth(v: Fullscreen) -> @builtin(frag_depth) f32 {

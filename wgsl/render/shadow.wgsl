@@ -2,13 +2,9 @@
 // depth written is the hit's light NDC depth (0 nearest the sun, 1 = nothing there).
 #include "render/frame.wgsl"
 #include "render/trace.wgsl"
+#include "render/fullscreen.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
-
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
-    return fullscreen_vertex(i);
-}
 
 @fragment
 fn fs_shadow(v: Fullscreen) -> @builtin(frag_depth) f32 {

@@ -4,6 +4,7 @@
 // radially toward the sun's screen position. The result is added in the composite.
 #include "render/frame.wgsl"
 #include "render/trace.wgsl"
+#include "render/fullscreen.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var scene_depth: texture_depth_2d;
@@ -16,11 +17,6 @@ const BACKGROUND: vec3<f32> = vec3<f32>(0.01, 0.015, 0.05);
 // Blur samples (RenderParams.shaft_samples), a pipeline constant for the reason SCENE_SPHERES
 // is one (trace.wgsl).
 override SHAFT_SAMPLES: u32 = 64u;
-
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
-    return fullscreen_vertex(i);
-}
 
 fn ndc_to_uv(ndc: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);

@@ -104,19 +104,6 @@ fn eye_depth(frame: Frame, world: vec3<f32>) -> f32 {
     return clamp(clip.z / clip.w, 0.0, 1.0);
 }
 
-// Full-screen triangle: vertex i of 3 covers the viewport; ndc is interpolated (x right,
-// y up, -1..1), so a fragment knows its NDC without knowing the target's size.
-struct Fullscreen {
-    @builtin(position) position: vec4<f32>,
-    @location(0) ndc: vec2<f32>,
-}
-
-fn fullscreen_vertex(i: u32) -> Fullscreen {
-    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
-    let ndc = uv * 2.0 - 1.0;
-    return Fullscreen(vec4<f32>(ndc, 0.0, 1.0), ndc);
-}
-
 // The ray through NDC (x, y) of an inverse view-projection: origin on the near plane, unit dir.
 fn ndc_ray(inv_view_proj: mat4x4<f32>, ndc: vec2<f32>) -> array<vec3<f32>, 2> {
     let near = inv_view_proj * vec4<f32>(ndc, 0.0, 1.0);
