@@ -52,7 +52,7 @@ def floor_point_in_view(renderer, camera, world):
     """Pixel of a world point on the floor, checked to show that point (scene depth)."""
     x, y, depth = world_to_pixel(camera, renderer.size, world)
     assert 2 <= x < renderer.size[0] - 2 and 2 <= y < renderer.size[1] - 2
-    scene_depth = read_texture(renderer.device, renderer.graph.scene_depth[0])[..., 0]
+    scene_depth = read_texture(renderer.device, renderer.graph.scene_depth.texture)[..., 0]
     assert scene_depth[eye_texel(renderer, x, y)] == pytest.approx(depth, abs=4e-3), \
         "not the floor"
     return x, y
@@ -73,7 +73,7 @@ def test_zero_particles_renders_the_scene(device):
                        np.zeros(64))
     all_dead = renderer.render(dead, camera)
     assert np.array_equal(no_pool, all_dead)
-    assert read_texture(device, renderer.graph.eye_buffer[0])[..., 3].max() == 0.0
+    assert read_texture(device, renderer.graph.eye_buffer.texture)[..., 3].max() == 0.0
     # The scene is there: sky above, a floor below, spheres in the box.
     top, bottom = no_pool[2, :, :3].mean(axis=0), no_pool[-3, :, :3].mean(axis=0)
     assert top[2] > top[0]  # bluish sky
@@ -153,7 +153,7 @@ def test_smoke_between_sun_and_floor_darkens_the_floor(device):
     assert_sane(smoky)
     x, y = floor_point_in_view(renderer, camera, spot)
     # The smoke itself does not cover that pixel: the floor is darker by its shadow alone.
-    eye_alpha = read_texture(device, renderer.graph.eye_buffer[0])[..., 3]
+    eye_alpha = read_texture(device, renderer.graph.eye_buffer.texture)[..., 3]
     assert eye_alpha[eye_texel(renderer, x, y)] < 0.02
     assert eye_alpha.max() > 0.5  # and the cloud is visible elsewhere
     assert luminance(smoky, x, y) < 0.8 * luminance(clear_sky, x, y)
@@ -174,9 +174,9 @@ def test_smoke_does_not_shadow_what_lies_between_it_and_the_sun(device):
     renderer = Renderer(device, SIZE, scene, RenderParams(slices=16))
     clear = renderer.render(empty(device), camera)
     smoky = renderer.render(ParticleSet.cloud(device, 1500, cloud_center, 0.14, seed=2), camera)
-    eye_alpha = read_texture(device, renderer.graph.eye_buffer[0])[..., 3]
+    eye_alpha = read_texture(device, renderer.graph.eye_buffer.texture)[..., 3]
     assert eye_alpha[eye_texel(renderer, x, y)] < 0.02
-    lb = read_texture(device, renderer.graph.light_buffer[0])
+    lb = read_texture(device, renderer.graph.light_buffer.texture)
     assert lb[..., :3].max() > 0.9  # the cloud does shadow (it blocks the sun somewhere)
     assert luminance(clear, x, y, 0) > 60  # a sunlit point
     assert luminance(smoky, x, y, 0) == pytest.approx(luminance(clear, x, y, 0), abs=3.0)
@@ -216,7 +216,7 @@ def test_radial_sun_shafts_brighten_toward_the_sun(device):
     def shafts(sc, params=None):
         r = Renderer(device, SIZE, sc, params or radial)
         img = r.render(empty(device), camera)
-        return img, read_texture(device, r.graph.shafts[0])[..., :3].sum(axis=2)
+        return img, read_texture(device, r.graph.shafts.texture)[..., :3].sum(axis=2)
 
     open_img, open_shafts = shafts(scene)
     hidden_img, hidden_shafts = shafts(hidden)
@@ -249,9 +249,9 @@ def test_light_in_front_of_or_behind_the_camera(device, camera, front_to_back):
     bare = renderer.render(empty(device), camera)
     x, y, _ = world_to_pixel(camera, SIZE, (0.0, 0.6, 0.0))
     assert abs(luminance(img, x, y, 2) - luminance(bare, x, y, 2)) > 6.0  # the smoke shows
-    eye = read_texture(device, renderer.graph.eye_buffer[0])
+    eye = read_texture(device, renderer.graph.eye_buffer.texture)
     renderer.render(plume, camera)
-    eye = read_texture(device, renderer.graph.eye_buffer[0])
+    eye = read_texture(device, renderer.graph.eye_buffer.texture)
     lit = eye[..., :3][eye[..., 3] > 0.5]
     assert lit.size and np.isfinite(lit).all() and lit.mean() > 0.02  # smoke not black
 
@@ -268,7 +268,7 @@ def _cloud_eye_buffers(device, params):
         renderer = Renderer(device, SIZE, scene, params)
         renderer.render(cloud, camera)
         assert renderer.last_front_to_back == (sign > 0)
-        out.append(read_texture(device, renderer.graph.eye_buffer[0]))
+        out.append(read_texture(device, renderer.graph.eye_buffer.texture))
     return out
 
 
@@ -328,7 +328,7 @@ def test_every_particle_is_drawn_whatever_n_mod_slices(device, n, slices):
     renderer = Renderer(device, SIZE, scene, params)
     img = renderer.render(source, camera)
     assert_sane(img)
-    alpha = read_texture(device, renderer.graph.eye_buffer[0])[..., 3]
+    alpha = read_texture(device, renderer.graph.eye_buffer.texture)[..., 3]
     for i in range(len(spots)):
         x, y, _ = world_to_pixel(camera, SIZE, tuple(spots[i]))
         a = alpha[eye_texel(renderer, x, y)]
@@ -435,7 +435,7 @@ def test_renders_a_running_simulation(device):
     renderer = Renderer(device, SIZE, Scene.from_sim_params(sim.params), RenderParams(slices=16))
     img = renderer.render(sim, OrbitCamera())
     assert_sane(img)
-    assert read_texture(device, renderer.graph.eye_buffer[0])[..., 3].max() > 0.3
+    assert read_texture(device, renderer.graph.eye_buffer.texture)[..., 3].max() > 0.3
 
 
 @pytest.mark.slow

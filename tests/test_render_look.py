@@ -40,7 +40,7 @@ def draw(device, source, camera, scene=OPEN_AIR, params=PLAIN, size=SIZE):
 
 
 def eye(renderer) -> np.ndarray:
-    return read_texture(renderer.device, renderer.graph.eye_buffer[0])
+    return read_texture(renderer.device, renderer.graph.eye_buffer.texture)
 
 
 def optical_depth(alpha) -> float:
@@ -430,7 +430,7 @@ def test_one_extinction_drives_the_eyes_and_the_lights_opacity(device):
         """(the eye's summed optical depth, the light's optical depth per channel at the
         sprite's centre)."""
         _, r = draw(device, src, FACE_ON, scene, params)
-        held = read_texture(device, r.graph.light_buffer[0])[..., :3]  # 1 - colour x T
+        held = read_texture(device, r.graph.light_buffer.texture)[..., :3]  # 1 - colour x T
         transmitted = (1.0 - held) / np.asarray(scene.validated().light_color)
         light_depth = -np.log(np.clip(transmitted, 1e-4, 1.0))
         return optical_depth(eye(r)[..., 3]), light_depth.max(axis=(0, 1))
@@ -465,7 +465,7 @@ def test_depth_aware_upsampling_keeps_a_sphere_edge_still_and_sharp(device):
     for frame in range(4):
         camera = OrbitCamera(target=(0.0, 1.0, 0.0), yaw=0.08 * frame, pitch=0.0, distance=2.4)
         full, r = draw(device, cloud, camera, scene, params.with_(eye_scale=1.0))
-        depth = read_texture(device, r.graph.scene_color[0])[..., 3]
+        depth = read_texture(device, r.graph.scene_color.texture)[..., 3]
         edge = np.zeros(depth.shape, bool)
         edge[:, 1:] |= np.abs(np.diff(depth, axis=1)) > 0.1 * depth[:, 1:]
         edge[1:, :] |= np.abs(np.diff(depth, axis=0)) > 0.1 * depth[1:, :]
@@ -496,7 +496,7 @@ def test_the_light_blur_softens_the_smokes_shadow(device):
     out = []
     for blur in (0.0, 2.0):
         _, r = draw(device, cloud, FACE_ON, scene, PLAIN.with_(light_blur=blur))
-        light = read_texture(device, r.graph.light_buffer[0])[..., 0]
+        light = read_texture(device, r.graph.light_buffer.texture)[..., 0]
         out.append((light, np.abs(np.diff(light, axis=1)).max()))
     (sharp, sharp_step), (blurred, blurred_step) = out
     assert blurred_step < 0.7 * sharp_step
@@ -536,8 +536,8 @@ def default_frames(device):
     frames = []
     for _ in range(3):
         img = renderer.render(sim, config.camera)
-        frames.append((img, eye(renderer), read_texture(device, renderer.graph.inscatter[0]),
-                       read_texture(device, renderer.graph.scene_color[0])))
+        frames.append((img, eye(renderer), read_texture(device, renderer.graph.inscatter.texture),
+                       read_texture(device, renderer.graph.scene_color.texture)))
         sim.advance(1.0 / 30.0)
     return config, renderer, frames
 
@@ -606,7 +606,7 @@ def test_inscattering_shows_the_shadows_in_the_air(default_frames, device):
     config, renderer, frames = default_frames
     img, eye_buffer, air, _ = frames[0]
     renderer.render(ParticleSet(device, np.zeros((0, 3)), capacity=4), config.camera)
-    clear_air = read_texture(device, renderer.graph.inscatter[0])[..., :3].mean(axis=2)
+    clear_air = read_texture(device, renderer.graph.inscatter.texture)[..., :3].mean(axis=2)
     air = air[..., :3].mean(axis=2)
     open_ = (eye_buffer[..., 3] < 0.01) & (clear_air > 0.2 * clear_air.max())
     assert open_.sum() > 100
@@ -627,7 +627,7 @@ def test_inscattering_shows_the_shadows_in_the_air(default_frames, device):
         a = eye(r)
         ex, ey = int(x * a.shape[1] / SIZE[0]), int(y * a.shape[0] / SIZE[1])
         assert a[ey, ex, 3] < 0.01  # no smoke on that pixel
-        values.append((read_texture(device, r.graph.inscatter[0])[ey, ex, :3].mean(),
+        values.append((read_texture(device, r.graph.inscatter.texture)[ey, ex, :3].mean(),
                        luma(img)[int(y), int(x)]))
     (air_clear, lum_clear), (air_shadow, lum_shadow) = values
     assert air_shadow < 0.8 * air_clear

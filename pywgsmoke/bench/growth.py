@@ -172,7 +172,7 @@ def _render_ms(renderer, sim, camera, frames: int = 3) -> float:
     checkpoint is not timed: it redraws the shadow map and waits for the readback)."""
     from .. import gpu
 
-    target = renderer.graph.output[0]
+    target = renderer.graph.output.texture
     renderer.render(sim, camera, target=target)
     samples = []
     for _ in range(frames):

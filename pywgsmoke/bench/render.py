@@ -124,7 +124,7 @@ def measure(device, particles: int, size, slices: int, frames: int,
     source = ParticleSet.column(device, particles, (0.0, 0.1, 0.0), 0.3, 2.4, lifetime=16.0,
                                 capacity=max(particles, 1))
     camera = OrbitCamera()
-    view = renderer.graph.output[1]
+    view = renderer.graph.output.view
     timer = FrameTimer(device)
     renderer.render(source, camera)  # warm-up: pipelines, bind groups
     per_pass: dict[str, list[float]] = {}
@@ -140,7 +140,7 @@ def measure(device, particles: int, size, slices: int, frames: int,
         gpu.sync(device)
         timer.begin()
         renderer.invalidate_shadow_map()  # timed too, reported apart: drawn once per scene
-        renderer.render(source, camera, target=renderer.graph.output[0], timer=timer)
+        renderer.render(source, camera, target=renderer.graph.output.texture, timer=timer)
         for name, ms in timer.read().items():
             per_pass.setdefault(name, []).append(ms)
     gpu_ms = {name: statistics.median(v) for name, v in per_pass.items()}

@@ -10,7 +10,7 @@ one (the shader encodes). One tone-mapping pipeline per target format, made on f
 
 from __future__ import annotations
 
-from .fullscreen import FullscreenPass
+from .fullscreen import FullscreenPass, color_pass
 from .graph import HDR_FORMAT, color_target
 
 #: Renderer.view names: what the target shows. "final" is the frame; the others show one of the
@@ -21,6 +21,16 @@ VIEWS = ("final", "shadow_map", "light_buffer", "occlusion", "inscatter")
 
 class CompositePass(FullscreenPass):
     SHADER = "render/composite.wgsl"
+    VARIABLES = {
+        "fs_composite": ("frame", "switches", "scene_color", "eye_buffer", "shafts",
+                         "linear_sampler", "scene_depth", "inscatter"),
+        "fs_tonemap": ("hdr_image",),
+        "fs_view_depth": ("view_depth",),
+        "fs_view_color": ("view_color",),
+    }
+    reads = ("scene_color", "eye_buffer", "shafts", "scene_depth", "inscatter", "shadow_map",
+             "light_buffer", "occlusion")
+    writes = ("hdr", "target")
 
     #: RenderParams.tone_map -> the shader's TONE_MAP constant
     TONE_MAPS = {"aces": 0, "agx": 1}
@@ -40,16 +50,11 @@ class CompositePass(FullscreenPass):
         self.tone_map = tone_map or self.tone_map
         self._tonemap.clear()
 
-    def _rebind(self) -> None:
-        g = self.graph
-        self.composite_group = self.bind(self.composite_pipeline, {
-            0: g.uniforms, 1: g.scene_color[1], 2: g.eye_buffer[1], 3: g.shafts[1],
-            4: g.linear_sampler, 8: g.scene_depth[1], 9: g.inscatter[1], 15: g.uniforms,
-        })
-        self.composite_desc = {"label": "composite", "color_attachments": [{
-            "view": g.hdr[1], "load_op": "clear", "store_op": "store",
-            "clear_value": (0.0, 0.0, 0.0, 1.0),
-        }]}
+    def bind(self, frame) -> None:
+        self.composite_group = self.bind_group(self.composite_pipeline, "fs_composite")
+        self.composite_desc = color_pass("composite", self.graph.hdr)
+        # The tone map's and the views' pipelines and groups, per target format, are made
+        # again on first use.
         self._tonemap.clear()
         self._target_descs.clear()
 
@@ -62,8 +67,7 @@ class CompositePass(FullscreenPass):
                 constants={"TARGET_IS_SRGB": srgb, "EXPOSURE": self.exposure,
                            "TONE_MAP": self.TONE_MAPS[self.tone_map]},
             )
-            group = self.bind(pipeline, {5: self.graph.hdr[1]})
-            hit = (pipeline, group)
+            hit = (pipeline, self.bind_group(pipeline, "fs_tonemap"))
             self._tonemap[fmt] = hit
         return hit
 
@@ -71,33 +75,29 @@ class CompositePass(FullscreenPass):
         key = f"{fmt}/{view}"
         hit = self._tonemap.get(key)
         if hit is None:
-            g = self.graph
             srgb = 1.0 if str(fmt).endswith("srgb") else 0.0
             if view == "shadow_map":
-                entry, constants, resources = "fs_view_depth", {}, {6: g.shadow_map[1]}
+                entry, constants = "fs_view_depth", {}
             else:
-                texture = {"light_buffer": g.light_buffer, "occlusion": g.occlusion,
-                           "inscatter": g.inscatter}[view]
                 invert = 1.0 if view == "light_buffer" else 0.0
                 entry, constants = "fs_view_color", {"VIEW_INVERT": invert}
-                resources = {7: texture[1]}
             pipeline = self.pipeline(entry, [color_target(fmt)],
                                      constants={"TARGET_IS_SRGB": srgb, **constants})
-            hit = (pipeline, self.bind(pipeline, resources))
+            group = self.bind_group(pipeline, entry, {"view": self.graph.resource(view)})
+            hit = (pipeline, group)
             self._tonemap[key] = hit
         return hit
 
-    def encode(self, encoder, target_view, target_format: str, timer=None,
-               view: str = "final") -> None:
-        """Composite and tone-map into ``target_view``; or, for another ``view`` (VIEWS),
+    def encode(self, encoder, frame, timer=None) -> None:
+        """Composite and tone-map into the frame's target; or, for another view (VIEWS),
         show that texture there instead."""
-        self.refresh()
-        if view == "final":
+        target_view = frame.target_view
+        if frame.view == "final":
             self.draw(encoder, timer, "composite", self.composite_desc, self.composite_pipeline,
                       self.composite_group)
-            pipeline, group = self._tonemap_for(target_format)
+            pipeline, group = self._tonemap_for(frame.target_format)
         else:
-            pipeline, group = self._view_for(target_format, view)
+            pipeline, group = self._view_for(frame.target_format, frame.view)
         # Descriptors per target view, reused while the view lives (a window's view changes
         # every frame: then the dict is rebuilt, which is cheap).
         cached = self._target_descs.get(id(target_view))

@@ -1,26 +1,30 @@
 """FullscreenPass: the base of the passes that draw one full-screen triangle (the shadow map,
-the opaque scene, the sun shafts, the composite and tone map).
+the opaque scene, the in-scattering, the sun shafts, the light blur, the composite and tone
+map).
 
-A pass names its ``SHADER`` (whose vertex stage ``vs_main`` makes the triangle from three
-vertex indices), makes its pipelines with :meth:`pipeline`, makes its bind groups and pass
-descriptors in :meth:`_rebind` (called again whenever the graph remakes its textures, after a
-resize), and records with :meth:`draw`.
+A pass names its ``SHADER`` (which includes ``render/fullscreen.wgsl``, the triangle's vertex
+stage ``vs_main``) and, in ``VARIABLES``, the WGSL variables each of its fragment stages binds
+(:mod:`.bindings` gives their numbers). It makes its pipelines with :meth:`pipeline`, its bind
+groups and pass descriptors in :meth:`bind` (called by the Renderer whenever the graph's
+textures or the pass's pipelines were made again), and records with :meth:`draw`.
 """
 
 from __future__ import annotations
 
 from .. import gpu
-from . import fastpass
+from . import bindings, fastpass
+from .passes import RenderPass
 
 
-class FullscreenPass:
+class FullscreenPass(RenderPass):
     SHADER: str = ""
+    #: fragment entry point -> the WGSL variables its pipeline binds
+    VARIABLES: dict[str, tuple[str, ...]] = {}
 
     def __init__(self, device, graph):
         self.device = device
         self.graph = graph
         self.module = gpu.shader_module(device, self.SHADER)
-        self._generation = -1
         self._fast: dict[int, tuple] = {}  # id(desc) -> (desc, FastPass)
         #: Record through :mod:`.fastpass` (Renderer(fast_encode=False) turns it off).
         self.fast = True
@@ -40,21 +44,11 @@ class FullscreenPass:
             primitive={"topology": "triangle-list", "cull_mode": "none"},
             depth_stencil=depth, multisample={"count": 1}, fragment=frag)
 
-    def bind(self, pipeline, resources: dict):
-        return gpu.bind_group(self.device, pipeline, resources)
-
-    def _rebind(self) -> None:
-        """Bind groups and pass descriptors over the graph's current textures."""
-
-    def refresh(self) -> None:
-        """Rebind when the graph's textures were made again since the last time."""
-        if self._generation != self.graph.generation:
-            self._rebind()
-            self._generation = self.graph.generation
-
-    def invalidate(self) -> None:
-        """Rebind before the next draw (a pipeline changed)."""
-        self._generation = -1
+    def bind_group(self, pipeline, fragment: str, given: dict | None = None):
+        """The bind group of ``pipeline`` (of fragment stage ``fragment``) over the graph's
+        resources by name; ``given``: resources the pass supplies itself."""
+        return bindings.bind_group(self.device, pipeline, self.SHADER,
+                                   self.VARIABLES[fragment], self.graph, given)
 
     def draw(self, encoder, timer, name: str, desc: dict, pipeline, group) -> None:
         """One render pass ``desc`` drawing the triangle with ``pipeline`` and ``group``,
@@ -74,3 +68,24 @@ class FullscreenPass:
         rp.set_bind_group(0, group)
         rp.draw(3)
         rp.end()
+
+
+def color_pass(label: str, target) -> dict:
+    """A render pass descriptor clearing the graph texture ``target`` (a Target) to opaque
+    black and drawing into it."""
+    return {"label": label, "color_attachments": [{
+        "view": target.view, "load_op": "clear", "store_op": "store",
+        "clear_value": (0.0, 0.0, 0.0, 1.0),
+    }]}
+
+
+def depth_pass(label: str, target) -> dict:
+    """A render pass descriptor clearing the depth texture ``target`` to 1 and writing it."""
+    return {
+        "label": label,
+        "color_attachments": [],
+        "depth_stencil_attachment": {
+            "view": target.view, "depth_clear_value": 1.0, "depth_load_op": "clear",
+            "depth_store_op": "store",
+        },
+    }

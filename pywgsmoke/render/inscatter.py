@@ -9,12 +9,17 @@ the air. The composite upsamples it with the eye buffer's depth-aware weights an
 
 from __future__ import annotations
 
-from .fullscreen import FullscreenPass
+from .fullscreen import FullscreenPass, color_pass
 from .graph import HDR_FORMAT, color_target
 
 
 class InScatterPass(FullscreenPass):
     SHADER = "render/inscatter.wgsl"
+    VARIABLES = {"fs_inscatter": ("frame", "scene_depth", "shadow_map", "shadow_sampler",
+                                  "light_buffer", "linear_sampler", "volume")}
+    reads = ("scene_depth", "shadow_map", "light_buffer", "volume")
+    writes = ("inscatter",)
+    when = 'shafts = "march", or the inscatter view'
 
     def __init__(self, device, graph, steps: int = 48):
         super().__init__(device, graph)
@@ -24,19 +29,13 @@ class InScatterPass(FullscreenPass):
         """Steps along each ray (RenderParams.shaft_samples), a pipeline constant."""
         self.march_pipeline = self.pipeline("fs_inscatter", [color_target(HDR_FORMAT)],
                                             constants={"MARCH_STEPS": steps})
-        self.invalidate()
 
-    def _rebind(self) -> None:
-        g = self.graph
-        self.group = self.bind(self.march_pipeline, {
-            0: g.uniforms, 1: g.scene_depth[1], 2: g.shadow_map[1], 3: g.shadow_sampler,
-            4: g.light_buffer[1], 5: g.linear_sampler, 6: g.volume[1],
-        })
-        self.desc = {"label": "in-scattering", "color_attachments": [{
-            "view": g.inscatter[1], "load_op": "clear", "store_op": "store",
-            "clear_value": (0.0, 0.0, 0.0, 1.0),
-        }]}
+    def wanted(self, frame) -> bool:
+        return frame.params.shafts == "march" or frame.view == "inscatter"
 
-    def encode(self, encoder, timer=None) -> None:
-        self.refresh()
+    def bind(self, frame) -> None:
+        self.group = self.bind_group(self.march_pipeline, "fs_inscatter")
+        self.desc = color_pass("in-scattering", self.graph.inscatter)
+
+    def encode(self, encoder, frame, timer=None) -> None:
         self.draw(encoder, timer, "inscatter", self.desc, self.march_pipeline, self.group)

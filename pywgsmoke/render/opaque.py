@@ -1,7 +1,8 @@
-"""OpaqueScenePass: ground, box walls, spheres, sun disc and sky, seen by the eye.
+"""The opaque scene seen by the eye: ground, box walls, spheres, sun disc and sky
+(``render/scene.wgsl``), in two passes that cast the same rays.
 
-Two parts: :meth:`encode_depth` writes ``graph.scene_depth`` (eye NDC depth, 1 = sky) before
-the slices, so the smoke is depth-tested against it; :meth:`encode_color` writes the linear HDR
+:class:`SceneDepthPass` writes ``graph.scene_depth`` (eye NDC depth, 1 = sky) before the
+slices, so the smoke is depth-tested against it; :class:`SceneColorPass` writes the linear HDR
 colour into ``graph.scene_color`` after the slices, lit by the sun through the shadow map and
 the finished light buffer (the smoke's shadow) and by the sky through the smoke volume; its
 alpha is the view depth in m, for the composite's depth-aware upsampling.
@@ -9,12 +10,16 @@ alpha is the view depth in m, for the composite's depth-aware upsampling.
 
 from __future__ import annotations
 
-from .fullscreen import FullscreenPass
+from .fullscreen import FullscreenPass, color_pass, depth_pass
 from .graph import DEPTH_FORMAT, HDR_FORMAT, color_target
 
+SHADER = "render/scene.wgsl"
 
-class OpaqueScenePass(FullscreenPass):
-    SHADER = "render/scene.wgsl"
+
+class SceneDepthPass(FullscreenPass):
+    SHADER = SHADER
+    VARIABLES = {"fs_depth": ("frame",)}
+    writes = ("scene_depth",)
 
     def __init__(self, device, graph, spheres: int = 0):
         super().__init__(device, graph)
@@ -22,49 +27,37 @@ class OpaqueScenePass(FullscreenPass):
 
     def set_spheres(self, spheres: int) -> None:
         """The scene's sphere count, a pipeline constant of the ray caster (trace.wgsl)."""
-        constants = {"SCENE_SPHERES": spheres}
         depth = {"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "always"}
-        self.depth_pipeline = self.pipeline("fs_depth", [], depth, constants=constants)
+        self.depth_pipeline = self.pipeline("fs_depth", [], depth,
+                                            constants={"SCENE_SPHERES": spheres})
+
+    def bind(self, frame) -> None:
+        self.group = self.bind_group(self.depth_pipeline, "fs_depth")
+        self.desc = depth_pass("scene depth", self.graph.scene_depth)
+
+    def encode(self, encoder, frame, timer=None) -> None:
+        self.draw(encoder, timer, "scene_depth", self.desc, self.depth_pipeline, self.group)
+
+
+class SceneColorPass(FullscreenPass):
+    SHADER = SHADER
+    VARIABLES = {"fs_color": ("frame", "switches", "shadow_map", "shadow_sampler",
+                              "light_buffer", "linear_sampler", "volume")}
+    reads = ("shadow_map", "light_buffer", "volume")
+    writes = ("scene_color",)
+
+    def __init__(self, device, graph, spheres: int = 0):
+        super().__init__(device, graph)
+        self.set_spheres(spheres)
+
+    def set_spheres(self, spheres: int) -> None:
+        """The scene's sphere count, a pipeline constant of the ray caster (trace.wgsl)."""
         self.color_pipeline = self.pipeline("fs_color", [color_target(HDR_FORMAT)],
-                                            constants=constants)
-        self.invalidate()
+                                            constants={"SCENE_SPHERES": spheres})
 
-    def _rebind(self) -> None:
-        g = self.graph
-        self.depth_group = self.bind(self.depth_pipeline, {0: g.uniforms})
-        self.color_group = self.bind(self.color_pipeline, {
-            0: g.uniforms,
-            1: g.shadow_map[1],
-            2: g.shadow_sampler,
-            3: g.light_buffer[1],
-            4: g.linear_sampler,
-            5: g.volume[1],
-            15: g.uniforms,
-        })
-        self.depth_desc = {
-            "label": "scene depth",
-            "color_attachments": [],
-            "depth_stencil_attachment": {
-                "view": g.scene_depth[1],
-                "depth_clear_value": 1.0,
-                "depth_load_op": "clear",
-                "depth_store_op": "store",
-            },
-        }
-        self.color_desc = {
-            "label": "scene colour",
-            "color_attachments": [{
-                "view": g.scene_color[1], "load_op": "clear", "store_op": "store",
-                "clear_value": (0.0, 0.0, 0.0, 1.0),
-            }],
-        }
+    def bind(self, frame) -> None:
+        self.group = self.bind_group(self.color_pipeline, "fs_color")
+        self.desc = color_pass("scene colour", self.graph.scene_color)
 
-    def encode_depth(self, encoder, timer=None) -> None:
-        self.refresh()
-        self.draw(encoder, timer, "scene_depth", self.depth_desc, self.depth_pipeline,
-                  self.depth_group)
-
-    def encode_color(self, encoder, timer=None) -> None:
-        self.refresh()
-        self.draw(encoder, timer, "scene_color", self.color_desc, self.color_pipeline,
-                  self.color_group)
+    def encode(self, encoder, frame, timer=None) -> None:
+        self.draw(encoder, timer, "scene_color", self.desc, self.color_pipeline, self.group)

@@ -1,13 +1,14 @@
-"""Renderer: wires the passes of one frame.
+"""Renderer: the passes of one frame, in order (``Renderer.passes``).
 
 half-vector sort -> shadow map -> smoke volume -> scene depth -> slices (eye + light,
 alternating, the light buffer optionally blurred after each) -> scene colour (shadow map,
 light buffer, smoke volume) -> in-scattering or sun shafts -> HDR composite (depth-aware
-upsampling) -> tone map into the target.
+upsampling) -> tone map into the target. Each pass names what it reads and writes
+(:mod:`.passes`); docs/design.md shows the list.
 
-Everything that can be made once is made in ``__init__`` or on the first frame of a new
-particle buffer / size (pipelines, bind groups, pass descriptors); a frame writes one uniform
-block and records the passes into one command encoder.
+Everything that can be made once is made in ``__init__`` (pipelines) or in the passes'
+``bind`` on the first frame of a new particle buffer / size (bind groups, pass descriptors);
+a frame writes one uniform block and records the passes into one command encoder.
 """
 
 from __future__ import annotations
@@ -23,12 +24,13 @@ from .composite import VIEWS, CompositePass
 from .frame import FrameState, volume_grid
 from .graph import OUTPUT_FORMAT, RenderGraph, check_size
 from .inscatter import InScatterPass
-from .opaque import OpaqueScenePass
+from .opaque import SceneColorPass, SceneDepthPass
 from .params import RenderParams
+from .passes import FrameInputs, check_order
 from .shadow import ShadowMapPass
 from .shafts import SunShaftsPass
 from .slices import SlicePass
-from .sorting import HalfVectorSort
+from .sorting import HalfVectorSort, SortPass
 from .volume import SmokeVolumePass
 
 
@@ -105,21 +107,29 @@ class Renderer:
         self.graph = RenderGraph(device, check_size(device, size), params)
         self.frame = FrameState()
         spheres = len(self.scene.spheres)
+        self.sort = SortPass()
         self.shadow = ShadowMapPass(device, self.graph, spheres)
-        self.opaque = OpaqueScenePass(device, self.graph, spheres)
         self.volume = SmokeVolumePass(device, self.graph)
+        self.scene_depth = SceneDepthPass(device, self.graph, spheres)
         self.slices = SlicePass(device, self.graph, self.scene.light_color, fast=fast_encode,
                                 octaves=params.scattering_octaves)
-        self.shafts = SunShaftsPass(device, self.graph, params.shaft_samples)
+        self.scene_color = SceneColorPass(device, self.graph, spheres)
         self.inscatter = InScatterPass(device, self.graph, params.shaft_samples)
+        self.shafts = SunShaftsPass(device, self.graph, params.shaft_samples)
         self.composite = CompositePass(device, self.graph, params.exposure, params.tone_map)
-        for full_screen in (self.shadow, self.opaque, self.shafts, self.inscatter,
-                            self.composite, self.slices.blur):
+        #: One frame, in order.
+        self.passes = (self.sort, self.shadow, self.volume, self.scene_depth, self.slices,
+                       self.scene_color, self.inscatter, self.shafts, self.composite)
+        check_order(self.passes)
+        for full_screen in (self.shadow, self.scene_depth, self.scene_color, self.shafts,
+                            self.inscatter, self.composite, self.slices.blur):
             full_screen.fast = fast_encode
         self._sorts: dict[int, HalfVectorSort] = {}
         self._scene_key = None
         self._frame_dirty = True
-        self._shadow_valid = False
+        # What the passes were last bound over: (graph generation, particle buffer, sort);
+        # None binds them again next frame (a pipeline changed).
+        self._bound = None
         self.last_front_to_back = True
         #: What render() shows: "final", or a diagnostic texture (composite.VIEWS).
         self.view = "final"
@@ -136,10 +146,13 @@ class Renderer:
         """Change the scene (light, box, spheres, colours); takes effect next frame."""
         old_spheres = len(self.scene.spheres)
         self.scene = scene.validated()
-        self.slices.set_light_color(self.scene.light_color)
+        if self.slices.set_light_color(self.scene.light_color):
+            self._bound = None
         if len(self.scene.spheres) != old_spheres:  # a pipeline constant of the ray caster
-            self.shadow.set_spheres(len(self.scene.spheres))
-            self.opaque.set_spheres(len(self.scene.spheres))
+            spheres = len(self.scene.spheres)
+            for ray_caster in (self.shadow, self.scene_depth, self.scene_color):
+                ray_caster.set_spheres(spheres)
+            self._bound = None
         self._scene_key = None
 
     #: RenderParams fields that size the graph's textures: changing one needs a new Renderer.
@@ -161,8 +174,10 @@ class Renderer:
         if params.shaft_samples != old.shaft_samples:
             self.shafts.set_samples(params.shaft_samples)
             self.inscatter.set_steps(params.shaft_samples)
+            self._bound = None
         if params.scattering_octaves != old.scattering_octaves:
             self.slices.set_octaves(params.scattering_octaves)
+            self._bound = None
         if (params.exposure, params.tone_map) != (old.exposure, old.tone_map):
             self.composite.set_exposure(params.exposure, params.tone_map)
         self._frame_dirty = True
@@ -170,7 +185,7 @@ class Renderer:
 
     def invalidate_shadow_map(self) -> None:
         """Draw the shadow map again next frame (benchmarks time it this way)."""
-        self._shadow_valid = False
+        self.shadow.invalidate()
 
     def _sort_for(self, capacity: int) -> HalfVectorSort:
         sort = self._sorts.get(capacity)
@@ -180,6 +195,12 @@ class Renderer:
             sort = HalfVectorSort(self.device, self.graph, capacity, self.params.slices)
             self._sorts[capacity] = sort
         return sort
+
+    def _bind(self, frame: FrameInputs) -> None:
+        """Bind every pass over the graph's current textures and this frame's buffers."""
+        for p in self.passes:
+            p.bind(frame)
+        self._bound = (self.graph.generation, frame.particles, frame.sort)
 
     def encode(self, encoder, source, camera, target_view, target_format, timer=None) -> None:
         """Record one frame into ``encoder`` (the frame's uniforms are written at once)."""
@@ -193,7 +214,7 @@ class Renderer:
         if scene_key != self._scene_key:
             self._scene_key = scene_key
             self._frame_dirty = True
-            self._shadow_valid = False
+            self.shadow.invalidate()
             self.graph.set_volume(volume_grid(self.scene, params, radius)[2])
         if self._frame_dirty:
             self.frame.set_scene(self.scene, params, radius)
@@ -204,29 +225,16 @@ class Renderer:
         self.last_front_to_back = self.frame.front_to_back
         self.device.queue.write_buffer(self.graph.uniforms, 0, self.frame.tobytes())
 
-        sort = self._sort_for(max(capacity, 1))
-        if capacity > 0:
-            sort.encode(encoder, source.particle_buffer, timer)
-        else:
-            # Nothing to sort: the slices draw nothing (but still clear their targets).
-            encoder.clear_buffer(sort.draw_args, 0, sort.draw_args.size)
-        # The opaque scene and the sun do not move with the camera: the shadow map is drawn
-        # again only when the scene (or the light's frustum) changes.
-        if not self._shadow_valid:
-            self.shadow.encode(encoder, timer)
-            self._shadow_valid = True
-        if params.ambient_occlusion or params.shafts == "march" or self.view == "inscatter":
-            self.volume.encode(encoder, source.particle_buffer, capacity, timer)
-        self.opaque.encode_depth(encoder, timer)
-        self.slices.encode(encoder, source.particle_buffer, sort, self.frame.front_to_back, timer,
-                           blur=params.light_blur > 0.0)
-        self.opaque.encode_color(encoder, timer)
-        # The diagnostic views of the light in the air draw it whatever the mode.
-        if params.shafts == "march" or self.view == "inscatter":
-            self.inscatter.encode(encoder, timer)
-        if params.shafts == "radial" or self.view == "occlusion":
-            self.shafts.encode(encoder, timer)
-        self.composite.encode(encoder, target_view, target_format, timer, self.view)
+        frame = FrameInputs(source.particle_buffer, capacity, self._sort_for(max(capacity, 1)),
+                            self.frame.front_to_back, params, self.view, target_view,
+                            target_format)
+        bound = self._bound
+        if (bound is None or bound[0] != self.graph.generation
+                or bound[1] is not frame.particles or bound[2] is not frame.sort):
+            self._bind(frame)
+        for p in self.passes:
+            if p.wanted(frame):
+                p.encode(encoder, frame, timer)
 
     def render(self, source, camera, target=None, timer=None):
         """Draw one frame of ``source`` seen by ``camera``.
@@ -237,7 +245,7 @@ class Renderer:
         ``timer``: an optional :class:`pywgsmoke.gpu.FrameTimer` (benchmarks).
         """
         if target is None:
-            view, fmt = self.graph.output[1], OUTPUT_FORMAT
+            view, fmt = self.graph.output.view, OUTPUT_FORMAT
         else:
             view, size, fmt = _target_view(target)
             self.resize(size)
@@ -253,7 +261,7 @@ class Renderer:
     def read_output(self) -> np.ndarray:
         """The renderer's own output texture as H x W x 4 uint8 (waits for the GPU)."""
         width, height = self.graph.size
-        tex = self.graph.output[0]
+        tex = self.graph.output.texture
         raw = self.device.queue.read_texture(
             {"texture": tex, "mip_level": 0, "origin": (0, 0, 0)},
             {"offset": 0, "bytes_per_row": 4 * width, "rows_per_image": height},

@@ -16,16 +16,18 @@ For slice s = 0 .. S-1 (in the sort's order, nearest the sun first):
 The light buffer is cleared to (1 - light colour, depth 1) in a pass of its own before the first
 eye pass reads it; the first eye pass clears the eye buffer to 0. A frame with no particles
 still leaves both valid. Draws are indirect (``HalfVectorSort.draw_args``).
-All render pass descriptors and bind groups are made once per resize / particle buffer.
+All render pass descriptors and bind groups are made in :meth:`SlicePass.bind`, once per
+resize / particle buffer / sort.
 """
 
 from __future__ import annotations
 
 from .. import gpu
-from . import fastpass
+from . import bindings, fastpass
 from .graph import HDR_FORMAT, color_target
 from .lightblur import LightBlurPass
 from .noise import NOISE_SIZE
+from .passes import RenderPass
 
 SHADER = "render/slices.wgsl"
 
@@ -63,7 +65,19 @@ def _sprite_pipeline(device, module, vs: str, fs: str, blend: dict, octaves: int
     )
 
 
-class SlicePass:
+class SlicePass(RenderPass):
+    SHADER = SHADER
+    #: vertex entry point -> the WGSL variables its pipelines bind
+    VARIABLES = {
+        "vs_eye": ("frame", "switches", "particles", "order", "light_buffer", "linear_sampler",
+                   "shadow_map", "shadow_sampler", "scene_depth", "noise", "noise_sampler",
+                   "volume"),
+        "vs_light": ("frame", "switches", "particles", "order", "noise", "noise_sampler"),
+    }
+    reads = ("particles", "draw_order", "slice_draws", "light_buffer", "shadow_map",
+             "scene_depth", "noise", "volume")
+    writes = ("eye_buffer", "light_buffer", "light_blurred")
+
     def __init__(self, device, graph, light_color, fast: bool = True, octaves: int = 1):
         self.device = device
         self.graph = graph
@@ -85,41 +99,37 @@ class SlicePass:
             self.device, module, "vs_eye", "fs_eye", BLEND_BACK_TO_FRONT, octaves)
         self.light_pipeline = _sprite_pipeline(
             self.device, module, "vs_light", "fs_light", BLEND_LIGHT, 1)
-        self._key = None
 
-    def set_light_color(self, light_color) -> None:
-        """The sun's colour, which the light buffer is cleared to the complement of. The
-        passes' descriptors are made again only when it changes: a sphere dragged through
-        the smoke sets the scene every frame with the same sun."""
+    def set_light_color(self, light_color) -> bool:
+        """The sun's colour, which the light buffer is cleared to the complement of. True
+        when it changed, and the pass must be bound again (its descriptors hold the clear
+        value): a sphere dragged through the smoke sets the scene every frame with the same
+        sun."""
         clear = (*(1.0 - c for c in light_color), 1.0)
-        if clear != self.light_clear:
-            self.light_clear = clear
-            self._key = None
+        if clear == self.light_clear:
+            return False
+        self.light_clear = clear
+        return True
 
-    def _rebind(self, particle_buffer, order_buffer) -> None:
+    def _group(self, pipeline, entry: str, frame):
+        given = {"particles": frame.particles, "draw_order": frame.sort.values}
+        return bindings.bind_group(self.device, pipeline, SHADER, self.VARIABLES[entry],
+                                   self.graph, given)
+
+    def bind(self, frame) -> None:
         g = self.graph
-        d = self.device
         # Both eye pipelines share the layout shape but auto layouts are per pipeline.
-        resources = {
-            0: g.uniforms, 1: particle_buffer, 2: order_buffer, 3: g.light_buffer[1],
-            4: g.linear_sampler, 5: g.shadow_map[1], 6: g.shadow_sampler, 7: g.scene_depth[1],
-            8: g.noise[1], 9: g.noise_sampler, 10: g.volume[1],
-            15: g.uniforms,  # the frame block's storage view, which the shaders branch on
-        }
         self.eye_groups = {
-            True: gpu.bind_group(d, self.eye_front_to_back, resources),
-            False: gpu.bind_group(d, self.eye_back_to_front, resources),
+            True: self._group(self.eye_front_to_back, "vs_eye", frame),
+            False: self._group(self.eye_back_to_front, "vs_eye", frame),
         }
-        self.light_group = gpu.bind_group(d, self.light_pipeline, {
-            0: g.uniforms, 1: particle_buffer, 2: order_buffer, 8: g.noise[1],
-            9: g.noise_sampler, 15: g.uniforms,
-        })
+        self.light_group = self._group(self.light_pipeline, "vs_light", frame)
 
         def eye(load: str) -> dict:
             return {
                 "label": "slice eye",
                 "color_attachments": [{
-                    "view": g.eye_buffer[1], "load_op": load, "store_op": "store",
+                    "view": g.eye_buffer.view, "load_op": load, "store_op": "store",
                     "clear_value": (0.0, 0.0, 0.0, 0.0),
                 }],
             }
@@ -128,7 +138,7 @@ class SlicePass:
             return {
                 "label": "slice light",
                 "color_attachments": [{
-                    "view": g.light_buffer[1], "load_op": load, "store_op": "store",
+                    "view": g.light_buffer.view, "load_op": load, "store_op": "store",
                     "clear_value": self.light_clear,
                 }],
             }
@@ -136,17 +146,14 @@ class SlicePass:
         self.eye_descs = (eye("clear"), eye("load"))
         self.light_descs = (light("clear"), light("load"))
         self._fast_passes = None  # rebuilt from these descriptors on first use
-        self._key = (g.generation, id(particle_buffer), id(order_buffer))
-        self._held = (particle_buffer, order_buffer)  # keep the ids theirs
+        self.blur.bind(frame)
 
-    def encode(self, encoder, particle_buffer, sort, front_to_back: bool, timer=None,
-               blur: bool = False) -> None:
-        """Record all slices. ``sort``: the HalfVectorSort encoded earlier in this encoder;
-        ``blur``: blur the light buffer after each slice's light pass."""
-        key = (self.graph.generation, id(particle_buffer), id(sort.values))
-        if key != self._key:
-            self._rebind(particle_buffer, sort.values)
-        self.blur.refresh()
+    def encode(self, encoder, frame, timer=None) -> None:
+        """Record all slices (the frame's sort encoded earlier in this encoder); with
+        RenderParams.light_blur, blur the light buffer after each slice's light pass."""
+        sort = frame.sort
+        blur = frame.params.light_blur > 0.0
+        front_to_back = frame.front_to_back
         eye_pipeline = self.eye_front_to_back if front_to_back else self.eye_back_to_front
         eye_group = self.eye_groups[front_to_back]
         light_pipeline, light_group = self.light_pipeline, self.light_group
@@ -171,18 +178,15 @@ class SlicePass:
             rp.draw_indirect(args, 16 * s)
             rp.end()
             if blur:
-                self.blur.encode(encoder, timer)
+                self.blur.encode(encoder, frame, timer)
 
     def _encode_fast(self, encoder, eye_pipeline, eye_group, args, slices: int,
                      blur: bool) -> None:
         """The same passes as :meth:`encode`, through :class:`fastpass.FastPass`."""
-        if self._fast_passes is None or self._fast_passes[-1] is not self.blur.desc:
-            self._fast_passes = (
-                *(fastpass.FastPass(encoder, d) for d in (*self.eye_descs, *self.light_descs,
-                                                          self.blur.desc)),
-                self.blur.desc,
-            )
-        eye_first, eye_next, light_clear, light_next, blur_pass, _ = self._fast_passes
+        if self._fast_passes is None:
+            self._fast_passes = tuple(fastpass.FastPass(encoder, d) for d in (
+                *self.eye_descs, *self.light_descs, self.blur.desc))
+        eye_first, eye_next, light_clear, light_next, blur_pass = self._fast_passes
         light_pipeline, light_group = self.light_pipeline, self.light_group
         light_clear.empty(encoder)
         eye_first.draw_indirect(encoder, eye_pipeline, eye_group, args, 0)

@@ -13,51 +13,56 @@ in-scattering).
 from __future__ import annotations
 
 from .. import gpu
+from . import bindings
+from .passes import RenderPass
 
 SHADER = "render/volume.wgsl"
 
 
-class SmokeVolumePass:
+class SmokeVolumePass(RenderPass):
+    SHADER = SHADER
+    #: compute entry point -> the WGSL variables its pipeline binds
+    VARIABLES = {
+        "splat": ("frame", "switches", "particles", "cells"),
+        "sat_x": ("frame", "cell_sums", "table"),
+        "sat_z": ("frame", "table"),
+        "resolve": ("frame", "cell_sums", "volume_out", "table"),
+    }
+    reads = ("particles",)
+    writes = ("volume_cells", "volume_table", "volume")
+    when = "ambient occlusion, the march, or the inscatter view"
+
     def __init__(self, device, graph):
         self.device = device
         self.graph = graph
-        self.splat_pipeline = gpu.compute_pipeline(device, SHADER, "splat")
-        self.sat_x_pipeline = gpu.compute_pipeline(device, SHADER, "sat_x")
-        self.sat_z_pipeline = gpu.compute_pipeline(device, SHADER, "sat_z")
-        self.resolve_pipeline = gpu.compute_pipeline(device, SHADER, "resolve")
-        self._key = None
+        self.pipelines = {entry: gpu.compute_pipeline(device, SHADER, entry)
+                          for entry in self.VARIABLES}
 
-    def _rebind(self, particle_buffer) -> None:
-        g = self.graph
-        self.splat_group = gpu.bind_group(self.device, self.splat_pipeline, {
-            0: g.uniforms, 1: particle_buffer, 2: g.volume_cells, 15: g.uniforms,
-        })
-        self.sat_x_group = gpu.bind_group(self.device, self.sat_x_pipeline, {
-            0: g.uniforms, 3: g.volume_cells, 5: g.volume_table,
-        })
-        self.sat_z_group = gpu.bind_group(self.device, self.sat_z_pipeline, {
-            0: g.uniforms, 5: g.volume_table,
-        })
-        self.resolve_group = gpu.bind_group(self.device, self.resolve_pipeline, {
-            0: g.uniforms, 3: g.volume_cells, 4: g.volume[1], 5: g.volume_table,
-        })
-        self._key = (g.generation, id(particle_buffer))
-        self._held = particle_buffer  # keeps the id its own
+    def wanted(self, frame) -> bool:
+        p = frame.params
+        return p.ambient_occlusion or p.shafts == "march" or frame.view == "inscatter"
 
-    def encode(self, encoder, particle_buffer, capacity: int, timer=None) -> None:
+    def bind(self, frame) -> None:
+        given = {"particles": frame.particles}
+        self.groups = {
+            entry: bindings.bind_group(self.device, self.pipelines[entry], SHADER, variables,
+                                       self.graph, given)
+            for entry, variables in self.VARIABLES.items()
+        }
+
+    def encode(self, encoder, frame, timer=None) -> None:
         g = self.graph
-        if self._key != (g.generation, id(particle_buffer)):
-            self._rebind(particle_buffer)
         nx, ny, nz = g.volume_dims
+        pipelines, groups = self.pipelines, self.groups
         rec = gpu.PassRecorder(encoder, timer)
         rec.clear_buffer(g.volume_cells, 0, g.volume_cells.size)
-        if capacity > 0:
-            rec.dispatch("volume_splat", self.splat_pipeline, self.splat_group,
-                         (-(-capacity // 256), 1, 1))
-        rec.dispatch("volume_sat", self.sat_x_pipeline, self.sat_x_group,
+        if frame.capacity > 0:
+            rec.dispatch("volume_splat", pipelines["splat"], groups["splat"],
+                         (-(-frame.capacity // 256), 1, 1))
+        rec.dispatch("volume_sat", pipelines["sat_x"], groups["sat_x"],
                      (-(-(ny * nz) // 64), 1, 1))
-        rec.dispatch("volume_sat", self.sat_z_pipeline, self.sat_z_group,
+        rec.dispatch("volume_sat", pipelines["sat_z"], groups["sat_z"],
                      (-(-(nx * ny) // 64), 1, 1))
-        rec.dispatch("volume_resolve", self.resolve_pipeline, self.resolve_group,
+        rec.dispatch("volume_resolve", pipelines["resolve"], groups["resolve"],
                      (-(-nx // 4), -(-ny // 4), -(-nz // 4)))
         rec.close()
