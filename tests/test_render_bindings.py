@@ -1,9 +1,10 @@
 """The render passes' resources by name: every ``@binding(N) var`` of the render WGSL has the
 number, address space and type pywgsmoke/render/bindings.py gives it; every pass binds only
 variables its shader declares, on resources it says it reads or writes; the frame's passes
-read nothing before a pass (or the graph) makes it."""
+read nothing before a pass (or the graph) makes it; docs/design.md shows that list."""
 
 import re
+from pathlib import Path
 
 import pytest
 
@@ -11,7 +12,7 @@ from pywgsmoke.gpu import load_source, shader_dir
 from pywgsmoke.render import Renderer, bindings
 from pywgsmoke.render.composite import VIEWS
 from pywgsmoke.render.graph import FIXED
-from pywgsmoke.render.passes import check_order
+from pywgsmoke.render.passes import check_order, data_flow
 
 DECLARATION = re.compile(
     r"@group\((\d+)\)\s*@binding\((\d+)\)\s*var(?:<([^>]*)>)?\s+(\w+)\s*:\s*([^;]+);")
@@ -106,3 +107,8 @@ def test_frame_order_reads_only_what_is_made(renderer):
     with pytest.raises(ValueError, match="light_buffer"):
         check_order(passes)
 
+
+
+def test_design_doc_shows_the_frame(renderer):
+    design = (Path(__file__).resolve().parent.parent / "docs" / "design.md").read_text()
+    assert data_flow(renderer.passes) in design
