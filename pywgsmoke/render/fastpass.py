@@ -2,14 +2,12 @@
 
 A frame has 2 S slice passes (128 at 64 slices), each ``begin / set_pipeline / set_bind_group
 / draw_indirect / end``. wgpu-py turns the pass descriptor from dicts into C structs on every
-``begin_render_pass``, about 20 us a pass on the 2-core CI machine: most of a frame's Python
-time. The slices begin the same four descriptors every frame, so :class:`FastPass` builds each
-C descriptor once, with wgpu-py's own converters, and records a pass with five calls straight
-into wgpu-native. The first pass of each (descriptor, pipeline, bind group) goes through
-wgpu-py's error-capturing ``libf``, so a mistake raises; the same three again cannot fail
-differently, and go through the plain ``lib``: the capture around each call was about a sixth
-of a 64-slice frame's encode (``bench render --particles 10000 --size 640x360 --slices 64``,
-lavapipe on the 2-core machine, 2026-12-17: 3.43 -> 2.82-2.90 ms, median of 9 frames). The
+``begin_render_pass``: most of a frame's Python time. The slices begin the same four
+descriptors every frame, so :class:`FastPass` builds each C descriptor once, with wgpu-py's own
+converters, and records a pass with five calls straight into wgpu-native. The first pass of
+each (descriptor, pipeline, bind group) goes through wgpu-py's error-capturing ``libf``, so a
+mistake raises; the same three again cannot fail differently, and go through the plain
+``lib``, without the capture around each call. docs/benchmarks.md has what each saves. The
 full-screen passes (FullscreenPass) use it too.
 
 This leans on wgpu-py internals (``_api.new_struct_p``, ``libf``, ``lib``, ``._internal``),

@@ -5,8 +5,8 @@
 // and what they branch on from `var<storage, read> switches` (binding 15). Mesa 22's lavapipe
 // inlines uniform-buffer values a shader branches on and compiles the shader again each time
 // the buffer is bound, keeping every copy: the eye slices' pipeline, bound once a slice, grew
-// the process by 0.35 MB and took 3 ms more a slice. Storage it does not inline, but loads per
-// lane where it broadcasts a uniform, so the values stay uniform. A helper's `switches: Frame`
+// the process and slowed every slice (docs/benchmarks.md, Decisions). Storage it does not
+// inline, but loads per lane where it broadcasts a uniform, so the values stay uniform. A helper's `switches: Frame`
 // parameter is what it branches on.
 //
 // Spaces: world (m, +Y up); eye clip (view_proj); light clip (light_view_proj, orthographic

@@ -11,8 +11,7 @@ const MAT_SPHERE: u32 = 3u;
 
 // Spheres in the scene (at most MAX_SPHERES), a pipeline constant that the passes set from
 // the scene: a loop bounded by a uniform-buffer value made lavapipe (Mesa 22) recompile the
-// shader with the value inlined at every draw (scene_depth 6.5 -> 0.8 ms, scene_color 23 ->
-// 10 ms at 640x360).
+// shader with the value inlined at every draw (docs/benchmarks.md, Decisions).
 override SCENE_SPHERES: u32 = 0u;
 
 const NO_HIT: f32 = 1e30;
