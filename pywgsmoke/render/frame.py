@@ -130,7 +130,9 @@ def wgsl_include() -> str:
         Const("SHADOW_BIAS", SHADOW_BIAS, "f32", "Depth bias of shadow-map lookups, light NDC."),
         Const("FIRE_EXTINCTION", FIRE_EXTINCTION, "f32",
               "A glowing fire particle's extinction over the smoke's."),
-        *(Const(f"FLAG_{name.upper()}", bit) for name, bit in FLAGS.items()),
+        *(Const(f"FLAG_{name.upper()}", bit,
+                doc="Frame.flags bits (pywgsmoke.render.frame.TECHNIQUES)." if bit == 1 else "")
+          for name, bit in FLAGS.items()),
         FRAME,
     )
 
