@@ -142,7 +142,7 @@ def test_seed_is_range_checked(tmp_path, capsys):
         SimParams(seed=MAX_SEED + 1)
     line = main_line(capsys, "render", "--seed", "4294967296", "--output",
                      str(tmp_path / "x.png"))
-    assert "--seed=4294967296: allowed range 0..4294967295" in line
+    assert "--seed=4294967296: allowed range [0, 4294967295]" in line
 
 
 def test_a_sphere_covering_the_whole_domain_is_refused():

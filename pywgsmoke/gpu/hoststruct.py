@@ -29,6 +29,7 @@ GENERATED: dict[str, str] = {
     "gen/lanes.wgsl": "pywgsmoke.sim.lanes:lanes_wgsl",
     "gen/scan.wgsl": "pywgsmoke.gpu.scan:scan_wgsl",
     "gen/sort.wgsl": "pywgsmoke.gpu.sort:sort_wgsl",
+    "gen/frame.wgsl": "pywgsmoke.render.frame:wgsl_include",
 }
 
 

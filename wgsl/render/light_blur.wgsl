@@ -5,22 +5,17 @@
 // smoke depth from the sun) takes the taps' minimum, so the shadow spread outward keeps the
 // depth that gates it (lighting.wgsl: smoke_transmittance).
 #include "render/frame.wgsl"
-#include "render/trace.wgsl"
+#include "render/fullscreen.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var light_buffer: texture_2d<f32>;
 @group(0) @binding(2) var linear_sampler: sampler;
 
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> Fullscreen {
-    return fullscreen_vertex(i);
-}
-
 @fragment
 fn fs_blur(v: Fullscreen) -> @location(0) vec4<f32> {
     let size = vec2<f32>(textureDimensions(light_buffer));
     let uv = v.position.xy / size;
-    let spacing = frame.sprite_motion.w / size;
+    let spacing = frame.light_blur / size;
     var rgb = vec3<f32>(0.0);
     var depth = 1.0;
     for (var y = -1; y <= 1; y = y + 1) {

@@ -11,8 +11,7 @@ const MAT_SPHERE: u32 = 3u;
 
 // Spheres in the scene (at most MAX_SPHERES), a pipeline constant that the passes set from
 // the scene: a loop bounded by a uniform-buffer value made lavapipe (Mesa 22) recompile the
-// shader with the value inlined at every draw (scene_depth 6.5 -> 0.8 ms, scene_color 23 ->
-// 10 ms at 640x360).
+// shader with the value inlined at every draw (docs/benchmarks.md, Decisions).
 override SCENE_SPHERES: u32 = 0u;
 
 const NO_HIT: f32 = 1e30;
@@ -39,8 +38,8 @@ fn wall_hit(frame: Frame, o: vec3<f32>, d: vec3<f32>, axis: u32, plane: f32, inw
         return best;
     }
     let p = o + t * d;
-    let lo = frame.box_min.xyz;
-    let hi = frame.box_max.xyz;
+    let lo = frame.box_min;
+    let hi = frame.box_max;
     // The other two coordinates must lie on the wall's rectangle.
     var inside = p.y >= lo.y && p.y <= hi.y;
     if (axis == 0u) {
@@ -59,8 +58,8 @@ fn wall_hit(frame: Frame, o: vec3<f32>, d: vec3<f32>, axis: u32, plane: f32, inw
 // cut away for the eye can never darken the floor it shows).
 fn trace_scene(frame: Frame, o: vec3<f32>, d: vec3<f32>, walls: bool) -> Hit {
     var best = Hit(NO_HIT, vec3<f32>(0.0, 1.0, 0.0), MAT_SKY);
-    let lo = frame.box_min.xyz;
-    let hi = frame.box_max.xyz;
+    let lo = frame.box_min;
+    let hi = frame.box_max;
     // Ground: the plane y = box_min.y seen from above.
     if (d.y < -1e-7) {
         let t = (lo.y - o.y) / d.y;
@@ -102,19 +101,6 @@ fn trace_scene(frame: Frame, o: vec3<f32>, d: vec3<f32>, walls: bool) -> Hit {
 fn eye_depth(frame: Frame, world: vec3<f32>) -> f32 {
     let clip = frame.view_proj * vec4<f32>(world, 1.0);
     return clamp(clip.z / clip.w, 0.0, 1.0);
-}
-
-// Full-screen triangle: vertex i of 3 covers the viewport; ndc is interpolated (x right,
-// y up, -1..1), so a fragment knows its NDC without knowing the target's size.
-struct Fullscreen {
-    @builtin(position) position: vec4<f32>,
-    @location(0) ndc: vec2<f32>,
-}
-
-fn fullscreen_vertex(i: u32) -> Fullscreen {
-    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
-    let ndc = uv * 2.0 - 1.0;
-    return Fullscreen(vec4<f32>(ndc, 0.0, 1.0), ndc);
 }
 
 // The ray through NDC (x, y) of an inverse view-projection: origin on the near plane, unit dir.
