@@ -228,12 +228,6 @@ def parse_size(text: str, option: str = "--size", alternative: str = "") -> tupl
     return w, h
 
 
-def follow_spheres(renderer, sim) -> None:
-    """Draw the spheres where the simulation has moved them (paths, a drag)."""
-    if sim.spheres != renderer.scene.spheres:
-        renderer.set_scene(renderer.scene.replace(spheres=sim.spheres))
-
-
 def cmd_render(args) -> int:
     """Offscreen frames of the scene into a PNG, a PNG pattern or a video."""
     from . import gpu
@@ -271,7 +265,6 @@ def cmd_render(args) -> int:
                 if stop.requested:
                     break
                 sim.advance(1.0 / fps)
-                follow_spheres(renderer, sim)
                 sink.add(renderer.render(sim, config.camera))
                 progress(frame + 1)
             # Still inside StopRequests: a second Ctrl-C cannot cut the file's finishing.

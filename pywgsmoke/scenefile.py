@@ -13,7 +13,7 @@ import dataclasses
 import functools
 import math
 import tomllib
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import ParameterError, cause_of
@@ -84,7 +84,8 @@ def note(key: str) -> str:
 
 @dataclass
 class SceneConfig:
-    """Everything a scene file sets: simulation, scene (box, spheres, light), camera, render."""
+    """Everything a scene file sets: the simulation (and with it the box and spheres), the
+    scene's light and colours, the camera and the render settings."""
 
     sim: SimParams
     scene: object
@@ -111,7 +112,7 @@ def _build(values: dict[str, dict], source: str) -> SceneConfig:
               for target, kw in values.items()}
     try:
         sim = SimParams(**groups["sim"])
-        scene = classes["scene"].from_sim_params(sim, **groups["scene"])
+        scene = classes["scene"](**groups["scene"])
         camera = classes["camera"](**groups["camera"])
         render = classes["render"](**groups["render"])
     except ParameterError as exc:
@@ -318,11 +319,5 @@ def dump(config: SceneConfig | None = None) -> str:
 
 
 def replace_sim(config: SceneConfig, **changes) -> SceneConfig:
-    """A copy with simulation fields changed (the scene's box and spheres follow)."""
-    sim = config.sim.replace(**changes)
-    from .render.scene import Scene
-
-    keep = {f.name: getattr(config.scene, f.name) for f in fields(Scene)
-            if f.name not in ("box_min", "box_max", "spheres", "open_top")}
-    scene = Scene.from_sim_params(sim, **keep)
-    return dataclasses.replace(config, sim=sim, scene=scene)
+    """A copy with simulation fields changed (validated)."""
+    return dataclasses.replace(config, sim=config.sim.replace(**changes))

@@ -6,6 +6,7 @@ exactly the same frames. References are PNGs in ``tests/reference/``, taken on l
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,6 +16,8 @@ from pywgsmoke.render.camera import OrbitCamera
 from pywgsmoke.render.params import RenderParams
 from pywgsmoke.render.particles import ParticleSet
 from pywgsmoke.render.scene import Scene
+from pywgsmoke.sim.params import SimParams
+from pywgsmoke.sim.world import World
 
 SIZE = (256, 144)
 REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
@@ -32,6 +35,7 @@ class RenderState:
     params: RenderParams
     camera: OrbitCamera
     source: str  # "plume", "seed_plume", "cloud", "floor_cloud" or "empty"
+    world: World = dataclasses.field(default_factory=World.default)  # the box and spheres
 
     def make_source(self, device) -> ParticleSet:
         if self.source == "plume":  # the default scene's plume, about
@@ -56,8 +60,9 @@ def states() -> dict[str, RenderState]:
     """The reference frames by name: the default look, and the seed's look (every technique
     off, the seed's scene) of two of the same shots."""
     default = Scene.default()
-    high_sun = default.with_(light_direction=(0.35, 1.0, 0.2))
-    low_sphere = default.with_(spheres=(((0.1, 0.12, 0.05), 0.12),))
+    high_sun = default.replace(light_direction=(0.35, 1.0, 0.2))
+    low_sphere = World.default().replace(spheres=(((0.1, 0.12, 0.05), 0.12),))
+    report_box = World.of(SimParams.seed_model())
     toward_sun = OrbitCamera(yaw=245.0, pitch=-4.0, target=(0.0, 0.9, 0.0), distance=3.2)
     return {
         s.name: s
@@ -73,17 +78,18 @@ def states() -> dict[str, RenderState]:
                 OrbitCamera(pitch=35.0, distance=3.0), "cloud",
             ),
             RenderState(
-                "floor_cloud", low_sphere, RenderParams(slices=32),
+                "floor_cloud", default, RenderParams(slices=32),
                 OrbitCamera(pitch=25.0, distance=2.4, target=(0.0, 0.2, 0.0)), "floor_cloud",
+                low_sphere,
             ),
             RenderState("empty_scene", default, RenderParams(slices=8), OrbitCamera(), "empty"),
             RenderState(
                 "seed_plume_default", Scene.seed(), RenderParams.seed_look(slices=24),
-                OrbitCamera(**SEED_CAMERA), "seed_plume",
+                OrbitCamera(**SEED_CAMERA), "seed_plume", report_box,
             ),
             RenderState(
                 "seed_plume_toward_sun", Scene.seed(), RenderParams.seed_look(slices=16),
-                toward_sun, "seed_plume",
+                toward_sun, "seed_plume", report_box,
             ),
         )
     }
@@ -94,7 +100,9 @@ def render_state(device, state: RenderState) -> np.ndarray:
     from pywgsmoke.render.renderer import Renderer
 
     renderer = Renderer(device, SIZE, state.scene, state.params)
-    return renderer.render(state.make_source(device), state.camera)
+    source = state.make_source(device)
+    source.world = state.world
+    return renderer.render(source, state.camera)
 
 
 def compare_images(actual: np.ndarray, expected: np.ndarray, atol: int = ATOL,

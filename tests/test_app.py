@@ -317,10 +317,11 @@ def test_ctrl_drag_moves_a_sphere_through_the_smoke(app):
     moved, _ = app.sim.spheres[0]
     assert app.camera.yaw == yaw  # a sphere was dragged, the camera did not orbit
     assert moved[0] - center[0] > 0.02  # to the right of the view, toward +x here
-    # It moves at the speed that got it there within the frame, and the drawn scene follows.
+    # It moves at the speed that got it there within the frame, and is drawn there (the
+    # renderer draws the simulation's world).
     velocity = app.sim._spheres[0]["velocity"]
     assert 0 < np.linalg.norm(velocity) <= 6.0
-    assert app.scene.spheres[0][0] == moved
+    assert app.renderer.world.spheres[0][0] == moved
     submit(app, event_type="pointer_up", x=x + 12, y=y, button=1)
     frame(app)
     assert not app.sim._spheres[0]["velocity"].any()  # put down at rest

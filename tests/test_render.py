@@ -17,6 +17,7 @@ from pywgsmoke.render.camera import OrbitCamera
 from pywgsmoke.render.frame import world_to_pixel
 from pywgsmoke.render.readback import read_texture
 from pywgsmoke.render.scene import Scene
+from pywgsmoke.sim.world import World
 
 SIZE = (256, 144)
 HIGH_SUN = (0.6, 1.0, 0.0)  # toward +X and up: shadows fall toward -X
@@ -37,8 +38,12 @@ def assert_sane(img):
     assert np.all(img[..., 3] == 255)
 
 
-def empty(device):
-    return ParticleSet(device, np.zeros((0, 3)), capacity=16)
+def empty(device, world=None):
+    return ParticleSet(device, np.zeros((0, 3)), capacity=16, world=world)
+
+
+#: The default box with no spheres.
+BARE = World.default().replace(spheres=())
 
 
 def eye_texel(renderer, x, y):
@@ -82,18 +87,19 @@ def test_zero_particles_renders_the_scene(device):
 
 def test_sphere_casts_a_shadow_on_the_floor(device):
     center, radius = (0.0, 0.45, 0.1), 0.12
-    scene = Scene.default().with_(spheres=((center, radius),), light_direction=HIGH_SUN)
-    bare = scene.with_(spheres=())
+    scene = Scene.default().replace(light_direction=HIGH_SUN)
+    one = BARE.replace(spheres=((center, radius),))
     camera = OrbitCamera(target=(0.0, 0.2, 0.0), pitch=55.0, yaw=0.0, distance=2.6)
     light = np.asarray(HIGH_SUN) / np.linalg.norm(HIGH_SUN)
     spot = shadow_on_floor(center, light)
     lit = (0.35, 0.0, 0.1)  # floor beside the shadow, on the sun's side
     with_sphere = Renderer(device, SIZE, scene, RenderParams(slices=4))
-    img = with_sphere.render(empty(device), camera)
+    img = with_sphere.render(empty(device, one), camera)
     assert_sane(img)
     x, y = floor_point_in_view(with_sphere, camera, spot)
     lx, ly = floor_point_in_view(with_sphere, camera, lit)
-    without = Renderer(device, SIZE, bare, RenderParams(slices=4)).render(empty(device), camera)
+    without = Renderer(device, SIZE, scene, RenderParams(slices=4)).render(empty(device, BARE),
+                                                                           camera)
     shadowed, open_floor = luminance(img, x, y), luminance(without, x, y)
     assert shadowed < 0.75 * open_floor, (shadowed, open_floor)
     # Away from the shadow the sphere changes nothing.
@@ -101,23 +107,46 @@ def test_sphere_casts_a_shadow_on_the_floor(device):
 
 
 @pytest.mark.slow
-def test_set_scene_with_other_spheres_draws_them(device):
-    # The sphere count is a pipeline constant of the ray-cast passes: changing it through
-    # set_scene must give what a new Renderer for that scene draws, shadows included.
+def test_the_spheres_are_drawn_where_the_source_has_them(device):
+    # The renderer reads the source's world each frame. The sphere count is a pipeline
+    # constant of the ray-cast passes: a source whose world gains a sphere must give what a
+    # new Renderer draws, shadows included.
     center, radius = (0.0, 0.45, 0.1), 0.12
-    bare = Scene.default().with_(spheres=(), light_direction=HIGH_SUN)
-    one = bare.with_(spheres=((center, radius),))
+    scene = Scene.default().replace(light_direction=HIGH_SUN)
+    one = BARE.replace(spheres=((center, radius),))
     camera = OrbitCamera(target=(0.0, 0.2, 0.0), pitch=55.0, yaw=0.0, distance=2.6)
-    renderer = Renderer(device, SIZE, bare, RenderParams(slices=4))
-    before = renderer.render(empty(device), camera)
-    renderer.set_scene(one)
-    after = renderer.render(empty(device), camera)
-    fresh = Renderer(device, SIZE, one, RenderParams(slices=4)).render(empty(device), camera)
+    renderer = Renderer(device, SIZE, scene, RenderParams(slices=4))
+    source = empty(device, BARE)
+    before = renderer.render(source, camera)
+    source.world = one
+    after = renderer.render(source, camera)
+    fresh = Renderer(device, SIZE, scene, RenderParams(slices=4)).render(empty(device, one),
+                                                                         camera)
     assert_sane(after)
     np.testing.assert_array_equal(after, fresh)
     assert np.abs(after.astype(int) - before.astype(int)).max() > 50  # the sphere is there
-    renderer.set_scene(bare)
-    np.testing.assert_array_equal(renderer.render(empty(device), camera), before)
+    source.world = BARE
+    np.testing.assert_array_equal(renderer.render(source, camera), before)
+
+
+@pytest.mark.slow
+def test_a_moved_sphere_is_drawn_where_the_simulation_has_it(device):
+    # One world: a library user who moves a sphere sees it drawn there, with no call to the
+    # renderer.
+    from pywgsmoke.sim import SimParams, Simulation
+
+    scene = Scene.default().replace(light_direction=HIGH_SUN)
+    camera = OrbitCamera(target=(0.0, 0.2, 0.0), pitch=55.0, yaw=0.0, distance=2.6)
+    sim = Simulation(SimParams(max_particles=256, emit_rate=0.0,
+                               spheres=(((-0.5, 0.45, 0.1), 0.12),)), device)
+    renderer = Renderer(device, SIZE, scene, RenderParams(slices=4))
+    before = renderer.render(sim, camera)
+    sim.move_sphere(0, (0.0, 0.45, 0.1))
+    after = renderer.render(sim, camera)
+    expected = Renderer(device, SIZE, scene, RenderParams(slices=4)).render(
+        empty(device, BARE.replace(spheres=(((0.0, 0.45, 0.1), 0.12),))), camera)
+    np.testing.assert_array_equal(after, expected)
+    assert np.abs(after.astype(int) - before.astype(int)).max() > 50
 
 
 @pytest.mark.slow
@@ -128,7 +157,7 @@ def test_set_params_in_place_draws_what_a_new_renderer_draws(device):
     renderer.render(source, camera)
     for change in (dict(slices=16), dict(exposure=1.6), dict(shaft_samples=20),
                    dict(sprite_alpha=0.3, sprite_size=2.0, shadow_alpha=0.2)):
-        params = renderer.params.with_(**change)
+        params = renderer.params.replace(**change)
         assert renderer.set_params(params), change
         img = renderer.render(source, camera)
         fresh = Renderer(device, SIZE, None, params).render(source, camera)
@@ -136,19 +165,19 @@ def test_set_params_in_place_draws_what_a_new_renderer_draws(device):
         np.testing.assert_array_equal(img, fresh, err_msg=str(change))
     # A parameter that sizes a texture needs a new Renderer: nothing changes.
     before = renderer.params
-    assert not renderer.set_params(before.with_(light_buffer_size=128))
+    assert not renderer.set_params(before.replace(light_buffer_size=128))
     assert renderer.params == before
 
 
 def test_smoke_between_sun_and_floor_darkens_the_floor(device):
-    scene = Scene.default().with_(spheres=(), light_direction=HIGH_SUN)
+    scene = Scene.default().replace(light_direction=HIGH_SUN)
     light = np.asarray(HIGH_SUN) / np.linalg.norm(HIGH_SUN)
     cloud_center = (0.05, 0.75, 0.0)
     spot = shadow_on_floor(cloud_center, light)
     camera = OrbitCamera(target=(0.0, 0.3, 0.0), pitch=50.0, yaw=0.0, distance=2.8)
     renderer = Renderer(device, SIZE, scene, RenderParams(slices=16))
-    clear_sky = renderer.render(empty(device), camera)
-    cloud = ParticleSet.cloud(device, 1500, cloud_center, 0.14, seed=2)
+    clear_sky = renderer.render(empty(device, BARE), camera)
+    cloud = ParticleSet.cloud(device, 1500, cloud_center, 0.14, seed=2, world=BARE)
     smoky = renderer.render(cloud, camera)
     assert_sane(smoky)
     x, y = floor_point_in_view(renderer, camera, spot)
@@ -165,15 +194,16 @@ def test_smoke_does_not_shadow_what_lies_between_it_and_the_sun(device):
     light = np.asarray(HIGH_SUN) / np.linalg.norm(HIGH_SUN)
     cloud_center = np.array([0.0, 0.7, 0.0])
     sphere_center, radius = cloud_center + light * 0.45, 0.08
-    scene = Scene.default().with_(spheres=((tuple(sphere_center), radius),),
-                                  light_direction=HIGH_SUN)
+    scene = Scene.default().replace(light_direction=HIGH_SUN)
+    world = BARE.replace(spheres=((tuple(sphere_center), radius),))
     camera = OrbitCamera(target=(0.0, 0.8, 0.0), pitch=10.0, yaw=0.0, distance=2.6)
     normal = np.array([0.0, 0.0, 1.0]) + light
     normal /= np.linalg.norm(normal)  # a point facing both the eye and the sun
     x, y, _ = world_to_pixel(camera, SIZE, tuple(sphere_center + radius * 0.98 * normal))
     renderer = Renderer(device, SIZE, scene, RenderParams(slices=16))
-    clear = renderer.render(empty(device), camera)
-    smoky = renderer.render(ParticleSet.cloud(device, 1500, cloud_center, 0.14, seed=2), camera)
+    clear = renderer.render(empty(device, world), camera)
+    smoky = renderer.render(ParticleSet.cloud(device, 1500, cloud_center, 0.14, seed=2,
+                                              world=world), camera)
     eye_alpha = read_texture(device, renderer.graph.eye_buffer.texture)[..., 3]
     assert eye_alpha[eye_texel(renderer, x, y)] < 0.02
     lb = read_texture(device, renderer.graph.light_buffer.texture)
@@ -203,22 +233,23 @@ def test_radial_sun_shafts_brighten_toward_the_sun(device):
     # The seed's box: the camera sees the sun past it, over the open case.
     from pywgsmoke.sim.params import SimParams
 
-    scene = Scene.from_sim_params(SimParams.seed_model())
+    scene = Scene.default()
+    world = World.of(SimParams.seed_model())
     camera = _sun_camera(scene)
-    light = np.asarray(scene.validated().light_direction)
+    light = np.asarray(scene.light_direction)
     occluder = (tuple(np.asarray(camera.position) + light * 4.0), 0.3)  # hides the sun
-    hidden = scene.with_(spheres=(*scene.spheres, occluder))
+    hidden = world.replace(spheres=(*world.spheres, occluder))
     u, v, _ = world_to_pixel(camera, SIZE, tuple(np.asarray(camera.position) + light * 40.0))
     assert 10 < u < SIZE[0] - 10 and 10 < v < SIZE[1] - 10, "sun not in view"
 
     radial = RenderParams(slices=4, shafts="radial")
 
-    def shafts(sc, params=None):
-        r = Renderer(device, SIZE, sc, params or radial)
-        img = r.render(empty(device), camera)
+    def shafts(w, params=None):
+        r = Renderer(device, SIZE, scene, params or radial)
+        img = r.render(empty(device, w), camera)
         return img, read_texture(device, r.graph.shafts.texture)[..., :3].sum(axis=2)
 
-    open_img, open_shafts = shafts(scene)
+    open_img, open_shafts = shafts(world)
     hidden_img, hidden_shafts = shafts(hidden)
     assert_sane(open_img)
     assert_sane(hidden_img)
@@ -227,7 +258,7 @@ def test_radial_sun_shafts_brighten_toward_the_sun(device):
     window = np.s_[max(sv - 12, 0): sv + 12, max(su - 12, 0): su + 12]
     assert open_shafts[window].mean() > 2.0 * hidden_shafts[window].mean()
     # ... and the shafts, switched on, brighten the final image there.
-    no_shafts, _ = shafts(scene, radial.with_(shaft_exposure=0.0))
+    no_shafts, _ = shafts(world, radial.replace(shaft_exposure=0.0))
     ring = [(u + 25 * math.cos(a), v + 25 * math.sin(a)) for a in np.linspace(0, 2 * np.pi, 8)]
     ring = [(x, y) for x, y in ring if 1 <= x < SIZE[0] - 1 and 1 <= y < SIZE[1] - 1]
     gain = [luminance(open_img, x, y) - luminance(no_shafts, x, y) for x, y in ring]
@@ -259,12 +290,12 @@ def test_light_in_front_of_or_behind_the_camera(device, camera, front_to_back):
 def _cloud_eye_buffers(device, params):
     """Eye buffers of one dense cloud with the sun behind the viewer, then ahead of it."""
     camera = OrbitCamera(target=(0.0, 0.8, 0.0), pitch=5.0, distance=3.2)
-    cloud = ParticleSet.cloud(device, 1500, (0.0, 0.8, 0.0), 0.25, seed=4)
+    cloud = ParticleSet.cloud(device, 1500, (0.0, 0.8, 0.0), 0.25, seed=4, world=BARE)
     offset = np.asarray(camera.offset)
     out = []
     for sign in (1.0, -1.0):
         light = tuple(sign * offset * np.array([1.0, 0.0, 1.0]) + (0.0, 0.6, 0.0))
-        scene = Scene.default().with_(spheres=(), light_direction=light)
+        scene = Scene.default().replace(light_direction=light)
         renderer = Renderer(device, SIZE, scene, params)
         renderer.render(cloud, camera)
         assert renderer.last_front_to_back == (sign > 0)
@@ -298,7 +329,7 @@ def test_the_smoke_is_lit_on_the_side_facing_the_sun(device):
 @pytest.mark.parametrize("sign", [1.0, -1.0], ids=["sun_straight_ahead", "sun_straight_behind"])
 def test_light_exactly_along_the_view(device, sign):
     camera = OrbitCamera(pitch=-12.0, target=(0.0, 0.9, 0.0))
-    scene = Scene.default().with_(light_direction=tuple(sign * np.asarray(camera.forward)))
+    scene = Scene.default().replace(light_direction=tuple(sign * np.asarray(camera.forward)))
     renderer = Renderer(device, SIZE, scene, RenderParams(slices=8))
     img = renderer.render(ParticleSet.cloud(device, 800, (0.0, 0.8, 0.0), 0.2), camera)
     assert_sane(img)
@@ -321,10 +352,10 @@ def test_every_particle_is_drawn_whatever_n_mod_slices(device, n, slices):
     # The pool holds every spot; the dead ones (lifetime 0) are scattered among the living.
     life = np.zeros(len(spots), np.float32)
     life[living] = 5.0
-    source = ParticleSet(device, spots, life, lifetime=5.0, smoothing_radius=0.03)
+    source = ParticleSet(device, spots, life, lifetime=5.0, smoothing_radius=0.03, world=BARE)
     # The seed's look: full opacity, no light buffer (so slicing alone cannot change a pixel).
     params = RenderParams.seed_look(slices=slices, sprite_alpha=1.0, shadow_alpha=0.0)
-    scene = Scene.default().with_(spheres=())
+    scene = Scene.default()
     renderer = Renderer(device, SIZE, scene, params)
     img = renderer.render(source, camera)
     assert_sane(img)
@@ -337,7 +368,7 @@ def test_every_particle_is_drawn_whatever_n_mod_slices(device, n, slices):
         else:
             assert a == 0.0, f"dead slot {i} drawn"
     # Sprites do not overlap: one slice or many gives the same picture.
-    one = Renderer(device, SIZE, scene, params.with_(slices=1)).render(source, camera)
+    one = Renderer(device, SIZE, scene, params.replace(slices=1)).render(source, camera)
     assert np.abs(one.astype(int) - img.astype(int)).max() <= 2
 
 
@@ -394,14 +425,19 @@ def test_bad_resize_and_target(device):
 )
 def test_nan_camera_is_a_value_error(device, change):
     renderer = Renderer(device, SIZE, None, RenderParams(slices=4))
-    with pytest.raises(ValueError, match="camera"):
-        renderer.render(empty(device), OrbitCamera(**change))
+    (name, value), = change.items()
+    with pytest.raises(ValueError, match=name):
+        OrbitCamera(**change)
+    camera = OrbitCamera()
+    setattr(camera, name, value)  # by hand, past the constructor's check: the frame checks it
+    with pytest.raises(ValueError, match=name):
+        renderer.render(empty(device), camera)
 
 
 @pytest.mark.parametrize("light", [(math.nan, 1.0, 0.0), (0.0, 0.0, 0.0), (1.0, math.inf, 0.0)])
 def test_bad_light_is_a_value_error(device, light):
     with pytest.raises(ValueError, match="light_direction"):
-        Renderer(device, SIZE, Scene.default().with_(light_direction=light), RenderParams())
+        Renderer(device, SIZE, Scene.default().replace(light_direction=light), RenderParams())
 
 
 def test_bad_sources(device, default_limits_device):
@@ -415,7 +451,7 @@ def test_bad_sources(device, default_limits_device):
 
 def test_light_view_basis_at_the_zenith(device):
     # A sun straight overhead: the light's look-at needs another up vector, not a NaN matrix.
-    renderer = Renderer(device, SIZE, Scene.default().with_(light_direction=(0, 1, 0)),
+    renderer = Renderer(device, SIZE, Scene.default().replace(light_direction=(0, 1, 0)),
                         RenderParams(slices=4))
     img = renderer.render(ParticleSet.cloud(device, 500, (0.0, 0.8, 0.0), 0.2), OrbitCamera())
     assert_sane(img)
@@ -424,15 +460,15 @@ def test_light_view_basis_at_the_zenith(device):
 
 @pytest.mark.slow
 def test_renders_a_running_simulation(device):
-    # The contract with pywgsmoke.sim: device, particle_buffer, capacity, params.lifetime and
-    # params.smoothing_radius; the box and spheres come from the SimParams.
+    # The contract with pywgsmoke.sim: device, particle_buffer, capacity, params.lifetime,
+    # params.smoothing_radius and the world (the box and the spheres).
     sim_module = pytest.importorskip("pywgsmoke.sim")
     from pywgsmoke.sim.params import SimParams
 
     sim = sim_module.Simulation(SimParams(max_particles=4096), device)
     for _ in range(120):
         sim.step(0.01)
-    renderer = Renderer(device, SIZE, Scene.from_sim_params(sim.params), RenderParams(slices=16))
+    renderer = Renderer(device, SIZE, Scene.default(), RenderParams(slices=16))
     img = renderer.render(sim, OrbitCamera())
     assert_sane(img)
     assert read_texture(device, renderer.graph.eye_buffer.texture)[..., 3].max() > 0.3

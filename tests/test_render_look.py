@@ -19,14 +19,17 @@ from pywgsmoke.render.camera import OrbitCamera
 from pywgsmoke.render.frame import world_to_pixel
 from pywgsmoke.render.readback import read_texture
 from pywgsmoke.render.scene import Scene
+from pywgsmoke.sim.world import World
 
 SIZE = (192, 108)
 #: The sprite studies: one technique at a time, no noise, motion or dissipation in the way.
 PLAIN = RenderParams(slices=16, noise_erosion=0.0, shutter=0.0, sprite_growth=0.0,
                      fade_in=0.0, shafts="off", ambient_occlusion=False, sprite_size=1.7,
                      sprite_alpha=0.3, noise_scale=0.8)
-OPEN_AIR = Scene.default().with_(spheres=(), box_min=(-1.0, 0.0, -1.0), box_max=(1.0, 3.0, 1.0),
-                                 open_top=False)
+OPEN_AIR = Scene.default()
+#: The default box, closed, with no spheres.
+OPEN_WORLD = World(box_min=(-1.0, 0.0, -1.0), box_max=(1.0, 3.0, 1.0), open_top=False,
+                   spheres=())
 
 
 def luma(img) -> np.ndarray:
@@ -34,7 +37,9 @@ def luma(img) -> np.ndarray:
     return 0.2126 * rgb[..., 0] + 0.7152 * rgb[..., 1] + 0.0722 * rgb[..., 2]
 
 
-def draw(device, source, camera, scene=OPEN_AIR, params=PLAIN, size=SIZE):
+def draw(device, source, camera, scene=OPEN_AIR, params=PLAIN, size=SIZE, world=OPEN_WORLD):
+    """One frame of ``source`` in ``world`` (set as the source's)."""
+    source.world = world
     renderer = Renderer(device, size, scene, params)
     return renderer.render(source, camera), renderer
 
@@ -62,7 +67,7 @@ FACE_ON = OrbitCamera(target=(0.0, 1.0, 0.0), yaw=0.0, pitch=0.0, distance=1.2)
 
 def _profile(device, params):
     """Eye alpha along the row through one particle's centre, from the centre outward."""
-    params = params.with_(eye_scale=1.0, sprite_size=4.0)
+    params = params.replace(eye_scale=1.0, sprite_size=4.0)
     _, r = draw(device, one_particle(device), FACE_ON, params=params)
     alpha = eye(r)[..., 3]
     x, y, _ = world_to_pixel(FACE_ON, SIZE, (0.0, 1.0, 0.0))
@@ -72,7 +77,7 @@ def _profile(device, params):
 
 def test_the_smooth_falloff_has_no_kink_at_the_rim(device):
     smooth = _profile(device, PLAIN)
-    seed = _profile(device, PLAIN.with_(smooth_falloff=False))
+    seed = _profile(device, PLAIN.replace(smooth_falloff=False))
     assert len(smooth) > 20 and abs(len(smooth) - len(seed)) <= 1  # the same radius
     # Slope near the rim against the steepest slope: the seed's 1 - r^2 is steepest exactly
     # where it is cut off; (1 - r^2)^2 arrives at the rim flat.
@@ -83,11 +88,11 @@ def test_the_smooth_falloff_has_no_kink_at_the_rim(device):
 
 
 def test_noise_erodes_the_sprite_and_moves_with_its_particle(device):
-    params = PLAIN.with_(noise_erosion=0.6, eye_scale=1.0, sprite_size=3.0)
+    params = PLAIN.replace(noise_erosion=0.6, eye_scale=1.0, sprite_size=3.0)
     camera = FACE_ON
     _, r = draw(device, one_particle(device), camera, params=params)
     eroded = eye(r)[..., 3]
-    _, r = draw(device, one_particle(device), camera, params=params.with_(noise_erosion=0.0))
+    _, r = draw(device, one_particle(device), camera, params=params.replace(noise_erosion=0.0))
     plain = eye(r)[..., 3]
     inside = plain > 0.02
     # The noise cuts into the sprite unevenly: the eroded opacity over the round one varies
@@ -109,12 +114,12 @@ def test_noise_erodes_the_sprite_and_moves_with_its_particle(device):
 
 
 def test_sprites_grow_with_age_and_keep_their_smoke(device):
-    params = PLAIN.with_(sprite_growth=1.5, sprite_alpha=0.2, eye_scale=1.0)
+    params = PLAIN.replace(sprite_growth=1.5, sprite_alpha=0.2, eye_scale=1.0)
     young = one_particle(device, ages=[0.5], lifetimes=[9.5])
     old = one_particle(device, ages=[8.0], lifetimes=[2.0])
-    _, r = draw(device, young, FACE_ON, params=params.with_(fade_start=1.0))
+    _, r = draw(device, young, FACE_ON, params=params.replace(fade_start=1.0))
     a_young = eye(r)[..., 3]
-    _, r = draw(device, old, FACE_ON, params=params.with_(fade_start=1.0))
+    _, r = draw(device, old, FACE_ON, params=params.replace(fade_start=1.0))
     a_old = eye(r)[..., 3]
     area_young, area_old = (a_young > 1e-3).sum(), (a_old > 1e-3).sum()
     growth = (1 + 1.5 * 8.0 / 10.0) / (1 + 1.5 * 0.5 / 10.0)
@@ -133,9 +138,9 @@ def test_opacity_follows_the_smoke_amount_and_the_fades(device):
     assert full > 1.0
     assert depth(smoke=[0.5]) == pytest.approx(0.5 * full, rel=0.02)
     assert depth(smoke=[0.0]) == 0.0
-    assert depth(PLAIN.with_(smoke_amount=False), smoke=[0.0]) == pytest.approx(full, rel=1e-3)
+    assert depth(PLAIN.replace(smoke_amount=False), smoke=[0.0]) == pytest.approx(full, rel=1e-3)
     # Fading in over 0.3 s from emission: nothing at birth, half at 0.15 s.
-    fading = PLAIN.with_(fade_in=0.3)
+    fading = PLAIN.replace(fade_in=0.3)
     assert depth(fading, ages=[0.0]) == 0.0
     assert depth(fading, ages=[0.15]) == pytest.approx(0.5 * full, rel=0.02)
     assert depth(fading, ages=[0.3]) == pytest.approx(full, rel=1e-3)
@@ -167,7 +172,7 @@ def test_a_particle_alone_fades_and_one_among_neighbours_does_not(device):
         expected = full * lone_factor(density, alone, fade)
         assert depth(density) == pytest.approx(expected, rel=0.02, abs=1e-3), share
     assert depth(alone) == 0.0  # a particle with no neighbours is not drawn
-    assert depth(alone, PLAIN.with_(lone_fade=0.0)) == pytest.approx(full, rel=1e-3)
+    assert depth(alone, PLAIN.replace(lone_fade=0.0)) == pytest.approx(full, rel=1e-3)
     # A state whose densities are not known yet (0: set from outside, not stepped): drawn.
     assert depth(0.0) == pytest.approx(full, rel=1e-3)
 
@@ -198,15 +203,16 @@ def test_the_lone_fade_takes_particles_with_few_neighbours_and_keeps_the_plume(d
 
 @pytest.mark.slow
 def test_sprites_fade_out_below_an_open_top(device):
-    top = OPEN_AIR.box_max[1]
-    params = PLAIN.with_(top_fade=0.5)
+    top = OPEN_WORLD.box_max[1]
+    params = PLAIN.replace(top_fade=0.5)
     camera = OrbitCamera(target=(0.0, top - 0.3, 0.0), yaw=0.0, pitch=0.0, distance=1.5)
 
-    def depth(scene, y):
-        _, r = draw(device, one_particle(device, (0.0, y, 0.0)), camera, scene, params)
+    def depth(world, y):
+        _, r = draw(device, one_particle(device, (0.0, y, 0.0)), camera, OPEN_AIR, params,
+                    world=world)
         return optical_depth(eye(r)[..., 3])
 
-    closed, open_ = OPEN_AIR, OPEN_AIR.with_(open_top=True)
+    closed, open_ = OPEN_WORLD, OPEN_WORLD.replace(open_top=True)
     low = top - 0.6
     assert depth(open_, low) == pytest.approx(depth(closed, low), rel=1e-3)
     assert depth(open_, top - 0.25) == pytest.approx(0.5 * depth(closed, top - 0.25), rel=0.02)
@@ -226,7 +232,7 @@ def _floor_cloud(device, soft: bool):
     (cx, cy, cz), radius = FLOOR_CLOUD
     cloud = ParticleSet.cloud(device, 2500, (cx, cy, cz), radius, seed=5)
     camera = OrbitCamera(target=(0.0, 0.1, 0.0), yaw=20.0, pitch=25.0, distance=1.6)
-    params = PLAIN.with_(soft_particles=soft, eye_scale=1.0, sprite_alpha=0.25)
+    params = PLAIN.replace(soft_particles=soft, eye_scale=1.0, sprite_alpha=0.25)
     _, r = draw(device, cloud, camera, OPEN_AIR, params)
     # The near half of the ring, where the line of contact crosses the cloud's image (at its
     # sides the contact meets the cloud's own silhouette, which is sharp by nature).
@@ -274,7 +280,7 @@ def test_soft_particles_show_no_ring_where_sprites_cut_a_sphere(device):
     # Sprites around a sphere: inside the sphere's disc (its depth continuous), the hard test
     # draws the circles where sprite planes cut the sphere; spherical billboards do not.
     centre, radius = (0.0, 1.0, 0.0), 0.2
-    scene = OPEN_AIR.with_(spheres=((centre, radius),))
+    world = OPEN_WORLD.replace(spheres=((centre, radius),))
     rng = np.random.default_rng(4)
     d = rng.normal(size=(300, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
@@ -283,8 +289,8 @@ def test_soft_particles_show_no_ring_where_sprites_cut_a_sphere(device):
     camera = OrbitCamera(target=centre, yaw=0.0, pitch=0.0, distance=1.5)
     steps = {}
     for soft in (True, False):
-        params = PLAIN.with_(soft_particles=soft, eye_scale=1.0, sprite_alpha=0.1)
-        _, r = draw(device, src, camera, scene, params)
+        params = PLAIN.replace(soft_particles=soft, eye_scale=1.0, sprite_alpha=0.1)
+        _, r = draw(device, src, camera, OPEN_AIR, params, world=world)
         alpha = eye(r)[..., 3]
         x, y, _ = world_to_pixel(camera, SIZE, centre)
         px = radius / (2 * 1.5 * math.tan(math.radians(22.5))) * SIZE[1]
@@ -314,9 +320,9 @@ def _edge_and_core(device, light, params):
     """Final luma at the column's core and at its edges (eye alpha about 0.5) on the
     camera's middle row, over the dark wall behind it."""
     camera = OrbitCamera(target=(0.0, 1.0, 0.0), yaw=0.0, pitch=0.0, distance=2.6)
-    scene = OPEN_AIR.with_(light_direction=light, box_min=(-1.0, 0.0, -0.6),
-                           box_max=(1.0, 3.0, 0.6))
-    img, r = draw(device, _column(device), camera, scene, params)
+    scene = OPEN_AIR.replace(light_direction=light)
+    world = OPEN_WORLD.replace(box_min=(-1.0, 0.0, -0.6), box_max=(1.0, 3.0, 0.6))
+    img, r = draw(device, _column(device), camera, scene, params, world=world)
     alpha = eye(r)[..., 3]
     h = alpha.shape[0]
     rows = slice(int(0.4 * h), int(0.6 * h))
@@ -343,7 +349,7 @@ def test_a_backlit_column_glows_at_its_edge_and_a_front_lit_one_at_its_core(devi
     assert front_core > front_edge + 10.0, (front_edge, front_core)
     # The glow is the phase function's forward lobe: scattering isotropically, the backlit
     # edge is much duller.
-    edge_iso, _ = _edge_and_core(device, behind, params.with_(phase_g=0.0, phase_back=0.0))
+    edge_iso, _ = _edge_and_core(device, behind, params.replace(phase_g=0.0, phase_back=0.0))
     assert edge > edge_iso + 20.0, (edge, edge_iso)
 
 
@@ -351,12 +357,14 @@ def test_per_pixel_light_follows_the_shadow_across_a_sprite(device):
     # A large particle half in the shadow of a sphere: lit per fragment, its two halves
     # differ; lit at its centre, it is one colour.
     sun = (0.0, 1.0, 0.0)
-    scene = OPEN_AIR.with_(light_direction=sun, spheres=(((-0.15, 1.6, 0.0), 0.15),))
-    params = PLAIN.with_(sprite_size=4.0, eye_scale=1.0)
+    scene = OPEN_AIR.replace(light_direction=sun)
+    world = OPEN_WORLD.replace(spheres=(((-0.15, 1.6, 0.0), 0.15),))
+    params = PLAIN.replace(sprite_size=4.0, eye_scale=1.0)
     src = one_particle(device, (0.0, 1.0, 0.0))
     out = []
     for per_pixel in (True, False):
-        _, r = draw(device, src, FACE_ON, scene, params.with_(per_pixel_light=per_pixel))
+        _, r = draw(device, src, FACE_ON, scene, params.replace(per_pixel_light=per_pixel),
+                    world=world)
         e = eye(r)
         x, y, _ = world_to_pixel(FACE_ON, SIZE, (0.0, 1.0, 0.0))
         d = 0.12 * SIZE[1] / (2 * 1.2 * math.tan(math.radians(22.5)))
@@ -368,12 +376,12 @@ def test_per_pixel_light_follows_the_shadow_across_a_sprite(device):
 
 def test_ambient_occlusion_darkens_smoke_under_smoke(device):
     # No sun: only the sky lights the cloud. Its lower part, under the rest, gets less of it.
-    scene = OPEN_AIR.with_(sun_intensity=0.0)
+    scene = OPEN_AIR.replace(sun_intensity=0.0)
     cloud = ParticleSet.cloud(device, 2000, (0.0, 1.0, 0.0), 0.3, seed=2)
     camera = OrbitCamera(target=(0.0, 1.0, 0.0), yaw=0.0, pitch=0.0, distance=2.2)
     shade = []
     for ao in (True, False):
-        _, r = draw(device, cloud, camera, scene, PLAIN.with_(ambient_occlusion=ao))
+        _, r = draw(device, cloud, camera, scene, PLAIN.replace(ambient_occlusion=ao))
         e = eye(r)
         lit = e[..., 3] > 0.5
         rows = np.nonzero(lit.any(axis=1))[0]
@@ -396,7 +404,7 @@ def test_ambient_occlusion_darkens_smoke_under_smoke(device):
 def _shadow_colour(device, params, scene):
     """(b / r in the smoke's shadow on the floor, b / r of the floor in the sun)."""
     sun = (0.5, 1.0, 0.0)
-    scene = scene.with_(light_direction=sun, spheres=())
+    scene = scene.replace(light_direction=sun)
     cloud_at = np.array([0.0, 0.8, 0.0])
     light = np.asarray(sun) / np.linalg.norm(sun)
     spot = cloud_at - light * (cloud_at[1] / light[1])
@@ -417,13 +425,13 @@ def test_the_smokes_shadow_is_grey_blue_not_brown(device):
     assert shadow > lit  # the sky's light fills it in: bluer than the sunlit floor
     # The seed's light opacity (blue absorbed twice as much as red) stains it brown.
     shadow, lit = _shadow_colour(device, RenderParams.seed_look(slices=16, shafts="off"),
-                                 Scene.seed(box_min=OPEN_AIR.box_min, box_max=OPEN_AIR.box_max))
+                                 Scene.seed())
     assert shadow < lit
 
 
 def test_one_extinction_drives_the_eyes_and_the_lights_opacity(device):
     sun = (0.0, 0.0, 1.0)  # the light buffer sees the sprite face-on, as the eye does
-    scene = OPEN_AIR.with_(light_direction=sun)
+    scene = OPEN_AIR.replace(light_direction=sun)
     src = one_particle(device)
 
     def depths(params):
@@ -435,15 +443,15 @@ def test_one_extinction_drives_the_eyes_and_the_lights_opacity(device):
         light_depth = -np.log(np.clip(transmitted, 1e-4, 1.0))
         return optical_depth(eye(r)[..., 3]), light_depth.max(axis=(0, 1))
 
-    eye1, light1 = depths(PLAIN.with_(sprite_alpha=0.2))
-    eye2, light2 = depths(PLAIN.with_(sprite_alpha=1.0 - 0.8 ** 2))  # twice the extinction
+    eye1, light1 = depths(PLAIN.replace(sprite_alpha=0.2))
+    eye2, light2 = depths(PLAIN.replace(sprite_alpha=1.0 - 0.8 ** 2))  # twice the extinction
     assert eye2 == pytest.approx(2.0 * eye1, rel=0.02)
     np.testing.assert_allclose(light2, 2.0 * light1, rtol=0.03)
     # The centre's optical depth for the light is the eye's (times the near-grey tint).
     tint = np.asarray(PLAIN.extinction_tint)
     np.testing.assert_allclose(light1, -math.log(0.8) * tint, rtol=0.03)
     # The seed's separate light opacity no longer applies.
-    _, shadow_changed = depths(PLAIN.with_(sprite_alpha=0.2, shadow_alpha=0.9,
+    _, shadow_changed = depths(PLAIN.replace(sprite_alpha=0.2, shadow_alpha=0.9,
                                            color_attenuation=(1.0, 0.1, 0.1)))
     np.testing.assert_allclose(shadow_changed, light1, rtol=1e-3)
 
@@ -458,13 +466,14 @@ def test_depth_aware_upsampling_keeps_a_sphere_edge_still_and_sharp(device):
     # texel a frame: the half-size smoke upsampled must match the full-size smoke around the
     # sphere's edge in every frame (bilinear filtering smears it over the edge, and the
     # smear crawls as the texel grid moves).
-    scene = OPEN_AIR.with_(spheres=(((0.0, 1.0, 0.35), 0.18),))
+    scene = OPEN_AIR
     cloud = ParticleSet.cloud(device, 2000, (0.0, 1.0, -0.1), 0.35, seed=8)
+    world = OPEN_WORLD.replace(spheres=(((0.0, 1.0, 0.35), 0.18),))
     params = RenderParams(slices=16, shafts="off", shutter=0.0)
     errors = {True: [], False: []}
     for frame in range(4):
         camera = OrbitCamera(target=(0.0, 1.0, 0.0), yaw=0.08 * frame, pitch=0.0, distance=2.4)
-        full, r = draw(device, cloud, camera, scene, params.with_(eye_scale=1.0))
+        full, r = draw(device, cloud, camera, scene, params.replace(eye_scale=1.0), world=world)
         depth = read_texture(device, r.graph.scene_color.texture)[..., 3]
         edge = np.zeros(depth.shape, bool)
         edge[:, 1:] |= np.abs(np.diff(depth, axis=1)) > 0.1 * depth[:, 1:]
@@ -477,7 +486,8 @@ def test_depth_aware_upsampling_keeps_a_sphere_edge_still_and_sharp(device):
             band[:, :-1] |= band[:, 1:]
         assert band.sum() > 100
         for aware in (True, False):
-            img, _ = draw(device, cloud, camera, scene, params.with_(depth_upsample=aware))
+            img, _ = draw(device, cloud, camera, scene, params.replace(depth_upsample=aware),
+                          world=world)
             errors[aware].append(np.abs(luma(img) - luma(full))[band].mean())
     aware, bilinear = np.array(errors[True]), np.array(errors[False])
     assert (aware < 0.6 * bilinear).all(), (aware, bilinear)
@@ -491,11 +501,11 @@ def test_depth_aware_upsampling_keeps_a_sphere_edge_still_and_sharp(device):
 @pytest.mark.slow
 def test_the_light_blur_softens_the_smokes_shadow(device):
     sun = (0.4, 1.0, 0.2)
-    scene = OPEN_AIR.with_(light_direction=sun)
+    scene = OPEN_AIR.replace(light_direction=sun)
     cloud = ParticleSet.cloud(device, 1500, (0.0, 1.0, 0.0), 0.2, seed=4)
     out = []
     for blur in (0.0, 2.0):
-        _, r = draw(device, cloud, FACE_ON, scene, PLAIN.with_(light_blur=blur))
+        _, r = draw(device, cloud, FACE_ON, scene, PLAIN.replace(light_blur=blur))
         light = read_texture(device, r.graph.light_buffer.texture)[..., 0]
         out.append((light, np.abs(np.diff(light, axis=1)).max()))
     (sharp, sharp_step), (blurred, blurred_step) = out
@@ -571,7 +581,7 @@ def test_the_default_shot_is_back_lit_against_a_dark_backdrop(default_frames):
     assert 30.0 < angle < 70.0 and 10.0 < elevation < 35.0  # three-quarter back light, low
     assert renderer.last_front_to_back is False  # the viewer faces the sun
     # The far walls' insides face away from the sun: the backdrop is not sunlit.
-    lo, hi = np.asarray(scene.box_min), np.asarray(scene.box_max)
+    lo, hi = np.asarray(config.sim.domain_min), np.asarray(config.sim.domain_max)
     eye_pos = np.asarray(camera.position)
     for axis in (0, 2):
         far = lo[axis] if eye_pos[axis] > 0 else hi[axis]
@@ -594,7 +604,7 @@ def test_the_floor_is_plain_unless_tiles_are_asked_for(device):
     camera = OrbitCamera(target=(0.0, 0.0, 0.0), yaw=0.0, pitch=60.0, distance=2.0)
     empty = ParticleSet(device, np.zeros((0, 3)), capacity=4)
     plain, _ = draw(device, empty, camera, OPEN_AIR, PLAIN)
-    tiled, _ = draw(device, empty, camera, OPEN_AIR.with_(ground_tiles=True), PLAIN)
+    tiled, _ = draw(device, empty, camera, OPEN_AIR.replace(ground_tiles=True), PLAIN)
     patch = np.s_[30:80, 60:130]
     assert luma(plain)[patch].std() < 2.0 < luma(tiled)[patch].std()
 
@@ -615,7 +625,7 @@ def test_inscattering_shows_the_shadows_in_the_air(default_frames, device):
     # A cloud between the sun and the air in front of the camera: the air it shadows, off the
     # cloud itself, scatters less light than with no cloud.
     sun = (0.0, 1.0, 0.0)
-    scene = OPEN_AIR.with_(light_direction=sun)
+    scene = OPEN_AIR.replace(light_direction=sun)
     camera = OrbitCamera(target=(0.0, 1.0, 0.0), yaw=0.0, pitch=0.0, distance=3.0)
     params = RenderParams(slices=16, haze=0.05)
     cloud = ParticleSet.cloud(device, 2000, (0.0, 2.2, 0.0), 0.25, seed=3)
@@ -638,7 +648,7 @@ def test_inscattering_shows_the_shadows_in_the_air(default_frames, device):
 # 9. Motion
 
 
-def _stream(device, t: float):
+def _stream(device, t: float, **kw):
     """A stream of particles from a point at 15 a second, rising at 0.5 m/s and drifting in
     x, each living 1.5 s: the state at time t. Particle i keeps slot i (as in the simulation's
     pool), dead before its birth and after its death."""
@@ -651,7 +661,7 @@ def _stream(device, t: float):
     pos = np.array([0.0, 0.6, 0.0]) + jitter + np.maximum(age, 0.0)[:, None] * velocity
     return ParticleSet(device, pos, lifetimes=np.where(alive, 1.5 - age, 0.0), lifetime=1.5,
                        ages=np.maximum(age, 0.0), velocities=np.repeat(velocity[None], len(age), 0),
-                       smoke=np.exp(-0.5 * np.maximum(age, 0.0)))
+                       smoke=np.exp(-0.5 * np.maximum(age, 0.0)), **kw)
 
 
 def _popping(device, params) -> float:
@@ -663,7 +673,7 @@ def _popping(device, params) -> float:
     renderer = Renderer(device, SIZE, OPEN_AIR, params)
     depth = []
     for k in range(8):
-        renderer.render(_stream(device, 2.0 + k / 30.0), camera)
+        renderer.render(_stream(device, 2.0 + k / 30.0, world=OPEN_WORLD), camera)
         depth.append(optical_depth(eye(renderer)[..., 3]))
     depth = np.asarray(depth)
     return float(np.abs(np.diff(depth, 2)).max() / depth.mean())
@@ -676,8 +686,8 @@ def test_no_particle_pops_in_or_out_between_frames(device):
     assert smooth < 0.01, smooth
     # Born at full opacity, a particle pops in at the source; dying at the end of its life
     # without the age fade, it pops out.
-    assert _popping(device, params.with_(fade_in=0.0)) > 3.0 * smooth
-    assert _popping(device, params.with_(fade_start=1.0)) > 3.0 * smooth
+    assert _popping(device, params.replace(fade_in=0.0)) > 3.0 * smooth
+    assert _popping(device, params.replace(fade_start=1.0)) > 3.0 * smooth
 
 
 def test_moving_sprites_stretch_along_their_motion(device):
@@ -686,7 +696,7 @@ def test_moving_sprites_stretch_along_their_motion(device):
                       velocities=velocity[None])
     out = {}
     for shutter in (0.0, 1.0 / 30.0):
-        _, r = draw(device, src, FACE_ON, params=PLAIN.with_(shutter=shutter, eye_scale=1.0))
+        _, r = draw(device, src, FACE_ON, params=PLAIN.replace(shutter=shutter, eye_scale=1.0))
         alpha = eye(r)[..., 3]
         ys, xs = np.nonzero(alpha > 1e-3)
         out[shutter] = (np.ptp(xs) + 1, np.ptp(ys) + 1, optical_depth(alpha))
@@ -718,8 +728,9 @@ SWITCHES = {**TECHNIQUES, "light_blur": 2.0}
 
 @pytest.fixture(scope="module")
 def switch_scene(device):
-    scene = OPEN_AIR.with_(spheres=(((0.1, 0.5, 0.1), 0.12),), open_top=True,
-                           box_max=(1.0, 1.4, 1.0))
+    scene = OPEN_AIR
+    world = OPEN_WORLD.replace(spheres=(((0.1, 0.5, 0.1), 0.12),), open_top=True,
+                               box_max=(1.0, 1.4, 1.0))
     rng = np.random.default_rng(3)
     n = 1500
     pos = rng.normal(0.0, 0.15, (n, 3)) + (0.0, 0.55, 0.0)
@@ -727,7 +738,8 @@ def switch_scene(device):
     ages = rng.uniform(0.0, 9.0, n)
     src = ParticleSet(device, pos, lifetimes=10.0 - ages, ages=ages, lifetime=10.0,
                       velocities=rng.normal(0.0, 1.0, (n, 3)), smoke=rng.uniform(0.3, 1.0, n),
-                      densities=rng.uniform(0.36, 0.7, n))  # some alone, some among others
+                      densities=rng.uniform(0.36, 0.7, n),  # some alone, some among others
+                      world=world)
     camera = OrbitCamera(target=(0.0, 0.6, 0.0), yaw=20.0, pitch=5.0, distance=2.6)
     return scene, src, camera
 
@@ -737,8 +749,9 @@ def switch_scene(device):
 def test_every_technique_switch_changes_the_frame(device, switch_scene, name):
     scene, src, camera = switch_scene
     params = RenderParams(slices=16)
-    on, _ = draw(device, src, camera, scene, params, (128, 72))
-    off, _ = draw(device, src, camera, scene, params.with_(**{name: SWITCHES[name]}), (128, 72))
+    on, _ = draw(device, src, camera, scene, params, (128, 72), src.world)
+    off, _ = draw(device, src, camera, scene, params.replace(**{name: SWITCHES[name]}), (128, 72),
+                  src.world)
     assert np.abs(on.astype(int) - off.astype(int)).max() >= 3, name
 
 

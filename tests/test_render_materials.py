@@ -37,7 +37,7 @@ def test_soot_is_darker_than_smoke_and_steam_lighter(device):
 
 
 def test_materials_off_draws_every_particle_as_smoke(device):
-    params = PLAIN.with_(materials=False)
+    params = PLAIN.replace(materials=False)
     smoke, a = centre_luma(device, cloud(device, SMOKE), params)
     soot, b = centre_luma(device, cloud(device, SOOT), params)
     np.testing.assert_array_equal(a, b)
@@ -63,7 +63,7 @@ def test_the_campfire_burns_at_its_base_and_smokes_dark_above(device):
     sim.advance(2.5)
     s = sim.read_particles()
     assert (s.material == FIRE).all() and len(s) > 2000
-    params = config.render.with_(slices=24)
+    params = config.render.replace(slices=24)
     camera = OrbitCamera(target=(0.0, 1.0, 0.0), yaw=0.0, pitch=5.0, distance=4.0)
     size = (160, 120)
 

@@ -13,6 +13,7 @@ from pywgsmoke.render import ParticleSet, Renderer, RenderParams
 from pywgsmoke.render.frame import FRAME, FrameState, half_angle, light_matrices, sun_screen
 from pywgsmoke.render.scene import Scene
 from pywgsmoke.sim import layout
+from pywgsmoke.sim.world import World
 
 
 def test_generated_frame_block_compiles(device):
@@ -38,7 +39,7 @@ def test_every_frame_field_is_written_by_frame_state():
     state = FrameState()
     params = RenderParams(haze=0.1, haze_g=0.2, fade_in=0.5, noise_erosion=0.3, shutter=0.01,
                           light_blur=1.0, phase_back_g=-0.3, phase_back=0.2)
-    state.set_scene(Scene.default().with_(open_top=True).validated(), params, 0.06)
+    state.set_scene(Scene.default(), World.default().replace(open_top=True), params, 0.06)
     state.set_view(OrbitCamera(), (64, 36), 128)
     state.set_source(100, 10.0, 0.5)
     forgotten = [name for name in FRAME.dtype.names if not np.any(state.record[name])]
@@ -101,9 +102,9 @@ def test_slice_ranges_cover_every_particle(n, slices):
 
 
 def test_light_frustum_contains_the_box():
-    scene = Scene.default().validated()
-    lvp, right, up = light_matrices(scene, 0.1)
-    lo, hi = scene.box_min, scene.box_max
+    scene, world = Scene.default(), World.default()
+    lvp, right, up = light_matrices(scene, world, 0.1)
+    lo, hi = world.box_min, world.box_max
     for x in (lo[0], hi[0]):
         for y in (lo[1], hi[1]):
             for z in (lo[2], hi[2]):
@@ -138,42 +139,44 @@ def test_render_params_validation_names_field_value_and_range(field, value):
     with pytest.raises(ValueError) as info:
         RenderParams(**{field: value})
     text = str(info.value)
-    assert field in text and ".." in text
+    assert text.startswith(field) and ("allowed range [" in text or "must be" in text)
 
 
 def test_render_params_defaults_are_valid():
     p = RenderParams()
-    assert 1 <= p.slices <= 512 and p.with_(slices=64).slices == 64
+    assert 1 <= p.slices <= 512 and p.replace(slices=64).slices == 64
 
 
 @pytest.mark.parametrize(
     "change",
     [{"light_direction": (0.0, 0.0, 0.0)}, {"light_direction": (math.nan, 1.0, 0.0)},
-     {"box_min": (1.0, 0.0, 0.0), "box_max": (0.0, 1.0, 1.0)}, {"light_color": (1.2, 1.0, 1.0)},
-     {"spheres": (((0.0, 0.0, 0.0), -1.0),)}, {"spheres": ((0.0, 0.0),)}],
+     {"light_color": (1.2, 1.0, 1.0)}, {"ambient": -0.5}],
 )
 def test_bad_scene_is_value_error(change):
-    with pytest.raises(ValueError, match="scene"):
-        Scene.default().with_(**change).validated()
+    (name, _), = change.items()
+    with pytest.raises(ValueError, match=f"^{name}"):
+        Scene.default().replace(**change)
 
 
-def test_scene_default_and_from_sim_params():
-    scene = Scene.default()
+@pytest.mark.parametrize(
+    "change",
+    [{"box_min": (1.0, 0.0, 0.0), "box_max": (0.0, 1.0, 1.0)},
+     {"spheres": (((0.0, 0.0, 0.0), -1.0),)}, {"spheres": ((0.0, 0.0),)}],
+)
+def test_bad_world_is_value_error(change):
+    with pytest.raises(ValueError, match=f"^{next(iter(change))}"):
+        World.default().replace(**change)
+
+
+def test_the_default_world_is_the_simulations():
     from pywgsmoke.sim.params import SimParams
 
-    sim = SimParams()
-    # The renderer's default scene is the simulation's default box and spheres.
-    assert scene.spheres == sim.spheres
-    assert (scene.box_min, scene.box_max) == (sim.domain_min, sim.domain_max)
-    assert scene.light_direction[1] > 0  # above the horizon
-
-    class P:
-        domain_min = (-1.0, 0.0, -1.0)
-        domain_max = (1.0, 2.0, 1.0)
-        spheres = (((0.0, 1.0, 0.0), 0.2),)
-
-    s = Scene.from_sim_params(P()).validated()
-    assert s.box_min == (-1.0, 0.0, -1.0) and s.spheres == (((0.0, 1.0, 0.0), 0.2),)
+    sim, world = SimParams(), World.default()
+    assert world.spheres == sim.spheres and world.open_top == sim.open_top
+    assert (world.box_min, world.box_max) == (sim.domain_min, sim.domain_max)
+    assert Scene.default().light_direction[1] > 0  # above the horizon
+    moved = (((0.0, 1.0, 0.0), 0.2),)
+    assert World.of(sim, moved).spheres == moved
 
 
 # --------------------------------------------------------------------------------------------

@@ -32,10 +32,9 @@ def test_a_file_changes_only_what_it_names():
     assert config.sim.replace(emit_rate=default.sim.emit_rate) == default.sim
 
 
-def test_spheres_reach_simulation_and_scene():
+def test_spheres_reach_the_simulation():
     config = parse("[[spheres]]\ncenter = [0.1, 0.5, 0.0]\nradius = 0.2\n")
     assert config.sim.spheres == (((0.1, 0.5, 0.0), 0.2),)
-    assert config.scene.spheres == (((0.1, 0.5, 0.0), 0.2),)
 
 
 BAD = [

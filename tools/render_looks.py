@@ -123,10 +123,11 @@ def main(argv: list[str]) -> int:
 
     from pywgsmoke.render.particles import ParticleSet
 
-    (sx, sy, sz), sr = config.scene.spheres[0]
+    (sx, sy, sz), sr = config.sim.spheres[0]
     floor_cloud = ParticleSet.cloud(device, 3000, (sx, 0.15, sz), max(0.45, sy + sr), seed=5,
                                     lifetime=config.sim.lifetime,
-                                    smoothing_radius=config.sim.smoothing_radius)
+                                    smoothing_radius=config.sim.smoothing_radius,
+                                    world=sim.world)
 
     def frame(params, scene=None, camera=None, source=None):
         renderer = Renderer(device, size, scene or config.scene, params)
@@ -149,9 +150,7 @@ def main(argv: list[str]) -> int:
         print(f"wrote {path}")
     if "seed" in names:
         # The seed's renderer and scene (its sun, walls, tiled floor) on today's simulation.
-        seed_scene = Scene.seed(box_min=config.scene.box_min, box_max=config.scene.box_max,
-                                spheres=config.scene.spheres, open_top=config.scene.open_top)
-        seed = frame(RenderParams.seed_look(), seed_scene)
+        seed = frame(RenderParams.seed_look(), Scene.seed())
         default = frame(config.render)
         path = OUT / "look_seed.png"
         iio.imwrite(path, np.concatenate([_half(seed), _half(default)], axis=1))

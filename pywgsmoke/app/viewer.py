@@ -200,12 +200,6 @@ class SmokeApp:
         if moved is not None:
             self.sim.move_sphere(i, *moved)
 
-    def _follow_spheres(self) -> None:
-        """The drawn scene's spheres where the simulation has them (dragged, or on their
-        paths): the renderer draws the scene it was given."""
-        if self.sim.spheres != self.scene.spheres:
-            self.set_scene(spheres=self.sim.spheres)
-
     # ----------------------------------------------------------------------------------------
     # Changes
 
@@ -240,7 +234,7 @@ class SmokeApp:
         self.set_scene(light_direction=direction)
 
     def set_scene(self, **changes) -> None:
-        self.scene = self.scene.replace(**changes).validated()
+        self.scene = self.scene.replace(**changes)
         self.renderer.set_scene(self.scene)
 
     def set_render_params(self, **changes) -> None:
@@ -277,7 +271,6 @@ class SmokeApp:
         self._move_grabbed_sphere(seconds)
         if seconds > 0:
             self.sim.advance(seconds)
-        self._follow_spheres()
         self.speed = seconds / elapsed if elapsed > 0 else 1.0
 
     def draw(self) -> None:

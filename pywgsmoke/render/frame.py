@@ -158,13 +158,13 @@ def sprite_radius(params, smoothing_radius: float) -> tuple[float, float]:
     return radius, radius * params.sprite_growth_max
 
 
-def volume_grid(scene, params, smoothing_radius: float) -> tuple[tuple, float, tuple]:
-    """The smoke volume's cells: (origin m, cell size m, (nx, ny, nz)). It covers the box
-    plus the largest sprite radius, ``params.volume_resolution`` cells along its longest
-    side, cubic cells."""
+def volume_grid(world, params, smoothing_radius: float) -> tuple[tuple, float, tuple]:
+    """The smoke volume's cells: (origin m, cell size m, (nx, ny, nz)). It covers the
+    world's box plus the largest sprite radius, ``params.volume_resolution`` cells along its
+    longest side, cubic cells."""
     _, margin = sprite_radius(params, smoothing_radius)
-    lo = [a - margin for a in scene.box_min]
-    hi = [b + margin for b in scene.box_max]
+    lo = [a - margin for a in world.box_min]
+    hi = [b + margin for b in world.box_max]
     cell = max(b - a for a, b in zip(lo, hi)) / params.volume_resolution
     dims = tuple(max(2, math.ceil((b - a) / cell - 1e-6)) for a, b in zip(lo, hi))
     return tuple(lo), cell, dims
@@ -200,12 +200,13 @@ def basis(forward: glm.vec3) -> tuple[glm.vec3, glm.vec3]:
     return right, glm.cross(right, forward)
 
 
-def light_matrices(scene, margin: float) -> tuple[glm.mat4, glm.vec3, glm.vec3]:
-    """(light_view_proj, light_right, light_up): an ortho view along the sun's rays fitted to
-    the box plus ``margin`` m (sprites reach out of the box by their radius). Its depth range
-    reaches on to where the box's shadow lands on the ground (at most four box diagonals
-    away), so a low sun's shadows on the floor outside the box are not cut off."""
-    lo, hi = glm.vec3(*scene.box_min), glm.vec3(*scene.box_max)
+def light_matrices(scene, world, margin: float) -> tuple[glm.mat4, glm.vec3, glm.vec3]:
+    """(light_view_proj, light_right, light_up): an ortho view along the scene's sun rays
+    fitted to the world's box plus ``margin`` m (sprites reach out of the box by their
+    radius). Its depth range reaches on to where the box's shadow lands on the ground (at most
+    four box diagonals away), so a low sun's shadows on the floor outside the box are not cut
+    off."""
+    lo, hi = glm.vec3(*world.box_min), glm.vec3(*world.box_max)
     center = (lo + hi) * 0.5
     radius = glm.length(hi - lo) * 0.5 + margin
     light = glm.vec3(*scene.light_direction)
@@ -260,11 +261,12 @@ class FrameState:
         self.front_to_back = True
         self.half_vector = glm.vec3(0.0, 0.0, -1.0)
 
-    def set_scene(self, scene, params, smoothing_radius: float) -> None:
-        """Static parts: the scene's colours, box, spheres, the light's matrices."""
+    def set_scene(self, scene, world, params, smoothing_radius: float) -> None:
+        """Static parts: the scene's light and colours, the world's box and spheres, the
+        light's matrices."""
         r = self.record
         radius, largest = sprite_radius(params, smoothing_radius)
-        lvp, right, up = light_matrices(scene, largest)
+        lvp, right, up = light_matrices(scene, world, largest)
         self.light_view_proj = lvp
         r["light_view_proj"] = np.frombuffer(lvp.to_bytes(), np.float32).reshape(4, 4)
         r["inv_light_view_proj"] = np.frombuffer(glm.inverse(lvp).to_bytes(),
@@ -286,10 +288,10 @@ class FrameState:
         r["sprite_alpha"] = params.sprite_alpha
         r["color_attenuation"] = params.color_attenuation
         r["shadow_alpha"] = params.shadow_alpha
-        r["box_min"] = scene.box_min
-        r["box_max"] = scene.box_max
+        r["box_min"] = world.box_min
+        r["box_max"] = world.box_max
         # Light NDC depth per m along the sun's rays: turns a ramp of one sprite radius into NDC.
-        centre = (glm.vec3(*scene.box_min) + glm.vec3(*scene.box_max)) * 0.5
+        centre = (glm.vec3(*world.box_min) + glm.vec3(*world.box_max)) * 0.5
         per_m = ((lvp * glm.vec4(centre - sun_vector(scene), 1.0)).z
                  - (lvp * glm.vec4(centre, 1.0)).z)
         r["sprite_radius"] = radius
@@ -300,7 +302,7 @@ class FrameState:
         r["shaft_decay"] = params.shaft_decay
         r["shaft_exposure"] = params.shaft_exposure
         r["spheres"] = 0.0
-        for i, (c, rad) in enumerate(scene.spheres):
+        for i, (c, rad) in enumerate(world.spheres):
             r["spheres"][i] = (*c, rad)
         # The sphere count and the shaft samples are pipeline constants of their passes
         # (trace.wgsl, shafts.wgsl), not part of the block.
@@ -321,13 +323,13 @@ class FrameState:
         # the splat of a particle into the smoke volume carries the same extinction.
         r["extinction_tint"] = params.extinction_tint
         r["falloff_cover"] = 1.0 / 3.0 if params.smooth_falloff else 0.5
-        origin, cell, dims = volume_grid(scene, params, smoothing_radius)
+        origin, cell, dims = volume_grid(world, params, smoothing_radius)
         r["volume_min"] = origin
         r["volume_cell"] = cell
         r["volume_dims"] = dims
         r["haze"] = params.haze
         r["haze_g"] = params.haze_g
-        r["top_fade"] = params.top_fade if scene.open_top else 0.0
+        r["top_fade"] = params.top_fade if world.open_top else 0.0
         r["fog_start"] = scene.fog_start
         r["lone_fade"] = params.lone_fade
         albedos = (scene.smoke_color, scene.steam_color, scene.soot_color, scene.soot_color)

@@ -1,8 +1,9 @@
 """ParticleSet: a fixed particle state on the GPU, for tests, benchmarks and still images.
 
 It has what the renderer reads from a Simulation: ``device``, ``particle_buffer``
-(``capacity`` records of ``layout.PARTICLE_DTYPE``), ``capacity`` and ``params`` with
-``lifetime`` (s), ``smoothing_radius`` (m) and ``particle_mass`` (kg).
+(``capacity`` records of ``layout.PARTICLE_DTYPE``), ``capacity``, ``params`` with
+``lifetime`` (s), ``smoothing_radius`` (m) and ``particle_mass`` (kg), and ``world``, the box
+and spheres around the particles (:class:`pywgsmoke.sim.World`).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import numpy as np
 
 from .. import gpu
 from ..sim.layout import PARTICLE_DTYPE
+from ..sim.world import World
 
 
 @dataclass(frozen=True)
@@ -37,13 +39,15 @@ class ParticleSet:
     the full ``lifetime`` (fully opaque). ``ages`` (s since emission) default to the life spent
     plus ``SETTLED_AGE``; ``velocities`` (m/s, N x 3) to 0; ``smoke`` (the visible amount,
     0..1) to 1; ``densities`` (kg/m^3, the SPH density the renderer's lone fade reads) to
-    ``DENSITY``, a particle among neighbours at rest.
+    ``DENSITY``, a particle among neighbours at rest. ``world``: the box and spheres drawn
+    around them (default ``World.default()``, the default scene's); an attribute that may be
+    set.
     """
 
     def __init__(self, device, positions, lifetimes=None, *, capacity: int | None = None,
                  lifetime: float = 10.0, smoothing_radius: float = 0.06, ages=None,
                  velocities=None, smoke=None, materials=None, temperatures=None,
-                 densities=None):
+                 densities=None, world: World | None = None):
         positions = np.asarray(positions, dtype=np.float32).reshape(-1, 3)
         n = len(positions)
         if lifetimes is None:
@@ -55,6 +59,7 @@ class ParticleSet:
         if capacity < n:
             raise ValueError(f"capacity={capacity} below the {n} particles given")
         self.device = device
+        self.world = World.default() if world is None else world
         self.capacity = capacity
         self.params = ParticleSetParams(float(lifetime), float(smoothing_radius))
         pool = np.zeros(max(capacity, 1), PARTICLE_DTYPE)

@@ -20,6 +20,8 @@ import wgpu
 
 from ..sim.layout import PARTICLE_DTYPE
 from ..sim.uniforms import self_density
+from ..sim.world import World
+from ..spec import specs
 from .composite import VIEWS, CompositePass
 from .frame import FrameState, volume_grid
 from .graph import OUTPUT_FORMAT, RenderGraph, check_size
@@ -37,11 +39,14 @@ from .volume import SmokeVolumePass
 def _check_source(device, source) -> tuple[int, float, float, float]:
     """(capacity, lifetime s, smoothing radius m, a lone particle's density kg/m^3 or 0 where
     the source's params have no ``particle_mass``) of a particle source, or ValueError."""
-    for name in ("device", "particle_buffer", "capacity", "params"):
+    for name in ("device", "particle_buffer", "capacity", "params", "world"):
         if not hasattr(source, name):
             raise ValueError(f"particle source {type(source).__name__} has no .{name}")
     if source.device is not device:
         raise ValueError("particle source lives on another device than the renderer")
+    if not isinstance(source.world, World):
+        raise ValueError(f"particle source .world={source.world!r} must be a "
+                         "pywgsmoke.sim.World")
     capacity = source.capacity
     if isinstance(capacity, bool) or not isinstance(capacity, int | np.integer) or capacity < 0:
         raise ValueError(f"particle source capacity={capacity!r} must be an int >= 0")
@@ -87,6 +92,12 @@ def _target_view(target) -> tuple[object, tuple[int, int], str]:
 class Renderer:
     """Draws a particle source and the scene.
 
+    A particle source (a :class:`~pywgsmoke.sim.Simulation`, a :class:`.ParticleSet`) has
+    ``device``, ``particle_buffer`` (``capacity`` records of ``PARTICLE_DTYPE``), ``capacity``,
+    ``params`` (``lifetime`` s, ``smoothing_radius`` m, optionally ``particle_mass`` kg) and
+    ``world``, the :class:`~pywgsmoke.sim.World` whose box and spheres each frame draws where
+    they are.
+
     ``size``: (width, height) px of the image. ``scene``: :class:`pywgsmoke.scene.Scene`
     (default ``Scene.default()``). ``params``: :class:`RenderParams` (default settings).
     ``fast_encode``: record the render passes through pre-built C descriptors
@@ -106,7 +117,10 @@ class Renderer:
         self.scene = (scene or Scene.default()).validated()
         self.graph = RenderGraph(device, check_size(device, size), params)
         self.frame = FrameState()
-        spheres = len(self.scene.spheres)
+        # The ray casters' sphere count is a pipeline constant: start from the default world's,
+        # the first frame's world sets it.
+        self.world = World.default()
+        spheres = len(self.world.spheres)
         self.sort = SortPass()
         self.shadow = ShadowMapPass(device, self.graph, spheres)
         self.volume = SmokeVolumePass(device, self.graph)
@@ -143,21 +157,27 @@ class Renderer:
         self.graph.resize(size)
 
     def set_scene(self, scene) -> None:
-        """Change the scene (light, box, spheres, colours); takes effect next frame."""
-        old_spheres = len(self.scene.spheres)
+        """Change the scene (light, sky, colours); takes effect next frame. The box and the
+        spheres are the particle source's (its ``world``), read each frame."""
         self.scene = scene.validated()
         if self.slices.set_light_color(self.scene.light_color):
             self._bound = None
-        if len(self.scene.spheres) != old_spheres:  # a pipeline constant of the ray caster
-            spheres = len(self.scene.spheres)
-            for ray_caster in (self.shadow, self.scene_depth, self.scene_color):
-                ray_caster.set_spheres(spheres)
-            self._bound = None
         self._scene_key = None
 
-    #: RenderParams fields that size the graph's textures: changing one needs a new Renderer.
-    SIZED = ("light_buffer_size", "shadow_map_size", "eye_scale", "shaft_scale",
-             "volume_resolution")
+    def _follow_world(self, world) -> None:
+        """Draw the source's box and spheres where they are now."""
+        if world == self.world:
+            return
+        if len(world.spheres) != len(self.world.spheres):  # a pipeline constant
+            for ray_caster in (self.shadow, self.scene_depth, self.scene_color):
+                ray_caster.set_spheres(len(world.spheres))
+            self._bound = None
+        self.world = world
+        self._scene_key = None
+
+    #: RenderParams fields that size the graph's textures (declared ``change="rebuild"``):
+    #: changing one needs a new Renderer.
+    SIZED = tuple(name for name, spec in specs(RenderParams).items() if spec.change == "rebuild")
 
     def set_params(self, params: RenderParams) -> bool:
         """Change the render parameters in place (a panel's slider: no textures made again, the
@@ -207,17 +227,18 @@ class Renderer:
         if self.view not in VIEWS:
             raise ValueError(f"Renderer.view={self.view!r}: one of {', '.join(VIEWS)}")
         capacity, lifetime, radius, self_density = _check_source(self.device, source)
+        self._follow_world(source.world)
         # What the light's frustum (and so the shadow map) and the smoke volume's cells depend
-        # on besides the scene.
+        # on besides the scene and the world.
         params = self.params
         scene_key = (radius, params.sprite_size, params.sprite_growth)
         if scene_key != self._scene_key:
             self._scene_key = scene_key
             self._frame_dirty = True
             self.shadow.invalidate()
-            self.graph.set_volume(volume_grid(self.scene, params, radius)[2])
+            self.graph.set_volume(volume_grid(self.world, params, radius)[2])
         if self._frame_dirty:
-            self.frame.set_scene(self.scene, params, radius)
+            self.frame.set_scene(self.scene, self.world, params, radius)
             self._frame_dirty = False
         self.frame.set_view(camera, self.graph.size, params.light_buffer_size,
                             self.graph.eye_size)

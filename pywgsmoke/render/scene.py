@@ -1,8 +1,10 @@
-"""The Scene: what surrounds the smoke (box, spheres) and how it is lit (sun, sky).
+"""The Scene: how what surrounds the smoke looks and is lit (sun, sky, colours).
 
-World space: metres, +Y up. The box is the simulation's domain: its floor is drawn as part of
-an unbounded ground plane (ending 40 m out), its four walls as a cut-away display case (a wall
-is drawn only where its inside faces the viewer), and it has no lid. The walls receive shadows
+What it is made of, the box and the spheres, is the simulation's (:class:`pywgsmoke.sim.World`,
+a particle source's ``world``, read each frame). World space: metres, +Y up. The box is the
+simulation's domain: its floor is drawn as part of an unbounded ground plane (ending 40 m
+out), its four walls as a cut-away display case (a wall is drawn only where its inside faces
+the viewer), and it has no lid. The walls receive shadows
 but cast none: the case is open to the sun. Colours are linear RGB; ``light_color`` is the
 sun's colour, each channel 0..1 (the light buffer stores 1 - transmitted light, so it must not
 exceed 1); ``sun_intensity`` scales it to HDR radiance.
@@ -20,26 +22,18 @@ import math
 import warnings
 from dataclasses import dataclass
 
-from ..sim.params import MAX_SPHERES, SimParams, Spheres, Vec3, _spheres, _vec3
+from ..sim.params import Vec3, _vec3
 from ..spec import Params, param
 
 
 @dataclass
 class Scene(Params):
-    """Box, spheres, sun and sky. ``light_direction`` points TOWARD the sun (world, any length;
+    """Sun, sky and colours. ``light_direction`` points TOWARD the sun (world, any length;
     stored as a unit vector)."""
 
-    CHECKS = {Vec3: _vec3, Spheres: _spheres}
+    CHECKS = {Vec3: _vec3}
     SECTION = "light"
 
-    # The simulation's default box and spheres.
-    box_min: Vec3 = param(default_factory=lambda: SimParams().domain_min, key=None, unit="m",
-                          doc="the box's lower corner, world space (the simulation's domain)")
-    box_max: Vec3 = param(default_factory=lambda: SimParams().domain_max, key=None, unit="m",
-                          doc="the box's upper corner, world space")
-    spheres: Spheres = param(
-        default_factory=lambda: SimParams().spheres, key=None, unit="m",
-        doc="((x, y, z), radius) each, world space (the simulation's)")
     light_direction: Vec3 = param((-0.908, 0.342, -0.243), key="light.direction",
                                   unit="dimensionless",
                                   doc="toward the sun, world space, any length")
@@ -76,16 +70,7 @@ class Scene(Params):
                              "absorbing")
     ground_tiles: bool = param(False, key="materials.floor_tiles", unit="switch",
                                doc="10 cm tiles on the box's floor (to measure shadows)")
-    # The box has no lid (SimParams.open_top): the simulation removes smoke rising through
-    # the top, so the sprites fade out below it (RenderParams.top_fade) instead of vanishing.
-    open_top: bool = param(default_factory=lambda: SimParams().open_top, key=None,
-                           unit="switch", doc="the box has no lid (the simulation's)")
-
     def _check(self) -> None:
-        if not all(a < b for a, b in zip(self.box_min, self.box_max)):
-            raise self._bad("box_min", f"must be below box_max={self.box_max} on every axis")
-        if len(self.spheres) > MAX_SPHERES:
-            raise self._bad("spheres", f"{len(self.spheres)} spheres, at most {MAX_SPHERES}")
         norm = math.sqrt(sum(x * x for x in self.light_direction))
         if not norm > 1e-12:
             raise self._bad("light_direction", "has no direction")
@@ -95,18 +80,15 @@ class Scene(Params):
 
     @classmethod
     def default(cls) -> Scene:
-        """The simulation's default box and spheres with a low sun behind and beside the
-        default camera."""
+        """A low sun behind and beside the default camera."""
         return cls()
 
     @classmethod
     def report(cls, **changes) -> Scene:
-        """The report's scene: its box and spheres (SimParams.report_model()), the sun about 38
-        degrees off its camera's back axis, light grey walls, a tiled floor."""
-        model = SimParams.report_model()
-        report = dict(box_min=model.domain_min, box_max=model.domain_max, spheres=model.spheres,
-                    open_top=model.open_top, fog_start=4.0, light_direction=(0.8, 0.36, 0.3),
-                    wall_color=(0.50, 0.52, 0.56), ground_tiles=True)
+        """The report's scene (around its box and spheres, ``SimParams.report_model()``): the
+        sun about 38 degrees off its camera's back axis, light grey walls, a tiled floor."""
+        report = dict(fog_start=4.0, light_direction=(0.8, 0.36, 0.3),
+                      wall_color=(0.50, 0.52, 0.56), ground_tiles=True)
         return cls(**{**report, **changes})
 
     @classmethod
@@ -117,16 +99,11 @@ class Scene(Params):
 
     @classmethod
     def from_sim_params(cls, params, **overrides) -> Scene:
-        """The box and spheres of a SimParams (``domain_min``, ``domain_max``, ``spheres``,
-        ``open_top`` when it has one)."""
-        spheres = tuple((tuple(c), float(r)) for c, r in params.spheres)
-        return cls(
-            box_min=tuple(params.domain_min),
-            box_max=tuple(params.domain_max),
-            spheres=spheres,
-            open_top=bool(getattr(params, "open_top", False)),
-            **overrides,
-        )
+        """Deprecated: a scene no longer holds the box and spheres (the particle source's
+        ``world`` does); the Scene of ``overrides``."""
+        warnings.warn("Scene.from_sim_params(): the box and spheres are the particle "
+                      "source's world; use Scene(**overrides)", DeprecationWarning, stacklevel=2)
+        return cls(**overrides)
 
     def with_(self, **changes) -> Scene:
         """Deprecated name of :meth:`replace`."""

@@ -1,9 +1,10 @@
-"""The simulation: SPH smoke on the GPU (:class:`Simulation`) and its parameters
-(:class:`SimParams`)."""
+"""The simulation: SPH smoke on the GPU (:class:`Simulation`), its parameters
+(:class:`SimParams`) and its colliders as they are now (:class:`World`)."""
 
 from .params import SimParams
+from .world import World
 
-__all__ = ["STAGES", "ParticleState", "SimParams", "Simulation"]
+__all__ = ["STAGES", "ParticleState", "SimParams", "Simulation", "World"]
 
 
 def __getattr__(name):

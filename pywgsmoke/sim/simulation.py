@@ -49,6 +49,7 @@ from .layout import (
 from .params import MAX_DT, MAX_EMITTERS, MAX_SPHERES, SimParams, path_point, path_velocity
 from .sph import PATHS, resolve_path
 from .uniforms import parameter_block, step_block
+from .world import World
 
 #: Fastest speed set_particles takes, m/s: the speed of light; far faster than any smoke, and
 #: far below what would overflow float32 in a step.
@@ -322,6 +323,11 @@ class Simulation:
         as moved by :meth:`move_sphere`)."""
         return tuple((center, radius) for center, (_, radius) in
                      zip(self._sphere_centers, self.params.spheres))
+
+    @property
+    def world(self) -> World:
+        """The box and the spheres where they are now (what the renderer draws)."""
+        return World.of(self.params, self.spheres)
 
     def move_sphere(self, index: int, center, velocity=(0.0, 0.0, 0.0)) -> None:
         """Put sphere ``index`` (of params.spheres) at ``center`` (world m), moving at
