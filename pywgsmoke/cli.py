@@ -161,7 +161,7 @@ def load_scene(args):
     config = scenefile.load(args.scene) if getattr(args, "scene", None) else scenefile.default()
     seed = getattr(args, "seed", None)
     if seed is not None:
-        # SimParams.seed's declaration checks it; the message names the option.
+        # The declaration of SimParams.seed checks it; the message names the option.
         try:
             config = scenefile.replace_sim(config, seed=seed)
         except ParameterError as exc:

@@ -34,14 +34,14 @@ class RenderState:
     scene: Scene
     params: RenderParams
     camera: OrbitCamera
-    source: str  # "plume", "seed_plume", "cloud", "floor_cloud" or "empty"
+    source: str  # "plume", "report_plume", "cloud", "floor_cloud" or "empty"
     world: World = dataclasses.field(default_factory=World.default)  # the box and spheres
 
     def make_source(self, device) -> ParticleSet:
         if self.source == "plume":  # the default scene's plume, about
             return ParticleSet.column(device, 4000, (0.0, 0.1, 0.0), 0.25, 2.2, seed=7,
                                       lifetime=16.0)
-        if self.source == "seed_plume":  # the seed's, in its 1.2 x 1.5 x 1.2 m box
+        if self.source == "report_plume":  # the report's, in its 1.2 x 1.5 x 1.2 m box
             return ParticleSet.column(device, 3000, (0.0, 0.1, 0.0), 0.12, 1.1, seed=7)
         if self.source == "cloud":
             return ParticleSet.cloud(device, 2000, (0.1, 0.9, 0.0), 0.18, seed=3)
@@ -52,17 +52,17 @@ class RenderState:
         return ParticleSet(device, np.zeros((0, 3)), capacity=64)
 
 
-#: The seed's default camera (the default camera's framing may change with the scene).
-SEED_CAMERA = dict(target=(0.0, 0.6, 0.0), distance=3.2, yaw=30.0, pitch=15.0)
+#: The report's default camera (the default camera's framing may change with the scene).
+REPORT_CAMERA = dict(target=(0.0, 0.6, 0.0), distance=3.2, yaw=30.0, pitch=15.0)
 
 
 def states() -> dict[str, RenderState]:
-    """The reference frames by name: the default look, and the seed's look (every technique
-    off, the seed's scene) of two of the same shots."""
+    """The reference frames by name: the default look, and the report's look (every technique
+    off, the report's scene) of two of the same shots."""
     default = Scene.default()
     high_sun = default.replace(light_direction=(0.35, 1.0, 0.2))
     low_sphere = World.default().replace(spheres=(((0.1, 0.12, 0.05), 0.12),))
-    report_box = World.of(SimParams.seed_model())
+    report_box = World.of(SimParams.report_model())
     toward_sun = OrbitCamera(yaw=245.0, pitch=-4.0, target=(0.0, 0.9, 0.0), distance=3.2)
     return {
         s.name: s
@@ -84,12 +84,12 @@ def states() -> dict[str, RenderState]:
             ),
             RenderState("empty_scene", default, RenderParams(slices=8), OrbitCamera(), "empty"),
             RenderState(
-                "seed_plume_default", Scene.seed(), RenderParams.seed_look(slices=24),
-                OrbitCamera(**SEED_CAMERA), "seed_plume", report_box,
+                "report_plume_default", Scene.report(), RenderParams.report_look(slices=24),
+                OrbitCamera(**REPORT_CAMERA), "report_plume", report_box,
             ),
             RenderState(
-                "seed_plume_toward_sun", Scene.seed(), RenderParams.seed_look(slices=16),
-                toward_sun, "seed_plume", report_box,
+                "report_plume_toward_sun", Scene.report(), RenderParams.report_look(slices=16),
+                toward_sun, "report_plume", report_box,
             ),
         )
     }

@@ -56,7 +56,7 @@ def internal_force(pos, vel, rho, prs, p: SimParams) -> np.ndarray:
 def integrate(pos, vel, rho, force, p: SimParams, dt: float, temperature=None,
               time: float = 0.0):
     """Buoyancy + wind, Euler (v first, then x with the new v), spheres, then box walls;
-    beyond the seed's model the heat's Boussinesq buoyancy (``temperature``, K over ambient,
+    beyond the report's model the heat's Boussinesq buoyancy (``temperature``, K over ambient,
     at the step's start) and the drag toward the air (wind_velocity and gusts at the step's
     middle, turbulence at the particle, for a step starting at ``time``).
 
@@ -111,7 +111,7 @@ def cell_index(pos: np.ndarray, p: SimParams) -> np.ndarray:
 
 
 def random_block(n: int, p: SimParams, center, seed: int = 0):
-    """n particles uniformly at random in a cube at the seed's number density (m / rho0 each),
+    """n particles uniformly at random in a cube at the report's number density (m / rho0 each),
     centred on ``center``; zero velocity."""
     rng = np.random.default_rng(seed)
     side = (n * p.particle_mass / p.rest_density) ** (1.0 / 3.0)

@@ -1,4 +1,4 @@
-"""bench growth: rows along the seed's table, progress, the plot, and Ctrl-C keeping a plot."""
+"""bench growth: rows along the report's table, progress, the plot, and Ctrl-C keeping a plot."""
 
 import os
 import signal
@@ -20,13 +20,13 @@ def test_rows_follow_the_seed_and_time_steps_and_frames(device, tmp_path):
                         progress=lambda done, total, row: calls.append((row, done, total)),
                         report=rows.append)
     assert not result["interrupted"]
-    assert [r["seed_time_s"] for r in result["rows"]] == [10, 30] and rows == result["rows"]
+    assert [r["report_time_s"] for r in result["rows"]] == [10, 30] and rows == result["rows"]
     for row in result["rows"]:
-        # The emission follows the seed's table, in whole layers.
-        assert abs(row["particles"] - row["seed_particles"]) <= 0.01 * row["seed_particles"]
+        # The emission follows the report's table, in whole layers.
+        assert abs(row["particles"] - row["report_particles"]) <= 0.01 * row["report_particles"]
         assert row["ms_per_step"] > 0
         assert row["ms_per_frame"] == pytest.approx(row["ms_per_step"] + row["render_ms"])
-        assert row["seed_ms_per_frame"] == pytest.approx(growth.BUDGET_MS)
+        assert row["report_ms_per_frame"] == pytest.approx(growth.BUDGET_MS)
     # Progress for each row, up to its last step.
     for index in (0, 1):
         mine = [c for c in calls if c[0] == index]
@@ -47,7 +47,7 @@ def test_default_stops_early_on_a_cpu_adapter(monkeypatch):
     monkeypatch.setattr(gpu, "device_adapter_info",
                         lambda device: {"adapter_type": "DiscreteGPU"})
     assert growth.default_until(None) == 300
-    assert growth.rows_until(300) == growth.SEED_TABLE
+    assert growth.rows_until(300) == growth.REPORT_TABLE
 
 
 @pytest.mark.slow

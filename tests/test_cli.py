@@ -102,9 +102,9 @@ def test_bench_sim_json_is_exactly_one_object(device):
     assert set(result) >= {"particles", "ms_per_step", "stages", "neighbours", "adapter"}
     assert result["particles"] == 3000
     assert result["ms_per_step"] > 0
-    assert 8 < result["neighbours"] < 16  # ~11 at the seed's number density
+    assert 8 < result["neighbours"] < 16  # ~11 at the report's number density
     assert "simulate_particle" in result["stages"] or "total" in result["stages"]
-    # Every pass is reported under one of the seed's stages (sim.STAGES).
+    # Every pass is reported under one of the report's stages (sim.STAGES).
     from pywgsmoke.sim import STAGES
 
     if "total" not in result["stages"]:

@@ -14,7 +14,7 @@ EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.tom
 
 def test_the_gallery_is_there():
     names = {p.stem for p in EXAMPLES}
-    assert {"explosion", "fog", "campfire", "steam", "chimney", "windy", "seed"} <= names
+    assert {"explosion", "fog", "campfire", "steam", "chimney", "windy", "report"} <= names
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])

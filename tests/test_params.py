@@ -9,8 +9,8 @@ from pywgsmoke import SimParams, Simulation
 from pywgsmoke.sim.layout import PARTICLE_DTYPE
 
 
-def test_seed_model_has_the_seeds_values():
-    p = SimParams.seed_model()
+def test_report_model_has_the_reports_values():
+    p = SimParams.report_model()
     assert (p.rest_density, p.particle_mass, p.smoothing_radius) == (0.59, 5e-5, 0.06)
     assert (p.stiffness, p.viscosity, p.buoyancy, p.dt) == (4.0, 0.01, 5.0, 0.005)
     assert p.gravity == (0.0, -9.81, 0.0)
@@ -19,7 +19,7 @@ def test_seed_model_has_the_seeds_values():
     assert (p.air_drag, p.emit_temperature, p.cooling, p.turbulence, p.gust, p.dissipation) == (
         0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     assert p.emit_pattern == "lattice" and p.wind_velocity == (0.0, 0.0, 0.0)
-    assert SimParams.seed_model(max_particles=20000).max_particles == 20000
+    assert SimParams.report_model(max_particles=20000).max_particles == 20000
     # The defaults keep the report's SPH parameters.
     d = SimParams()
     assert (d.rest_density, d.particle_mass, d.smoothing_radius, d.stiffness, d.viscosity) == (

@@ -46,7 +46,7 @@ def evaluate(expr: str, consts: dict[str, int]) -> int:
 
 def test_there_are_compute_entries():
     names = {entry for _, entry, _ in compute_entries()}
-    # The seed's stage names are all there (its simulate_particle_pressure is done by the
+    # The report's stage names are all there (its simulate_particle_pressure is done by the
     # density pass, its simulate_particle_force by simulate_particle: sim.STAGES).
     for stage in ("emit_particle", "grid_particle_divide", "grid_particle_find_start",
                   "simulate_particle_density", "simulate_particle", "sort_particle_local",

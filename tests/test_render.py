@@ -230,11 +230,11 @@ def _sunlit_camera(scene=None):
 
 @pytest.mark.slow
 def test_radial_sun_shafts_brighten_toward_the_sun(device):
-    # The seed's box: the camera sees the sun past it, over the open case.
+    # The report's box: the camera sees the sun past it, over the open case.
     from pywgsmoke.sim.params import SimParams
 
     scene = Scene.default()
-    world = World.of(SimParams.seed_model())
+    world = World.of(SimParams.report_model())
     camera = _sun_camera(scene)
     light = np.asarray(scene.light_direction)
     occluder = (tuple(np.asarray(camera.position) + light * 4.0), 0.3)  # hides the sun
@@ -353,8 +353,8 @@ def test_every_particle_is_drawn_whatever_n_mod_slices(device, n, slices):
     life = np.zeros(len(spots), np.float32)
     life[living] = 5.0
     source = ParticleSet(device, spots, life, lifetime=5.0, smoothing_radius=0.03, world=BARE)
-    # The seed's look: full opacity, no light buffer (so slicing alone cannot change a pixel).
-    params = RenderParams.seed_look(slices=slices, sprite_alpha=1.0, shadow_alpha=0.0)
+    # The report's look: full opacity, no light buffer (so slicing alone cannot change a pixel).
+    params = RenderParams.report_look(slices=slices, sprite_alpha=1.0, shadow_alpha=0.0)
     scene = Scene.default()
     renderer = Renderer(device, SIZE, scene, params)
     img = renderer.render(source, camera)

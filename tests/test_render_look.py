@@ -77,11 +77,11 @@ def _profile(device, params):
 
 def test_the_smooth_falloff_has_no_kink_at_the_rim(device):
     smooth = _profile(device, PLAIN)
-    seed = _profile(device, PLAIN.replace(smooth_falloff=False))
-    assert len(smooth) > 20 and abs(len(smooth) - len(seed)) <= 1  # the same radius
-    # Slope near the rim against the steepest slope: the seed's 1 - r^2 is steepest exactly
+    report = _profile(device, PLAIN.replace(smooth_falloff=False))
+    assert len(smooth) > 20 and abs(len(smooth) - len(report)) <= 1  # the same radius
+    # Slope near the rim against the steepest slope: the report's 1 - r^2 is steepest exactly
     # where it is cut off; (1 - r^2)^2 arrives at the rim flat.
-    for profile, low, high in ((smooth, 0.0, 0.35), (seed, 0.75, 10.0)):
+    for profile, low, high in ((smooth, 0.0, 0.35), (report, 0.75, 10.0)):
         slope = -np.diff(profile)
         rim = slope[-2:].mean() / slope.max()
         assert low <= rim <= high, (rim, profile)
@@ -423,9 +423,9 @@ def _shadow_colour(device, params, scene):
 def test_the_smokes_shadow_is_grey_blue_not_brown(device):
     shadow, lit = _shadow_colour(device, RenderParams(slices=16, shafts="off"), OPEN_AIR)
     assert shadow > lit  # the sky's light fills it in: bluer than the sunlit floor
-    # The seed's light opacity (blue absorbed twice as much as red) stains it brown.
-    shadow, lit = _shadow_colour(device, RenderParams.seed_look(slices=16, shafts="off"),
-                                 Scene.seed())
+    # The report's light opacity (blue absorbed twice as much as red) stains it brown.
+    shadow, lit = _shadow_colour(device, RenderParams.report_look(slices=16, shafts="off"),
+                                 Scene.report())
     assert shadow < lit
 
 
@@ -450,7 +450,7 @@ def test_one_extinction_drives_the_eyes_and_the_lights_opacity(device):
     # The centre's optical depth for the light is the eye's (times the near-grey tint).
     tint = np.asarray(PLAIN.extinction_tint)
     np.testing.assert_allclose(light1, -math.log(0.8) * tint, rtol=0.03)
-    # The seed's separate light opacity no longer applies.
+    # The report's separate light opacity no longer applies.
     _, shadow_changed = depths(PLAIN.replace(sprite_alpha=0.2, shadow_alpha=0.9,
                                            color_attenuation=(1.0, 0.1, 0.1)))
     np.testing.assert_allclose(shadow_changed, light1, rtol=1e-3)
@@ -517,15 +517,15 @@ def test_the_light_blur_softens_the_smokes_shadow(device):
 def test_default_render_params():
     p = RenderParams()
     assert p.slices == 64 and p.tone_map == "agx" and p.shafts == "march"
-    seed = RenderParams.seed_look()
-    assert seed.slices == 32 and seed.tone_map == "aces" and seed.shafts == "radial"
+    report = RenderParams.report_look()
+    assert report.slices == 32 and report.tone_map == "aces" and report.shafts == "radial"
     for name in ("smooth_falloff", "smoke_amount", "soft_particles", "per_pixel_light",
                  "ambient_occlusion", "unified_extinction", "depth_upsample"):
-        assert getattr(p, name) is True and getattr(seed, name) is False, name
+        assert getattr(p, name) is True and getattr(report, name) is False, name
     for name in ("noise_erosion", "sprite_growth", "fade_in", "top_fade", "lone_fade", "shutter",
                  "phase_g", "phase_back", "light_blur"):
-        assert getattr(seed, name) == 0.0, name
-    assert seed.scattering_octaves == 1
+        assert getattr(report, name) == 0.0, name
+    assert report.scattering_octaves == 1
 
 
 # --------------------------------------------------------------------------------------------
@@ -771,10 +771,10 @@ def test_one_sort_a_frame(device, monkeypatch, switch_scene):
     assert len(calls) == 3
 
 
-def test_the_seed_look_is_the_seeds_renderer(device):
-    # Every technique off: the renderer draws what the seed drew (its reference image, taken
-    # by the seed's renderer, is tests/reference/seed_plume_default.png).
-    params = RenderParams.seed_look()
+def test_the_report_look_is_the_reports_renderer(device):
+    # Every technique off: the renderer draws what the report drew (its reference image, taken
+    # by the report's renderer, is tests/reference/report_plume_default.png).
+    params = RenderParams.report_look()
     fields = {f.name for f in dataclasses.fields(RenderParams)}
     assert set(SWITCHES) <= fields
     for name, off in SWITCHES.items():

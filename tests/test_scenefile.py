@@ -132,10 +132,10 @@ def test_dump_gives_every_key_a_unit():
         assert re.search(r"  # \[[^\]]+\] \S", line), line
 
 
-def test_seed_example_is_the_seed_model():
+def test_report_example_is_the_report_model():
     from pywgsmoke import SimParams
 
     root = Path(__file__).resolve().parents[1]
-    config = scenefile.load(root / "examples" / "seed.toml")
-    assert config.sim == SimParams.seed_model()
+    config = scenefile.load(root / "examples" / "report.toml")
+    assert config.sim == SimParams.report_model()
     assert config.sim != SimParams()

@@ -51,7 +51,7 @@ def test_compare_steps_are_the_full_network(n):
 
 
 @pytest.mark.parametrize("n", [512, 513, 4096, 1 << 20])
-def test_kernels_split_the_work_as_the_seed_says(n):
+def test_kernels_split_the_work_as_the_report_says(n):
     steps = plan(n)
     stages = stages_of(n)
     assert steps[0].kernel == "sort_particle_local"

@@ -56,14 +56,14 @@ def _module(pkg: str, *names: str):
 
 
 def build(pkg: str, args, state, extensions: bool = False):
-    """A Simulation of package ``pkg`` on the chosen scene (the seed's model, or with
+    """A Simulation of package ``pkg`` on the chosen scene (the report's model, or with
     ``extensions`` the default scene's terms beyond it), after a few steps."""
     gpu = import_module(pkg + ".gpu")
     sim_mod = _module(pkg, "sim.simulation", "sim")
     params_mod = _module(pkg, "sim.params", "params")
     device = gpu.get_device()
-    # An older tree's defaults are the seed's model; a newer one names it.
-    seed_model = getattr(params_mod.SimParams, "seed_model", params_mod.SimParams)
+    # An older tree's defaults are the report's model; a newer one names it.
+    report_model = getattr(params_mod.SimParams, "report_model", params_mod.SimParams)
     if state is None:
         bench = _module(pkg, "bench.sim", "bench_sim")
         kw = {"extensions": True} if extensions else {}
@@ -71,7 +71,7 @@ def build(pkg: str, args, state, extensions: bool = False):
         vel, life = np.zeros_like(pos), np.full(len(pos), 1e6, np.float32)
     else:
         pos, vel, life = state["position"], state["velocity"], state["lifetime"]
-        params = seed_model(max_particles=args.capacity or max(len(pos), 1), emit_rate=0.0)
+        params = report_model(max_particles=args.capacity or max(len(pos), 1), emit_rate=0.0)
     if args.sph_path != "auto":
         params = params.replace(sph_path=args.sph_path)
     sim = sim_mod.Simulation(params, device=device)
@@ -93,7 +93,7 @@ def main(argv=None) -> int:
     parser.add_argument("old", type=Path, nargs="?", default=None,
                         help="the other tree (its root folder); not with --extensions")
     parser.add_argument("--extensions", action="store_true",
-                        help="compare this tree's seed model (old) with the same cube under "
+                        help="compare this tree's report model (old) with the same cube under "
                         "the default scene's extensions (new): the extensions' cost")
     parser.add_argument("--particles", type=int, default=50_000,
                         help="particles of the bench sim cube (default 50000)")
@@ -143,7 +143,7 @@ def main(argv=None) -> int:
         print("same to the bit after 3 steps:",
               ", ".join(f"{f} {'yes' if s else 'NO'}" for f, s in zip(fields, same)))
     else:
-        print("old: the seed's model; new: the default scene's extensions, same cube")
+        print("old: the report's model; new: the default scene's extensions, same cube")
 
     def timed(tag):
         sim, timer = sims[tag]

@@ -1,5 +1,5 @@
 """The side-by-side images of docs/rendering.md: each technique off (left) and on (right), and
-the seed's look against the default, on one state of the default scene.
+the report's look against the default, on one state of the default scene.
 
     .venv/bin/python tools/render_looks.py [--start 8] [--size 960x540] [NAME ...]
 
@@ -38,7 +38,7 @@ class Look:
     floor_cloud: bool = False
 
 
-#: The comparisons; "seed" (the seed's renderer and scene against the default) is apart.
+#: The comparisons; "report" (the report's renderer and scene against the default) is apart.
 PLUME = ((0.0, 1.2, 0.0), 0.4)
 LOWER_SPHERE = ((0.12, 0.85, 0.0), 0.25)
 UPPER_SPHERE_EDGE = ((-0.45, 1.6, 0.2), 0.125)
@@ -99,7 +99,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--size", default="960x540", help="full frame WIDTHxHEIGHT")
     args = parser.parse_args(argv)
     size = tuple(int(v) for v in args.size.split("x"))
-    known = [look.name for look in LOOKS] + ["seed"]
+    known = [look.name for look in LOOKS] + ["report"]
     names = args.names or known
     unknown = [n for n in names if n not in known]
     if unknown:
@@ -148,12 +148,12 @@ def main(argv: list[str]) -> int:
         path = OUT / f"look_{look.name}.png"
         iio.imwrite(path, np.concatenate(halves, axis=1))
         print(f"wrote {path}")
-    if "seed" in names:
-        # The seed's renderer and scene (its sun, walls, tiled floor) on today's simulation.
-        seed = frame(RenderParams.seed_look(), Scene.seed())
+    if "report" in names:
+        # The report's renderer and scene (its sun, walls, tiled floor) on today's simulation.
+        report = frame(RenderParams.report_look(), Scene.report())
         default = frame(config.render)
-        path = OUT / "look_seed.png"
-        iio.imwrite(path, np.concatenate([_half(seed), _half(default)], axis=1))
+        path = OUT / "look_report.png"
+        iio.imwrite(path, np.concatenate([_half(report), _half(default)], axis=1))
         print(f"wrote {path}")
     return 0
 

@@ -2,8 +2,8 @@
 
 Run on lavapipe only (the comparisons run only there):
     .venv/bin/python tools/update_references.py [NAME ...]
-Without names it takes every reference but the seed's (``seed_*``): those are the pictures
-the seed's renderer drew, which ``RenderParams.seed_look()`` must still draw; name one to take
+Without names it takes every reference but the report's (``report_*``): those are the pictures
+the report's renderer drew, which ``RenderParams.report_look()`` must still draw; name one to take
 it again on purpose. Look at the images before committing them.
 """
 
@@ -33,7 +33,7 @@ def main(argv: list[str]) -> int:
               "references are taken on lavapipe (llvmpipe)", file=sys.stderr)
         return 2
     states = references.states()
-    names = argv or [n for n in states if not n.startswith("seed_")]
+    names = argv or [n for n in states if not n.startswith("report_")]
     unknown = [n for n in names if n not in states]
     if unknown:
         print(f"unknown state(s) {unknown}; known: {list(states)}", file=sys.stderr)

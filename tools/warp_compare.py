@@ -6,7 +6,7 @@ Warp stays out of pywgsmoke's dependencies; install it beside it to compare:
     .venv/bin/python tools/warp_compare.py [--particles 50000] [--rounds 6] [--steps 5] [--json]
 
 Both sides do the same work per step on the same particles: the `bench sim` cube (N particles
-uniformly at random at the seed's number density, at rest), our parameters (h = 0.06 m,
+uniformly at random at the report's number density, at rest), our parameters (h = 0.06 m,
 m = 5e-5 kg, rho0 = 0.59, k = 4, mu = 0.01, ~11 neighbours), a tiny dt: a grid build, the
 density pass, the pressure + viscosity force pass and the integration. Warp runs the kernels of
 `warp.examples.core.example_sph` (hash grid, density, acceleration, kick, drift, bounds) on its

@@ -1,17 +1,17 @@
-"""The seed's growth table reproduced: particles over time, and the ms a step and a frame take.
+"""The report's growth table reproduced: particles over time, and the ms a step and a frame take.
 
-The seed grew a cloud from 2,500 to 52,000 particles over five minutes and held 60 FPS (16.7
-ms a frame) on a GTX 960 throughout. Here the seed's own model and scene run
-(``SimParams.seed_model()``: the closed box, the lattice emitter), the emitter between two
-checkpoints at the rate that gives the seed's count at the next one, with lifetimes longer
-than the run: the particle counts follow the seed's table by construction (whole emitted
+The report grew a cloud from 2,500 to 52,000 particles over five minutes and held 60 FPS (16.7
+ms a frame) on a GTX 960 throughout. Here the report's own model and scene run
+(``SimParams.report_model()``: the closed box, the lattice emitter), the emitter between two
+checkpoints at the rate that gives the report's count at the next one, with lifetimes longer
+than the run: the particle counts follow the report's table by construction (whole emitted
 layers: within 1 %), so they are not the result. The result is what each count costs: ms per
 simulation step (median of the 5 steps before each checkpoint) and ms per frame (that step
-plus one rendered image, ``--render-size``), against the seed's 16.7 ms budget.
+plus one rendered image, ``--render-size``), against the report's 16.7 ms budget.
 
 ``--time-scale S`` runs S times faster (the emission rate times 1/S), reaching the same counts
-at S x the seed's checkpoint times: 0.1 turns five minutes into thirty seconds of simulated
-time. ``--until T`` stops after the checkpoint at seed time T s: the dense smoke of the last
+at S x the report's checkpoint times: 0.1 turns five minutes into thirty seconds of simulated
+time. ``--until T`` stops after the checkpoint at report time T s: the dense smoke of the last
 rows costs most, so on a CPU adapter the default stops at 150 s (about two minutes on
 lavapipe), elsewhere it runs the whole table (300 s).
 """
@@ -27,8 +27,8 @@ import sys
 import time
 from pathlib import Path
 
-#: (seconds, particles, FPS) from the seed's table (a GTX 960).
-SEED_TABLE = (
+#: (seconds, particles, FPS) from the report's table (a GTX 960).
+REPORT_TABLE = (
     (10, 2_500, 60), (30, 8_000, 60), (60, 16_000, 60), (90, 23_000, 60), (120, 30_000, 60),
     (150, 35_000, 60), (180, 36_000, 60), (240, 46_000, 60), (300, 52_000, 60),
 )
@@ -44,10 +44,10 @@ PLOT_FORMATS = (".png", ".svg", ".pdf")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--time-scale", type=float, default=0.1, metavar="S",
-                        help="run S times the seed's time (0 < S <= 1; default 0.1)")
+                        help="run S times the report's time (0 < S <= 1; default 0.1)")
     parser.add_argument("--until", type=float, default=None, metavar="SECONDS",
-                        help="stop after the checkpoint at this seed time, s (default: "
-                        f"{CPU_UNTIL} on a CPU adapter, else {SEED_TABLE[-1][0]}: the whole "
+                        help="stop after the checkpoint at this report time, s (default: "
+                        f"{CPU_UNTIL} on a CPU adapter, else {REPORT_TABLE[-1][0]}: the whole "
                         "table)")
     parser.add_argument("--dt", type=float, default=0.005, help="time step, s (default 0.005)")
     parser.add_argument("--render-size", default="640x360", metavar="WxH",
@@ -66,18 +66,18 @@ def default_until(device) -> float:
     from .. import gpu
 
     cpu = gpu.device_adapter_info(device).get("adapter_type") == "CPU"
-    return float(CPU_UNTIL if cpu else SEED_TABLE[-1][0])
+    return float(CPU_UNTIL if cpu else REPORT_TABLE[-1][0])
 
 
 def rows_until(until: float) -> tuple:
-    """The seed's rows up to seed time ``until`` (at least the first)."""
-    rows = tuple(r for r in SEED_TABLE if r[0] <= until + 1e-9)
-    return rows or SEED_TABLE[:1]
+    """The report's rows up to report time ``until`` (at least the first)."""
+    rows = tuple(r for r in REPORT_TABLE if r[0] <= until + 1e-9)
+    return rows or REPORT_TABLE[:1]
 
 
 def run(time_scale: float, dt: float, device=None, report=None, until: float | None = None,
         render_size: tuple[int, int] | None = (640, 360), progress=None, stop=None) -> dict:
-    """Grow the cloud along the seed's table; one row per checkpoint.
+    """Grow the cloud along the report's table; one row per checkpoint.
 
     ``report(row)`` is called as each row is done; ``progress(done, total, row_index)`` after
     every step (steps of the current row). ``stop`` (:class:`pywgsmoke.stopping.StopRequests`)
@@ -91,10 +91,10 @@ def run(time_scale: float, dt: float, device=None, report=None, until: float | N
     device = device or gpu.get_device()
     until = default_until(device) if until is None else until
     table = rows_until(until)
-    final = SEED_TABLE[-1]
-    # The seed's model: its closed box keeps every particle, so the counts follow the table.
-    params = SimParams.seed_model(
-        max_particles=60_000, emit_rate=SEED_TABLE[0][1] / SEED_TABLE[0][0] / time_scale,
+    final = REPORT_TABLE[-1]
+    # The report's model: its closed box keeps every particle, so the counts follow the table.
+    params = SimParams.report_model(
+        max_particles=60_000, emit_rate=REPORT_TABLE[0][1] / REPORT_TABLE[0][0] / time_scale,
         lifetime=final[0] * time_scale * 2, lifetime_jitter=0.0,
     )
     sim = Simulation(params, device=device)
@@ -105,7 +105,7 @@ def run(time_scale: float, dt: float, device=None, report=None, until: float | N
         from .. import scenefile
         from ..render.renderer import Renderer
 
-        # The default scene's light, materials and camera around the seed's box and spheres.
+        # The default scene's light, materials and camera around the report's box and spheres.
         config = scenefile.replace_sim(dataclasses.replace(scenefile.default(), sim=params))
         renderer = Renderer(device, render_size, config.scene, config.render)
         camera = config.camera
@@ -119,11 +119,11 @@ def run(time_scale: float, dt: float, device=None, report=None, until: float | N
         return stop is not None and stop.requested
 
     try:
-        for index, (seed_time, seed_particles, seed_fps) in enumerate(table):
-            rate = (seed_particles - previous[1]) / (seed_time - previous[0]) / time_scale
-            previous = (seed_time, seed_particles)
+        for index, (report_time, report_particles, report_fps) in enumerate(table):
+            rate = (report_particles - previous[1]) / (report_time - previous[0]) / time_scale
+            previous = (report_time, report_particles)
             sim.set_params(sim.params.replace(emit_rate=max(rate, 0.0)))
-            target = seed_time * time_scale
+            target = report_time * time_scale
             steps = max(0, math.ceil((target - sim.time) / dt - 1e-9))
             timed = min(5, steps)
             for done in range(steps - timed):
@@ -149,15 +149,15 @@ def run(time_scale: float, dt: float, device=None, report=None, until: float | N
             ms_step = statistics.median(samples) if samples else float("nan")
             render_ms = _render_ms(renderer, sim, camera) if renderer else None
             row = {
-                "seed_time_s": seed_time,
+                "report_time_s": report_time,
                 "sim_time_s": round(sim.time, 6),
                 "particles": sim.alive_count,
-                "seed_particles": seed_particles,
+                "report_particles": report_particles,
                 "ms_per_step": ms_step,
                 "render_ms": render_ms,
                 "ms_per_frame": ms_step + render_ms if render_ms is not None else None,
-                "seed_fps": seed_fps,
-                "seed_ms_per_frame": 1000.0 / seed_fps,
+                "report_fps": report_fps,
+                "report_ms_per_frame": 1000.0 / report_fps,
             }
             result["rows"].append(row)
             if report:
@@ -196,19 +196,19 @@ def _pyplot():
 
 
 def plot(result: dict, path: str) -> None:
-    """Two panels over the seed's time: the particles (the seed's table, which the run
+    """Two panels over the report's time: the particles (the report's table, which the run
     follows by construction) and the ms per step and per frame against the 60 FPS budget.
     Written to a temporary name and renamed, so ``path`` is never half-written."""
     plt = _pyplot()
     rows = result["rows"]
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 7.0),
                                       gridspec_kw={"height_ratios": [1, 1.4]})
-    seed_t = [r[0] for r in SEED_TABLE]
-    top.plot(seed_t, [r[1] for r in SEED_TABLE], "o--", color="tab:orange",
-             label="seed's table (GTX 960)")
+    report_t = [r[0] for r in REPORT_TABLE]
+    top.plot(report_t, [r[1] for r in REPORT_TABLE], "o--", color="tab:orange",
+             label="report's table (GTX 960)")
     if rows:
-        t = [r["seed_time_s"] for r in rows]
-        worst = max(abs(r["particles"] - r["seed_particles"]) / r["seed_particles"]
+        t = [r["report_time_s"] for r in rows]
+        worst = max(abs(r["particles"] - r["report_particles"]) / r["report_particles"]
                     for r in rows)
         top.plot(t, [r["particles"] for r in rows], "s", color="tab:blue", markersize=4,
                  label=f"pywgsmoke (emits to follow it: within {100 * worst:.1f} %)")
@@ -217,14 +217,14 @@ def plot(result: dict, path: str) -> None:
     top.grid(alpha=0.3)
 
     bottom.axhline(BUDGET_MS, color="0.3", linestyle="--", linewidth=1)
-    bottom.text(seed_t[-1], BUDGET_MS * 0.8, f"{BUDGET_MS:.1f} ms budget (60 FPS)",
+    bottom.text(report_t[-1], BUDGET_MS * 0.8, f"{BUDGET_MS:.1f} ms budget (60 FPS)",
                 fontsize=8, color="0.3", ha="right", va="top")
-    bottom.plot(seed_t, [1000.0 / r[2] for r in SEED_TABLE], "o", color="tab:orange",
-                label="seed: a whole frame, at 60 FPS throughout")
+    bottom.plot(report_t, [1000.0 / r[2] for r in REPORT_TABLE], "o", color="tab:orange",
+                label="report: a whole frame, at 60 FPS throughout")
     if rows:
         bottom.plot(t, [r["ms_per_step"] for r in rows], "s-", color="tab:blue",
                     label="pywgsmoke: one simulation step")
-        frames = [(r["seed_time_s"], r["ms_per_frame"]) for r in rows
+        frames = [(r["report_time_s"], r["ms_per_frame"]) for r in rows
                   if r.get("ms_per_frame") is not None]
         if frames:
             w, h = result["render_size"]
@@ -232,7 +232,7 @@ def plot(result: dict, path: str) -> None:
                         label=f"pywgsmoke: a step and a {w}x{h} frame")
     bottom.set_yscale("log")
     bottom.set_ylabel("ms")
-    bottom.set_xlabel("seed time, s")
+    bottom.set_xlabel("report time, s")
     bottom.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, fontsize=8)
     bottom.grid(alpha=0.3, which="both")
     state = ", interrupted" if result.get("interrupted") else ""
@@ -272,9 +272,9 @@ class _RowProgress:
         if not self.tty and (index, quarter) == self._shown:
             return
         self._shown = (index, quarter)
-        seed_time, seed_particles, _ = self.table[index]
-        text = (f"growth: row {index + 1}/{len(self.table)} (seed {seed_time} s, "
-                f"{seed_particles} particles): step {done}/{total}, "
+        report_time, report_particles, _ = self.table[index]
+        text = (f"growth: row {index + 1}/{len(self.table)} (seed {report_time} s, "
+                f"{report_particles} particles): step {done}/{total}, "
                 f"{time.perf_counter() - self.start:.0f} s")
         if self.tty:
             end = "\n" if done >= total else ""
@@ -293,9 +293,9 @@ def main(args) -> int:
     if not (math.isfinite(args.dt) and 0 < args.dt <= 0.01):
         raise ValueError(f"--dt={args.dt}: allowed range (0, 0.01] s")
     if args.until is not None and not (math.isfinite(args.until)
-                                       and SEED_TABLE[0][0] <= args.until):
-        raise ValueError(f"--until={args.until}: must be at least {SEED_TABLE[0][0]} "
-                         "(the seed's first checkpoint, s)")
+                                       and REPORT_TABLE[0][0] <= args.until):
+        raise ValueError(f"--until={args.until}: must be at least {REPORT_TABLE[0][0]} "
+                         "(the report's first checkpoint, s)")
     render_size = _parse_render_size(args.render_size)
     if args.plot:
         path = Path(args.plot)
@@ -315,14 +315,14 @@ def main(args) -> int:
             return
         frame = f"{row['ms_per_frame']:10.2f}" if row["ms_per_frame"] is not None else \
             f"{'-':>10s}"
-        print(f"{row['seed_time_s']:6d} {row['sim_time_s']:9.2f} {row['particles']:10d} "
-              f"{row['seed_particles']:10d} {row['ms_per_step']:10.2f} {frame}", flush=True)
+        print(f"{row['report_time_s']:6d} {row['sim_time_s']:9.2f} {row['particles']:10d} "
+              f"{row['report_particles']:10d} {row['ms_per_step']:10.2f} {frame}", flush=True)
 
     if not args.json:
-        print(f"growth: seed's table to {table[-1][0]} s ({len(table)} of {len(SEED_TABLE)} "
+        print(f"growth: report's table to {table[-1][0]} s ({len(table)} of {len(REPORT_TABLE)} "
               f"rows), time scale {args.time_scale}, dt {args.dt} s; "
-              f"budget {BUDGET_MS:.1f} ms a frame (the seed's 60 FPS)")
-        print("seed_s     sim_s  particles  seed_part    ms/step   ms/frame")
+              f"budget {BUDGET_MS:.1f} ms a frame (the report's 60 FPS)")
+        print("report_s     sim_s  particles  report_part    ms/step   ms/frame")
     # A signal sets a flag the step loop reads: a KeyboardInterrupt raised while the main
     # thread waits inside the GPU bindings can be swallowed there, and the run went on.
     with StopRequests(first_message="stopping after the step in progress; the rows done are "

@@ -9,7 +9,7 @@ of one frame, uniforms included, no GPU wait: what a 60 FPS frame budget has to 
 The shadow map is drawn only when the scene changes; it is timed on every measured frame
 anyway and reported apart.
 
-``--seed-look`` times the seed's renderer (``RenderParams.seed_look()``); ``--set`` changes
+``--seed-look`` times the report's renderer (``RenderParams.report_look()``); ``--set`` changes
 fields (``--set shafts=off,light_blur=2``); ``--techniques`` times the default and then each
 technique switched off on its own, with the GPU time it saves.
 """
@@ -41,7 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="eye buffer size as a fraction of the output (RenderParams.eye_scale)",
     )
     parser.add_argument("--seed-look", action="store_true",
-                        help="time the seed's renderer (RenderParams.seed_look())")
+                        help="time the report's renderer (RenderParams.report_look())")
     parser.add_argument("--set", default="", metavar="KEY=VALUE,...",
                         help="RenderParams fields to change, e.g. shafts=off,light_blur=2")
     parser.add_argument("--techniques", action="store_true",
@@ -163,7 +163,7 @@ def measure(device, particles: int, size, slices: int, frames: int,
 def _base_params(args):
     from ..render import RenderParams
 
-    base = RenderParams.seed_look() if getattr(args, "seed_look", False) else RenderParams()
+    base = RenderParams.report_look() if getattr(args, "report_look", False) else RenderParams()
     changes = parse_set(getattr(args, "set", ""))
     try:
         return base.replace(**changes)

@@ -1,6 +1,6 @@
 """Simulation step benchmark: ms per full step and GPU ms per stage.
 
-N particles uniformly at random in a cube at the seed's number density (m / rho0 each) in the
+N particles uniformly at random in a cube at the report's number density (m / rho0 each) in the
 middle of the domain, at rest, emitter off; 10 warm-up steps, then the median over S steps
 without timestamp queries (ms per step) and over S steps with them (the stage times).
 """
@@ -35,7 +35,7 @@ _STAGE_OF = {
 
 
 def _stage_of(name: str) -> str:
-    """Timer pass name -> the seed's stage it belongs to."""
+    """Timer pass name -> the report's stage it belongs to."""
     if name.startswith("sort"):
         return "sort_grid"
     if name.startswith("emit"):
@@ -56,12 +56,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="SPH path (SimParams.sph_path; default auto: lanes on a CPU "
                         "adapter, plain elsewhere)")
     parser.add_argument("--extensions", action="store_true",
-                        help="the default scene's terms beyond the seed's model (drag, gusts, "
-                        "turbulence, cooling, dissipation); default: the seed's model")
+                        help="the default scene's terms beyond the report's model (drag, gusts, "
+                        "turbulence, cooling, dissipation); default: the report's model")
     parser.add_argument("--json", action="store_true", help="print one JSON object only")
 
 
-#: The fields of the default scene's extensions beyond the seed's model that cost work per
+#: The fields of the default scene's extensions beyond the report's model that cost work per
 #: particle (``--extensions``): the drag toward the air, its gusts and turbulence, the heat's
 #: cooling and the smoke's dissipation.
 EXTENSION_FIELDS = ("air_drag", "cooling", "gust", "gust_period", "turbulence",
@@ -69,18 +69,18 @@ EXTENSION_FIELDS = ("air_drag", "cooling", "gust", "gust_period", "turbulence",
 
 
 def scenario(n: int, seed: int = 0, grid_sort: str = "counting", extensions: bool = False):
-    """SimParams and the initial positions of the benchmark cube (world m): the seed's model,
+    """SimParams and the initial positions of the benchmark cube (world m): the report's model,
     or with ``extensions`` the default scene's terms beyond it."""
     from ..sim.params import SimParams
 
-    base = SimParams.seed_model()
+    base = SimParams.report_model()
     side = (n * base.particle_mass / base.rest_density) ** (1.0 / 3.0)
     half = max(0.75 * side, 0.3)  # room around the cube; it expands slowly
     extra = {}
     if extensions:
         default = SimParams()
         extra = {name: getattr(default, name) for name in EXTENSION_FIELDS}
-    params = SimParams.seed_model(
+    params = SimParams.report_model(
         max_particles=n, emit_rate=0.0, spheres=(),
         domain_min=(-half, -half, -half), domain_max=(half, half, half), grid_sort=grid_sort,
         **extra)
@@ -176,7 +176,7 @@ def main(args) -> int:
     if args.json:
         print(json.dumps(result))
         return 0
-    model = "with the default scene's extensions" if result["extensions"] else "seed's model"
+    model = "with the default scene's extensions" if result["extensions"] else "report's model"
     print(f"adapter: {result['adapter']}; {result['sph_path']} SPH path, {result['grid_sort']} "
           f"grid, {model}")
     print(f"particles: {result['particles']}  neighbours (mean, self included): "

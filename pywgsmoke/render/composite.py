@@ -4,7 +4,7 @@ Composite: ``scene_color * (1 - eye.a) + eye.rgb`` plus the light in the air (th
 in-scattering, or the radial shafts times the sun); the eye buffer is premultiplied, and it
 and the in-scattering are brought up from the eye buffer's size by depth-aware weights
 (RenderParams.depth_upsample) or bilinearly. Tone mapping: exposure and a tone curve (AgX, or
-the seed's ACES fit); the target may be an -srgb format (hardware encoding) or a plain unorm
+the report's ACES fit); the target may be an -srgb format (hardware encoding) or a plain unorm
 one (the shader encodes). One tone-mapping pipeline per target format, made on first use.
 """
 

@@ -42,7 +42,7 @@ class RenderParams(Params):
       life (linearly in age / lifetime), the opacity falling as 1 / radius^2 so a particle's
       smoke is spread, not multiplied; 0 keeps every sprite the same size.
     - ``smooth_falloff``: opacity across a sprite ``(1 - r^2)^2`` (no visible rim: its slope is
-      0 at the edge); False is the seed's ``1 - r^2``.
+      0 at the edge); False is the report's ``1 - r^2``.
     - ``noise_erosion``: how much a 3D noise field, attached to each particle and expanding
       with its sprite, eats the sprite's thin parts into wisps (0 off, up to 0.95).
       ``noise_scale``: noise periods across a sprite's radius. ``noise_speed``: how fast each
@@ -71,7 +71,7 @@ class RenderParams(Params):
 
     - ``unified_extinction``: one extinction per particle, ``-ln(1 - sprite_alpha)`` at its
       centre, drives both the eye's opacity and the sunlight it removes (per channel times
-      ``extinction_tint``, near grey). False: the seed's two independent opacities,
+      ``extinction_tint``, near grey). False: the report's two independent opacities,
       ``sprite_alpha`` for the eye and ``shadow_alpha * color_attenuation`` for the light.
     - ``per_pixel_light``: the light buffer, the shadow map and the ambient volume looked up
       at each fragment's point on its sprite; False lights a particle once at its centre.
@@ -99,11 +99,11 @@ class RenderParams(Params):
       the light buffer and the smoke volume at the eye buffer's size, so the shadows of the
       smoke and the spheres show in the air from any view; ``haze`` is the air's scattering
       coefficient (1/m), ``haze_g`` its phase asymmetry, ``shaft_samples`` the steps.
-      ``"radial"``: the seed's screen-space radial blur toward the sun (GPU Gems 3 ch. 13):
+      ``"radial"``: the report's screen-space radial blur toward the sun (GPU Gems 3 ch. 13):
       ``shaft_scale`` of the output, ``shaft_samples``, ``shaft_density``, ``shaft_weight``,
       ``shaft_decay``, ``shaft_exposure``. ``"off"``: none.
     - ``tone_map``: ``"agx"`` (a log-encoded sigmoid with a long shoulder: lit smoke keeps its
-      gradation) or ``"aces"`` (the seed's Narkowicz fit). ``exposure`` multiplies the HDR
+      gradation) or ``"aces"`` (the report's Narkowicz fit). ``exposure`` multiplies the HDR
       image before it.
     """
 

@@ -1,9 +1,9 @@
 """Emission bookkeeping on the CPU: how many particles a step emits.
 
-The emitter is a disc (centre, radius) perpendicular to its velocity. The seed's pattern emits
+The emitter is a disc (centre, radius) perpendicular to its velocity. The report's pattern emits
 *layers*: every lattice point of the disc at once, then the next layer one interval later.
 With the layers one lattice spacing apart (``SimParams.rest_emit_rate``) fresh smoke sits at
-rest spacing: the seed warns that closer blows the simulation apart and farther forms clumps.
+rest spacing: the report warns that closer blows the simulation apart and farther forms clumps.
 The stream pattern emits the same mean rate continuously: each particle at a random point of
 the disc and a random moment of its step, which leaves no layers to be seen. The GPU
 (``wgsl/sim/emit.wgsl``) turns the counts computed here into particles; positions depend only
@@ -146,7 +146,7 @@ class StreamEmission:
 
 
 def make_clock(params, points_per_layer: int, capacity: int):
-    """The emission of ``params``: the seed's lattice layers (its single emitter), or every
+    """The emission of ``params``: the report's lattice layers (its single emitter), or every
     emitter's stream."""
     if params.emit_pattern == "lattice" and not params.emitters:
         return EmissionClock(params.emit_rate, points_per_layer, capacity)

@@ -4,9 +4,9 @@ One :meth:`Simulation.step` records, in order::
 
     emit -> grid.build -> sph.density -> sph.force_and_integrate -> return_released
 
-- ``emit`` (the seed's emit_particle): free slots from the DeadList filled with new particles.
+- ``emit`` (the report's emit_particle): free slots from the DeadList filled with new particles.
 - ``grid.build`` (grid_particle_divide, the sort, grid_particle_find_start): the uniform grid
-  and ParticlePoolSorted, by a counting sort or the seed's bitonic sort (:mod:`.grid`).
+  and ParticlePoolSorted, by a counting sort or the report's bitonic sort (:mod:`.grid`).
 - ``sph.density`` (simulate_particle_density and _pressure), ``sph.force_and_integrate``
   (simulate_particle_force and simulate_particle): the plain path or the lane path
   (:mod:`.sph`).
@@ -15,7 +15,7 @@ One :meth:`Simulation.step` records, in order::
 Before them the SPH path empties what it lists afresh each step (``sph.begin``).
 
 No CPU readback inside a step: the particle count after emission and culling lives only on the
-GPU (the seed's atomic counters), and the passes after the grid build run as indirect
+GPU (the report's atomic counters), and the passes after the grid build run as indirect
 dispatches sized from it.
 
 Coordinates are world space in metres (+y up), time in seconds, SI units throughout.
@@ -113,7 +113,7 @@ def released_words(capacity: int) -> int:
 
 
 class Simulation:
-    """SPH smoke on the GPU (Müller et al. 2003 with the seed's parameters).
+    """SPH smoke on the GPU (Müller et al. 2003 with the report's parameters).
 
     ``device=None`` uses the project's adapter choice (:func:`pywgsmoke.gpu.get_device`).
     Buffers stay on the GPU: ``particle_buffer`` (ParticlePool, ``layout.PARTICLE_DTYPE`` per
@@ -510,7 +510,7 @@ class Simulation:
 
     def run_stages(self, stages, dt: float | None = None,
                    timer: gpu.PassTimer | None = None) -> None:
-        """Record and submit some of the seed's stages (a subsequence of STAGES, in order) as
+        """Record and submit some of the report's stages (a subsequence of STAGES, in order) as
         one step, then return the released slots: tests run single stages on prepared
         buffers."""
         unknown = [s for s in stages if s not in STAGES]
@@ -562,7 +562,7 @@ class Simulation:
         return float(dt)
 
     def emit(self, rec) -> None:
-        """The seed's emit_particle: this step's new particles into free slots (two
+        """The report's emit_particle: this step's new particles into free slots (two
         dispatches: emit_reserve takes the slots, so DeadList never underflows)."""
         count = self._emission.count
         if count == 0:

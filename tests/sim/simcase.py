@@ -1,4 +1,4 @@
-"""What the simulation's stage tests share: small simulations on the seed's model, particle
+"""What the simulation's stage tests share: small simulations on the report's model, particle
 blocks at rest density, and the one comparison of a GPU step with the float64 reference."""
 
 from __future__ import annotations
@@ -17,15 +17,15 @@ PATHS = ("plain", "lanes")
 
 
 def make(device, sph_path: str = "lanes", **kw) -> Simulation:
-    """A Simulation of the seed's model (quiet, 1024 slots) on ``sph_path``; ``kw`` overrides
+    """A Simulation of the report's model (quiet, 1024 slots) on ``sph_path``; ``kw`` overrides
     fields (``wide_cell``: cells of that many particles or more get wide density groups)."""
-    params = SimParams.seed_model(**{"max_particles": 1024, "sph_path": sph_path, **QUIET,
+    params = SimParams.report_model(**{"max_particles": 1024, "sph_path": sph_path, **QUIET,
                                      **kw})
     return Simulation(params, device=device)
 
 
 def block(sim, n=400, seed=1, speed=0.05):
-    """``n`` particles at random in a cube at the seed's number density in the middle of the
+    """``n`` particles at random in a cube at the report's number density in the middle of the
     domain, with random velocities of about ``speed`` m/s and 10 s to live."""
     center = np.add(sim.params.domain_min, sim.params.domain_max) / 2
     pos = ref.random_block(n, sim.params, center, seed)

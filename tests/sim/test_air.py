@@ -1,4 +1,4 @@
-"""The air beyond the seed's model: the curl-noise turbulence (divergence-free, reproducible,
+"""The air beyond the report's model: the curl-noise turbulence (divergence-free, reproducible,
 evolving, ramped at obstacles; the GPU's field against its float64 twin) and the gusts."""
 
 import numpy as np

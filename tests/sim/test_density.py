@@ -1,4 +1,4 @@
-"""The density pass (the seed's stages 5 and 6: density, eq. 2, and pressure, eq. 6) of both
+"""The density pass (the report's stages 5 and 6: density, eq. 2, and pressure, eq. 6) of both
 SPH paths against the float64 reference; one step's force (eqs. 5 and 8) with it, since the
 reference needs the densities of the same positions."""
 

@@ -1,4 +1,4 @@
-"""Emission (the seed's stage 1): count, placement, determinism and a full pool, for the seed's
+"""Emission (the report's stage 1): count, placement, determinism and a full pool, for the report's
 lattice layers and for the continuous stream."""
 
 import math
@@ -14,7 +14,7 @@ def emitter_params(**kw):
                 emitter_radius=0.1, emit_velocity=(0.0, 0.5, 0.0), emit_jitter=0.1,
                 lifetime=5.0, lifetime_jitter=1.0, seed=3)
     base.update(kw)
-    return SimParams.seed_model(**base)
+    return SimParams.report_model(**base)
 
 
 def test_disc_lattice_spacing_and_extent():

@@ -13,7 +13,7 @@ from pywgsmoke.sim.params import MATERIALS, Emitter
 
 
 def quiet(**kw):
-    """The seed's physics without its buoyancy: particles move only as emitted."""
+    """The report's physics without its buoyancy: particles move only as emitted."""
     return dict(buoyancy=0.0, **kw)
 
 

@@ -1,4 +1,4 @@
-"""The force pass (the seed's stage 7: pressure, eq. 5, and viscosity, eq. 8): its properties
+"""The force pass (the report's stage 7: pressure, eq. 5, and viscosity, eq. 8): its properties
 on both SPH paths, and the lane path's neighbour list, whose sums must be the grid search's to
 the bit."""
 

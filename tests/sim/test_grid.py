@@ -1,5 +1,5 @@
-"""The grid build (the seed's stages 2-4): grid_particle_divide, the sort of the GridList and
-grid_particle_find_start, by the counting build and by the seed's bitonic build, against numpy.
+"""The grid build (the report's stages 2-4): grid_particle_divide, the sort of the GridList and
+grid_particle_find_start, by the counting build and by the report's bitonic build, against numpy.
 """
 
 import numpy as np

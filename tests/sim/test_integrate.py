@@ -1,6 +1,6 @@
-"""The integration (the seed's stage 8, simulate_particle, run by the force pass): buoyancy,
+"""The integration (the report's stage 8, simulate_particle, run by the force pass): buoyancy,
 wind, Euler, collisions with the spheres and the box, the write-back and the lifetime, against
-the float64 reference; then the terms beyond the seed's model."""
+the float64 reference; then the terms beyond the report's model."""
 
 import numpy as np
 import pytest
@@ -112,7 +112,7 @@ def test_switches_and_spheres_follow_set_params(device):
 
 
 # ---------------------------------------------------------------------------------------------
-# Beyond the seed's model: heat, the air (wind, gusts, turbulence), dissipation
+# Beyond the report's model: heat, the air (wind, gusts, turbulence), dissipation
 
 
 @pytest.mark.parametrize("path", PATHS)
@@ -144,9 +144,9 @@ def test_extensions_against_reference(device, path):
     np.testing.assert_allclose(got["age"], dt, rtol=1e-6)
     # Each term really acted: without the air and the heat the velocities differ by far more
     # than the tolerance.
-    seed_x, seed_v = ref.integrate(pos, vel, rho, force, p.replace(
+    report_x, report_v = ref.integrate(pos, vel, rho, force, p.replace(
         air_drag=0.0, turbulence=0.0), dt)
-    assert np.abs(seed_v - v).max() > 50 * 2e-4 * np.abs(v).max()
+    assert np.abs(report_v - v).max() > 50 * 2e-4 * np.abs(v).max()
 
 
 def test_hot_smoke_rises_and_cools(device):

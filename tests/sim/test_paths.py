@@ -57,7 +57,7 @@ def test_a_block_and_a_dense_clump(device):
 
 
 def test_a_dense_state_under_the_lid(device):
-    # The seed's closed box after smoke piled up under the lid: thousands of particles at a
+    # The report's closed box after smoke piled up under the lid: thousands of particles at a
     # few times rest density, in cells far fuller than the neighbour list holds.
     rng = np.random.default_rng(3)
     n = 6000

@@ -3,7 +3,7 @@
 // shafts tinted by the sun's colour. The eye buffer and the in-scattering are drawn at the
 // eye buffer's size; they are brought up to the output with weights that follow the depth
 // (a joint bilateral filter on the full-size scene depth, FLAG_DEPTH_UPSAMPLE), or
-// bilinearly. fs_tonemap: exposure, a tone curve (AgX or the seed's ACES fit), and the sRGB
+// bilinearly. fs_tonemap: exposure, a tone curve (AgX or the report's ACES fit), and the sRGB
 // encoding when the target format does not do it.
 #include "render/frame.wgsl"
 #include "render/fullscreen.wgsl"

@@ -7,7 +7,7 @@
 // Eye buffer: premultiplied (rgb a, a). Light buffer: rgb = 1 - transmitted light, blended
 // (one, one-minus-src); alpha = nearest smoke depth from the sun (light NDC), blended by min.
 // The switches of RenderParams are uniform branches (Frame.flags); with all of them off this
-// computes exactly what the seed's renderer did.
+// computes exactly what the report's renderer did.
 #include "sim/particle.wgsl"
 #include "render/frame.wgsl"
 #include "render/lighting.wgsl"
@@ -128,7 +128,7 @@ fn sprite_density(v: Sprite) -> f32 {
 // The part of the fragment's ray through the particle that the eye sees (0..1). Soft
 // particles (spherical billboards): the chord through the particle's sphere, clipped by the
 // opaque scene and the near plane, over the whole chord, so sprites fade into surfaces
-// instead of being cut. Otherwise the seed's hard depth test.
+// instead of being cut. Otherwise the report's hard depth test.
 fn scene_fraction(v: Sprite) -> f32 {
     let scene = textureLoad(scene_depth, vec2<i32>(v.position.xy), 0);
     if (!has_flag(switches, FLAG_SOFT_PARTICLES)) {

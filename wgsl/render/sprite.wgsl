@@ -17,8 +17,8 @@ fn sprite_growth(frame: Frame, p: Particle) -> f32 {
 // How much of a newborn particle's opacity a particle has, before its sprite's falloff: the
 // fades at both ends of life and below an open box's top (where the simulation removes it),
 // the fade of a particle with few neighbours, the simulation's smoke amount, and the
-// growth's spreading (the same smoke over a larger sprite: 1 / growth^2). Off switches skip their factor, so the seed's look computes exactly
-// what the seed computed.
+// growth's spreading (the same smoke over a larger sprite: 1 / growth^2). Off switches skip their factor, so the report's look computes exactly
+// what the report computed.
 fn sprite_amount(frame: Frame, switches: Frame, p: Particle, growth: f32) -> f32 {
     var amount = age_fade(frame, p);
     let fade_in = frame.fade_in;
@@ -48,7 +48,7 @@ fn sprite_amount(frame: Frame, switches: Frame, p: Particle, growth: f32) -> f32
 }
 
 // The falloff of opacity across a sprite at r^2 (sprite units): (1 - r^2)^2, whose slope is 0
-// at the rim, or the seed's 1 - r^2.
+// at the rim, or the report's 1 - r^2.
 fn sprite_falloff(switches: Frame, r2: f32) -> f32 {
     let d = max(1.0 - r2, 0.0);
     if (has_flag(switches, FLAG_SMOOTH_FALLOFF)) {

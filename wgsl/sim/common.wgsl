@@ -12,7 +12,7 @@
 override OPEN_TOP: bool = false;        // the box has no lid: particles above domain_max.y die
 override CLAMP_PRESSURE: bool = true;   // p = max(k (rho - rho0), 0)
 override SPHERE_COUNT: u32 = 0u;        // sphere obstacles in use (at most MAX_SPHERES)
-// The extensions beyond the seed's model that cost work per particle (SimParams): the air's
+// The extensions beyond the report's model that cost work per particle (SimParams): the air's
 // turbulence, the emitter's continuous stream.
 override TURBULENCE: bool = false;
 override EMIT_STREAM: bool = false;

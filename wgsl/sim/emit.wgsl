@@ -2,7 +2,7 @@
 // Two dispatches: emit_reserve (one invocation) takes min(requested, free) slots off the top
 // of DeadList, so the counter can never underflow however many are requested (the rest is
 // dropped and counted); emit_particle then writes one particle per reserved slot, from the
-// seed's lattice layers or from every emitter's stream (one dispatch whatever their number).
+// report's lattice layers or from every emitter's stream (one dispatch whatever their number).
 #include "sim/common.wgsl"
 
 @group(0) @binding(0) var<uniform> u: SimUniforms;
@@ -69,7 +69,7 @@ fn randoms(h0: u32) -> Randoms {
     return Randoms(r, h);
 }
 
-// Particle k of this step from the seed's lattice layers: lattice point k % points of layer
+// Particle k of this step from the report's lattice layers: lattice point k % points of layer
 // k / points of the emitter disc, jittered.
 fn emit_lattice(slot: u32, k: u32) {
     // The random stream depends only on the seed and the particle's serial number.

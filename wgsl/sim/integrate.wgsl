@@ -1,6 +1,6 @@
 // Stage 8 of the seed, simulate_particle, for one particle of ParticlePoolSorted: lifetime,
 // buoyancy (eq. 9) and wind, Euler integration (eqs. 10, 11), collisions with the spheres and
-// the box, and the copy back to the particle's own slot in ParticlePool; beyond the seed's
+// the box, and the copy back to the particle's own slot in ParticlePool; beyond the report's
 // model, the heat's buoyancy and cooling, the drag toward the air's velocity (wind, gusts,
 // turbulence) and the smoke's dissipation (docs/physics.md). The force passes (sim/sph) call
 // it as soon as a particle's force is summed: a pass of its own loaded the particle a second
@@ -69,7 +69,7 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
         if (TURBULENCE) {
             air += turbulence_at(position);
         }
-        // Drag toward the air (SimParams.air_drag; 0 in the seed's model) as an acceleration.
+        // Drag toward the air (SimParams.air_drag; 0 in the report's model) as an acceleration.
         var acceleration = (force + external_force) / density + u.air_drag * (air - velocity);
         // Boussinesq: hot smoke is lighter than the air around it by thermal_expansion T'.
         acceleration -= u.gravity * (u.thermal_expansion * state.x);

@@ -1,4 +1,4 @@
-// The buffers both grid builds (bitonic.wgsl: the seed's; counting.wgsl) write,
+// The buffers both grid builds (bitonic.wgsl: the report's; counting.wgsl) write,
 // at the binding numbers of pywgsmoke/sim/bindings.py.
 #include "sim/common.wgsl"
 #include "sim/release.wgsl"
@@ -17,7 +17,7 @@
 
 // The cell of the particle in `slot` this step, or INVALID when it is not in the grid: a free
 // slot is not; a particle outside the grid (or not a number) is not either and goes back to
-// the DeadList, as the seed does. The two fields are loaded once each (on llvmpipe every load
+// the DeadList, as the report does. The two fields are loaded once each (on llvmpipe every load
 // is a loop over the SIMD lanes, and `pool[slot]` whole would be six).
 fn grid_cell(slot: u32) -> u32 {
     if (!(pool[slot].lifetime > 0.0)) {

@@ -1,4 +1,4 @@
-// The seed's grid build, stages 2 and 4 around the bitonic sort of stage 3 (sort.wgsl):
+// The report's grid build, stages 2 and 4 around the bitonic sort of stage 3 (sort.wgsl):
 // grid_particle_divide (each particle's cell, appended to the GridList) and
 // grid_particle_find_start (the StartIndexList from the sorted GridList). Each cell's order and
 // the copy into ParticlePoolSorted follow in order_copy.wgsl, shared with the counting build.

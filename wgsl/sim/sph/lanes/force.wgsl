@@ -1,4 +1,4 @@
-// Stages 7 and 8 of the seed over ParticlePoolSorted (grid order), in one pass: the force
+// Stages 7 and 8 of the report over ParticlePoolSorted (grid order), in one pass: the force
 // (simulate_particle_force, eqs. 5 and 8) over the neighbour list of the density pass
 // (lanes/density.wgsl, which also does stage 6, the pressure) or, where it did not fit, the grid
 // search; then, as soon as a particle's force is summed, its integration and the copy back to
