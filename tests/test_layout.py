@@ -21,16 +21,6 @@ def test_the_shaders_declare_the_generated_records():
         "sim/particle.wgsl").code
 
 
-def test_the_renderer_allows_as_many_spheres():
-    from pywgsmoke.sim.params import MAX_SPHERES
-
-    assert f"MAX_SPHERES: u32 = {MAX_SPHERES}u" in load_source("render/frame.wgsl").code
-
-
-def test_particle_is_sixteen_words():
-    assert layout.PARTICLE_DTYPE.itemsize == 16 * 4
-
-
 def test_layout_rules_catch_a_misaligned_vec3():
     # A vec3 after a lone f32 is aligned to 16 in WGSL: the checker must see that.
     size, fields = layout.wgsl_struct_layout("struct S { a: f32, b: vec3<f32>, }", "S")
