@@ -160,6 +160,19 @@ def test_panel_with_imgui(device):
     viewer.set_sim_params(viscosity=0.05, wind=(0.5, 0.0, 0.0))
     assert viewer.sim.params.viscosity == 0.05
     assert canvas.draw() is not None
+    # A drag that starts on the panel (its slider) leaves the camera where it is; one beside
+    # it orbits.
+    x0, y0, x1, y1 = viewer.panel.rects[0]
+    assert x1 - x0 > 100 and y1 - y0 > 50
+    yaw = viewer.camera.yaw
+    for x in (x0 + 40, x1 + 20):
+        viewer.handle_event({"event_type": "pointer_down", "x": x, "y": y0 + 40, "button": 1,
+                             "modifiers": ()})
+        viewer.handle_event({"event_type": "pointer_move", "x": x + 30, "y": y0 + 40,
+                             "modifiers": ()})
+        viewer.handle_event({"event_type": "pointer_up", "x": x + 30, "y": y0 + 40,
+                             "button": 1, "modifiers": ()})
+        assert (viewer.camera.yaw == yaw) == (x < x1), x
     canvas.close()
 
 

@@ -210,3 +210,16 @@ def test_a_change_the_parameters_refuse_is_shown_not_raised():
     shown.draw()
     assert shown.error == "emit_rate=5.0: refused"
     assert ("error", "emit_rate=5.0: refused") in imgui.calls
+
+
+def test_a_press_on_the_panel_is_the_panels():
+    # The windows drawn last frame own the pointer there: a slider's drag must not also orbit
+    # the camera behind it.
+    imgui = FakeImgui()
+    imgui.get_window_pos = lambda: SimpleNamespace(x=10.0, y=10.0)
+    imgui.get_window_size = lambda: SimpleNamespace(x=330.0, y=600.0)
+    shown = panel.Panel(FakeApp(), imgui)
+    assert not shown.covers(50.0, 50.0)  # nothing drawn yet
+    shown.draw()
+    assert shown.covers(50.0, 50.0) and shown.covers(339.0, 609.0)
+    assert not shown.covers(340.0, 50.0) and not shown.covers(50.0, 610.0)

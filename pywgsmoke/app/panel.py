@@ -151,6 +151,20 @@ class Panel:
         #: The last change the parameters refused (a rule between fields), shown until the
         #: next change is taken.
         self.error: str | None = None
+        #: The panel's windows as the last frame drew them: (x0, y0, x1, y1) logical px each.
+        self.rects: tuple[tuple[float, float, float, float], ...] = ()
+        self._drawn: list[tuple[float, float, float, float]] = []
+
+    def covers(self, x: float, y: float) -> bool:
+        """Whether the point (logical px) lies on one of the panel's windows: a press or a
+        wheel there is the panel's (a slider dragged), not the camera's or a sphere's."""
+        return any(x0 <= x < x1 and y0 <= y < y1 for x0, y0, x1, y1 in self.rects)
+
+    def _remember_window(self) -> None:
+        """Where the window just begun lies (logical px)."""
+        pos, size = self.imgui.get_window_pos(), self.imgui.get_window_size()
+        if pos is not None and size is not None:
+            self._drawn.append((pos.x, pos.y, pos.x + size.x, pos.y + size.y))
 
     def _apply(self, setter, changes: dict) -> None:
         if not changes:
@@ -175,6 +189,8 @@ class Panel:
         imgui.set_next_window_size_constraints((width, 0.0), (width, height))
         section = 0 if small else imgui.TreeNodeFlags_.default_open
         imgui.begin("pywgsmoke", None, imgui.WindowFlags_.always_auto_resize)
+        self._drawn = []
+        self._remember_window()
         # Sliders share the row with their label; keep the label readable on a narrow panel.
         imgui.push_item_width(width * (0.5 if small else 0.55))
         imgui.text(f"{app.fps:.1f} FPS, {app.alive} particles")
@@ -209,6 +225,7 @@ class Panel:
         imgui.end()
         if app.show_help:
             self._keys_window(10.0 + width + 10.0)
+        self.rects = tuple(self._drawn)
 
     def _keys_window(self, x: float) -> None:
         from .keys import HELP_ROWS
@@ -218,6 +235,7 @@ class Panel:
         # panel has open; its close button or h hides it.
         imgui.set_next_window_pos((x, 10), imgui.Cond_.appearing)
         expanded, keep = imgui.begin("Keys", True, imgui.WindowFlags_.always_auto_resize)
+        self._remember_window()
         if expanded and imgui.begin_table("keys", 2):
             # Wrap the longer actions so the window ends inside a narrow canvas; a fixed wrap
             # position, since an auto-resized window has no width of its own to wrap at.

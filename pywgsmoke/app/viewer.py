@@ -104,6 +104,8 @@ class SmokeApp:
 
     def handle_event(self, event: dict) -> None:
         kind = event["event_type"]
+        if kind in ("pointer_down", "wheel") and self._on_panel(event):
+            return  # the panel's: its slider or its scroll, not the camera's
         if kind == "pointer_down":
             x, y = event["x"], event["y"]
             mode = interaction.drag_mode(event.get("button"), event.get("modifiers", ()))
@@ -138,6 +140,10 @@ class SmokeApp:
             interaction.wheel_zoom(self.camera, event.get("dy", 0.0))
         elif kind == "key_down":
             self.handle_key(event["key"])
+
+    def _on_panel(self, event: dict) -> bool:
+        return (self.panel is not None and "x" in event and "y" in event
+                and self.panel.covers(event["x"], event["y"]))
 
     def handle_key(self, key: str) -> None:
         view = view_for_key(key, self.view)
