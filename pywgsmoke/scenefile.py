@@ -19,7 +19,6 @@ from pathlib import Path
 from .errors import ParameterError, cause_of
 from .sim.params import Emitter, SimParams
 from .spec import scene_keys, specs
-from .typecheck import field_checks
 
 #: The keys of a [[spheres]] table (a sphere is no parameter class of its own): unit and
 #: meaning.
@@ -57,12 +56,10 @@ def _section_map() -> dict[str, dict[str, tuple[str, str]]]:
 def help_table() -> dict[str, tuple[str, str]]:
     """Every key's (unit, meaning), for --dump and the messages (also ``HELP``)."""
     out = {}
-    for cls in _classes().values():
+    for cls in (*_classes().values(), Emitter):
         spec_of = specs(cls)
         for name, key in scene_keys(cls).items():
             out[key] = (spec_of[name].unit, spec_of[name].doc)
-    for name, key in scene_keys(Emitter).items():
-        out[key] = (specs(Emitter)[name].unit, specs(Emitter)[name].doc)
     for key, entry in SPHERE_KEYS.items():
         out[f"spheres.{key}"] = entry
     return out
@@ -100,43 +97,42 @@ class SceneError(ParameterError):
 
 def _type_checks() -> dict[str, dict]:
     """Target -> field -> the check of its annotation (pywgsmoke.typecheck)."""
-    checks = {target: field_checks(cls, cls.CHECKS) for target, cls in _classes().items()}
+    checks = {target: dict(cls.field_checks()) for target, cls in _classes().items()}
     # [[emitters]] tables are made into Emitters (checked there) before these checks run.
     checks["sim"]["emitters"] = lambda name, value: value
     return checks
 
 
 def _build(values: dict[str, dict], source: str) -> SceneConfig:
-    classes = _classes()
-    groups = {target: {name: value for name, (_key, value) in kw.items()}
-              for target, kw in values.items()}
     try:
-        sim = SimParams(**groups["sim"])
-        scene = classes["scene"](**groups["scene"])
-        camera = classes["camera"](**groups["camera"])
-        render = classes["render"](**groups["render"])
+        made = {target: cls(**{name: value for name, (_key, value) in values[target].items()})
+                for target, cls in _classes().items()}
     except ParameterError as exc:
         raise SceneError(f"{source}: {_keyed(exc, values)}") from None
-    return SceneConfig(sim, scene, camera, render, source)
+    return SceneConfig(made["sim"], made["scene"], made["camera"], made["render"], source)
 
 
 def _keyed(exc: ParameterError, written: dict[str, dict]) -> str:
-    """A parameter's error in the scene file's words: its key, the value as the file has it
-    (``written``: target -> field -> (key, value)), what is wrong and the unit."""
-    message = _clean(exc)
+    """A parameter's error in the scene file's words (:func:`_worded`); ``written``: target ->
+    field -> (key, value as the file has it)."""
     target = next((t for t, cls in _classes().items() if cls is exc.owner), None)
     key = scene_keys(exc.owner).get(exc.field) if target else None
     if key is None:
-        return message
+        return _clean(exc)
+    given = written[target].get(exc.field)
+    return _worded(key, exc, given[1] if given else _default_of(exc.owner, exc.field))
+
+
+def _worded(key: str, exc: ParameterError, value) -> str:
+    """"key = value: what is wrong [unit]" of a parameter's error, the value as the file has
+    it; "key: message [unit]" where the error gives no reason apart from the value."""
     unit = specs(exc.owner)[exc.field].unit
     if exc.reason is not None:
-        value = written[target][exc.field][1] if exc.field in written[target] else \
-            getattr_default(exc.owner, exc.field)
         return f"{key} = {value!r}: {exc.reason} [{unit}]"
-    return f"{key}: {message} [{unit}]"
+    return f"{key}: {_clean(exc)} [{unit}]"
 
 
-def getattr_default(cls, name: str):
+def _default_of(cls, name: str):
     """A field's default value."""
     field = next(f for f in dataclasses.fields(cls) if f.name == name)
     return field.default_factory() if field.default is dataclasses.MISSING else field.default
@@ -173,8 +169,6 @@ EMITTER_KEYS = tuple(key.split(".")[1] for key in scene_keys(Emitter).values())
 
 
 def _emitters(items, source: str) -> tuple:
-    from .sim.params import Emitter
-
     if not isinstance(items, list):
         raise SceneError(f"{source}: emitters: use [[emitters]] tables")
     out = []
@@ -185,15 +179,15 @@ def _emitters(items, source: str) -> tuple:
         if unknown:
             raise SceneError(f"{source}: emitters[{i}].{sorted(unknown)[0]}: unknown key "
                              f"(known: {', '.join(EMITTER_KEYS)})")
+        table = {k: _from_toml(v) for k, v in item.items()}
         try:
-            out.append(Emitter(**{k: _from_toml(v) for k, v in item.items()}))
+            out.append(Emitter(**table))
         except ParameterError as exc:
             if exc.field is None:
                 raise SceneError(f"{source}: emitters[{i}]: {_clean(exc)}") from None
-            detail = _clean(exc)
-            unit = specs(Emitter)[exc.field].unit
-            raise SceneError(f"{source}: emitters[{i}].{exc.field}: {detail} [{unit}]") \
-                from None
+            value = table[exc.field] if exc.field in table else _default_of(Emitter, exc.field)
+            raise SceneError(f"{source}: "
+                             f"{_worded(f'emitters[{i}].{exc.field}', exc, value)}") from None
     return tuple(out)
 
 

@@ -135,14 +135,20 @@ class Params:
     SECTION: str = ""
     _field_checks: dict | None = None
 
-    def __post_init__(self) -> None:
-        cls = type(self)
+    @classmethod
+    def field_checks(cls) -> dict:
+        """Field name -> the check of its annotated type (made once per class)."""
         if cls.__dict__.get("_field_checks") is None:
             cls._field_checks = field_checks(cls, cls.CHECKS)
+        return cls._field_checks
+
+    def __post_init__(self) -> None:
+        cls = type(self)
+        checks = cls.field_checks()
         for name, spec in specs(cls).items():
             try:
                 given = getattr(self, name)
-                value = cls._field_checks[name](name, given)
+                value = checks[name](name, given)
                 spec.check(name, value, given)
             except ParameterError as exc:
                 text = str(exc)

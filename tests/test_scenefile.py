@@ -60,6 +60,10 @@ BAD = [
     ("[render]\nexposure = -1", "render.exposure", "-1"),
     ("[render]\nblur = 2", "render.blur: unknown key", None),
     ("[weather]\nrain = true", "[weather]: unknown section", None),
+    ("[[emitters]]\nrate = -5", "emitters[0].rate = -5: allowed range", "particles/s"),
+    ("[[emitters]]\nlifetime = 2.0\nlifetime_jitter = 3.0", "emitters[0].lifetime_jitter = 3.0",
+     "must be below lifetime"),
+    ("[[emitters]]\nshape = \"cone\"", "emitters[0].shape = 'cone'", "allowed disc"),
 ]
 
 
