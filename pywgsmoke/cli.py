@@ -36,8 +36,6 @@ class UserError(ParameterError):
 FPS_RANGE = (0.1, 1000.0)
 #: Most simulation steps one frame may take (1 / fps in steps of at most dt).
 MAX_STEPS_PER_FRAME = 10_000
-#: Most particles `info --memory` sizes (SimParams.max_particles' limit).
-MAX_MEMORY_PARTICLES = 1 << 26
 
 
 def plural(n: int, word: str) -> str:
@@ -93,7 +91,11 @@ def cmd_info(args) -> int:
 
     memory = getattr(args, "memory", None)
     if memory is not None:
-        positive_int("--memory", memory, MAX_MEMORY_PARTICLES)
+        from .sim.params import SimParams
+        from .spec import specs
+
+        # As many as SimParams.max_particles allows.
+        positive_int("--memory", memory, int(specs(SimParams)["max_particles"].high))
     adapters = gpu.enumerate_adapters()
     if not adapters:
         raise gpu.NoAdapterError(gpu.NO_ADAPTER_HINT)

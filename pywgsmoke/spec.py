@@ -84,6 +84,28 @@ class Spec:
             if below or above:
                 raise ParameterError(f"{name}={given!r}: {which}allowed range {self.range_text}")
 
+    def nearest(self, value):
+        """The allowed value nearest ``value`` (of the field's type): clamped onto a closed
+        bound of the range; None when there is none: not finite, at or past an open bound, or
+        a string that is no choice. Vectors component by component."""
+        if isinstance(value, tuple):
+            items = tuple(self.nearest(item) for item in value)
+            return None if None in items else items
+        if isinstance(value, (bool, str)):
+            return value if not self.choices or value in self.choices else None
+        if not math.isfinite(value):
+            return None
+        kind = type(value)
+        if self.low is not None:
+            if self.low_open and value <= self.low:
+                return None
+            value = max(value, self.low)
+        if self.high is not None:
+            if self.high_open and value >= self.high:
+                return None
+            value = min(value, self.high)
+        return kind(value)
+
 
 def _number(x: float) -> str:
     return str(int(x)) if float(x).is_integer() and abs(x) < 1e15 else repr(float(x))

@@ -120,6 +120,10 @@ def test_keys(app):
     submit(app, event_type="key_down", key="]")
     frame(app)
     assert app.render_params.slices == 2 * slices
+    for start, key in ((512, "]"), (1, "[")):  # held at RenderParams.slices' declared bounds
+        app.set_render_params(slices=start)
+        app.handle_key(key)
+        assert app.render_params.slices == start, key
     submit(app, event_type="key_down", key="r")
     frame(app)
     assert app.sim.alive_count == 0

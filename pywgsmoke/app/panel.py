@@ -8,7 +8,6 @@ declarations (:mod:`pywgsmoke.spec`): every field of SimParams ("Physics") and R
 
 from __future__ import annotations
 
-import math
 import typing
 from dataclasses import dataclass
 
@@ -68,29 +67,6 @@ def widgets(cls) -> tuple[Widget, ...]:
     return tuple(out)
 
 
-def allowed(spec: Spec, value):
-    """``value`` as the field of ``spec`` may take it: clamped onto a closed bound of its
-    range; None (no change) when it is not finite or lies at or past an open bound, which
-    has no nearest allowed value (a slider's ctrl-click entry takes any number typed)."""
-    if isinstance(value, tuple):
-        items = tuple(allowed(spec, item) for item in value)
-        return None if None in items else items
-    if isinstance(value, (bool, str)):
-        return value if not spec.choices or value in spec.choices else None
-    if not math.isfinite(value):
-        return None
-    kind = type(value)
-    if spec.low is not None:
-        if spec.low_open and value <= spec.low:
-            return None
-        value = max(value, spec.low)
-    if spec.high is not None:
-        if spec.high_open and value >= spec.high:
-            return None
-        value = min(value, spec.high)
-    return kind(value)
-
-
 def draw_widget(imgui, widget: Widget, value):
     """Draw ``widget`` showing ``value`` (the field's current value) with its tooltip:
     (moved, the value it gives)."""
@@ -120,7 +96,8 @@ def draw_fields(imgui, params, controls) -> dict:
         value = getattr(params, widget.name)
         moved, new = draw_widget(imgui, widget, value)
         if moved:
-            new = allowed(widget.spec, new)
+            # A slider's ctrl-click entry takes any number typed: keep what the field allows.
+            new = widget.spec.nearest(new)
             if new is not None and new != value:
                 changes[widget.name] = new
     return changes

@@ -14,6 +14,8 @@ import dataclasses
 import math
 import time
 
+from ..render.params import RenderParams
+from ..spec import specs
 from . import interaction
 from .interaction import Drag
 from .keys import HELP, HELP_TITLE, SUN_TURNS, view_for_key
@@ -160,10 +162,10 @@ class SmokeApp:
             self.reset_camera()
         elif key in SUN_TURNS:
             self.move_light(*SUN_TURNS[key])
-        elif key == "[":
-            self.set_render_params(slices=max(1, self.render_params.slices // 2))
-        elif key == "]":
-            self.set_render_params(slices=min(512, self.render_params.slices * 2))
+        elif key in ("[", "]"):
+            slices = self.render_params.slices
+            slices = slices // 2 if key == "[" else slices * 2
+            self.set_render_params(slices=specs(RenderParams)["slices"].nearest(slices))
         elif key == "h":
             self.toggle_help()
         elif key == "Escape":
