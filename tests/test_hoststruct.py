@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
+from wgsl_layout import wgsl_struct_layout
 
 from pywgsmoke.gpu import hoststruct
 from pywgsmoke.gpu.hoststruct import Const, HostStruct
-from pywgsmoke.sim.layout import wgsl_struct_layout
 
 
 def test_vec3_after_a_scalar_is_aligned_to_sixteen():

@@ -2,6 +2,7 @@
 out for the vec4 views the shaders take of them, and filled from the parameters."""
 
 import numpy as np
+from wgsl_layout import wgsl_struct_layout
 
 from pywgsmoke.gpu import load_source
 from pywgsmoke.sim import layout
@@ -13,7 +14,7 @@ def test_the_shaders_declare_the_generated_records():
                    layout.DISPATCH_ARGS, layout.SIM_UNIFORMS, layout.SPHERE,
                    layout.EMITTER_STEP):
         assert code.count(f"struct {struct.name} {{") == 1, struct.name
-        size, _ = layout.wgsl_struct_layout(code, struct.name)
+        size, _ = wgsl_struct_layout(code, struct.name)
         assert size == struct.dtype.itemsize, struct.name
     # The renderer's shaders get the particle records alone: it declares its own consts.
     render = load_source("render/half_keys.wgsl").code
@@ -23,7 +24,7 @@ def test_the_shaders_declare_the_generated_records():
 
 def test_layout_rules_catch_a_misaligned_vec3():
     # A vec3 after a lone f32 is aligned to 16 in WGSL: the checker must see that.
-    size, fields = layout.wgsl_struct_layout("struct S { a: f32, b: vec3<f32>, }", "S")
+    size, fields = wgsl_struct_layout("struct S { a: f32, b: vec3<f32>, }", "S")
     assert fields["b"] == (16, 12)
     assert size == 32
 
@@ -51,13 +52,13 @@ def test_particle_is_four_vec4s_for_the_vec4_views():
                        "force": 32, "lifetime": 44, "temperature": 48, "smoke": 52, "age": 56,
                        "material": 60}
     code = load_source("sim/particle.wgsl").code
-    size, fields = layout.wgsl_struct_layout(code, "Particle")
+    size, fields = wgsl_struct_layout(code, "Particle")
     assert size == 64 and {k: v[0] for k, v in fields.items()} == offsets
     sd = layout.SORTED_DTYPE
     sorted_offsets = {name: sd.fields[name][1] for name in sd.names}
     assert sorted_offsets == {k: offsets[k] for k in ("position", "density", "velocity",
                                                       "pressure")}
-    size, fields = layout.wgsl_struct_layout(code, "SortedVec4s")
+    size, fields = wgsl_struct_layout(code, "SortedVec4s")
     assert size == layout.SORTED_DTYPE.itemsize == 32
     assert fields == {"position_density": (0, 16), "velocity_pressure": (16, 16)}
 

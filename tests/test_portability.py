@@ -6,10 +6,10 @@ import re
 
 import numpy as np
 import pytest
+from wgsl_layout import type_layout
 
 from pywgsmoke import gpu
 from pywgsmoke.gpu import WEBGPU_DEFAULT_LIMITS
-from pywgsmoke.sim import layout
 
 
 def wgsl_files():
@@ -67,7 +67,7 @@ def test_workgroup_size_and_memory_within_defaults(file, entry, size):
         ty = match.group(1)
         for name, value in consts.items():
             ty = re.sub(rf"\b{name}\b", str(value), ty)
-        total += layout._type_layout(ty, {})[1]
+        total += type_layout(ty, {})[1]
     # Counted for the whole module: an upper bound on what any one entry point uses.
     assert total <= WEBGPU_DEFAULT_LIMITS["max-compute-workgroup-storage-size"], total
 

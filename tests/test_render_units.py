@@ -12,7 +12,6 @@ from pywgsmoke import gpu
 from pywgsmoke.render import ParticleSet, Renderer, RenderParams
 from pywgsmoke.render.frame import FRAME, FrameState, half_angle, light_matrices, sun_screen
 from pywgsmoke.render.scene import Scene
-from pywgsmoke.sim import layout
 from pywgsmoke.sim.world import World
 
 
@@ -44,13 +43,6 @@ def test_every_frame_field_is_written_by_frame_state():
     state.set_source(100, 10.0, 0.5)
     forgotten = [name for name in FRAME.dtype.names if not np.any(state.record[name])]
     assert forgotten == []
-
-
-def test_render_particle_struct_matches_pool_dtype():
-    code = gpu.load_source("render/slices.wgsl").code
-    size, fields = layout.wgsl_struct_layout(code, "Particle")
-    np_size, np_fields = layout.dtype_layout(layout.PARTICLE_DTYPE)
-    assert (size, fields) == (np_size, np_fields)
 
 
 def _unit(v):
