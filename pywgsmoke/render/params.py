@@ -52,14 +52,14 @@ class RenderParams(Params):
     - ``smoke_amount``: the opacity follows the particle's ``smoke`` (the simulation's
       dissipation; 1 at emission); False ignores it.
     - ``fade_start``: age fraction (1 - lifetime_left / lifetime) where the opacity starts its
-      linear fade to zero at the end of life. ``fade_in``: seconds over which a newborn
-      particle fades in (0: it appears at once). ``top_fade``: below an open box's top
-      (``Scene.open_top``), where the simulation removes the smoke, sprites fade out over this
-      many m instead of vanishing there (0: they vanish). ``lone_fade``: a particle with
-      few neighbours stands for a wisp thinner than the simulation resolves, and drawn whole
-      its sprite is a lone ball beside the plume: its opacity fades in with its SPH density's
-      excess over its own kernel's self term (a particle alone), reaching full opacity at
-      ``1 + lone_fade`` times that self term (0: every particle drawn whole).
+      linear fade to zero at the end of life. ``fade_in``: seconds over which a newborn particle
+      fades in (0: it appears at once). ``top_fade``: below an open box's top (the source's
+      ``world.open_top``), where the simulation removes the smoke, sprites fade out over this many m
+      instead of vanishing there (0: they vanish). ``lone_fade``: a particle with few neighbours
+      stands for a wisp thinner than the simulation resolves, and drawn whole its sprite is a lone
+      ball beside the plume: its opacity fades in with its SPH density's excess over its own
+      kernel's self term (a particle alone), reaching full opacity at ``1 + lone_fade`` times that
+      self term (0: every particle drawn whole).
     - ``shutter``: sprites are stretched along their velocity across the view (and the sun's
       view) by the distance they move in this many seconds, their opacity spread over the
       longer sprite: motion blur for moving smoke; 0 is off.
