@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from .. import gpu
 from . import bindings, fastpass
+from .graph import DEPTH_FORMAT
 from .passes import RenderPass
 
 
@@ -68,6 +69,44 @@ class FullscreenPass(RenderPass):
         rp.set_bind_group(0, group)
         rp.draw(3)
         rp.end()
+
+
+class RayCastPass(FullscreenPass):
+    """A full-screen pass casting rays into the opaque scene (``render/trace.wgsl``): the shadow
+    map, the scene's depth, its colour. The scene's sphere count is a pipeline constant of the
+    ray caster, so :meth:`set_spheres` makes the pipeline again.
+
+    A subclass names its one fragment stage ``FRAGMENT``, its colour ``TARGETS`` and ``DEPTH``
+    state, and the pass descriptor over its graph texture (:meth:`descriptor`); it writes
+    ``writes[0]``, which also names its timer pass.
+    """
+
+    FRAGMENT: str = ""
+    TARGETS: tuple = ()
+    DEPTH: dict | None = None
+
+    def __init__(self, device, graph, spheres: int = 0):
+        super().__init__(device, graph)
+        self.set_spheres(spheres)
+
+    def set_spheres(self, spheres: int) -> None:
+        """The scene's sphere count (at most MAX_SPHERES)."""
+        self.ray_pipeline = self.pipeline(self.FRAGMENT, list(self.TARGETS), self.DEPTH,
+                                          constants={"SCENE_SPHERES": spheres})
+
+    def descriptor(self) -> dict:
+        raise NotImplementedError
+
+    def bind(self, frame) -> None:
+        self.group = self.bind_group(self.ray_pipeline, self.FRAGMENT)
+        self.desc = self.descriptor()
+
+    def encode(self, encoder, frame, timer=None) -> None:
+        self.draw(encoder, timer, self.writes[0], self.desc, self.ray_pipeline, self.group)
+
+
+#: Depth state of a pass that writes every fragment's depth as the ray cast found it.
+DEPTH_WRITE = {"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "always"}
 
 
 def color_pass(label: str, target) -> dict:

@@ -8,26 +8,19 @@ The opaque scene and the sun do not move with the camera: the map is drawn again
 
 from __future__ import annotations
 
-from .fullscreen import FullscreenPass, depth_pass
-from .graph import DEPTH_FORMAT
+from .fullscreen import DEPTH_WRITE, RayCastPass, depth_pass
 
 
-class ShadowMapPass(FullscreenPass):
+class ShadowMapPass(RayCastPass):
     SHADER = "render/shadow.wgsl"
+    FRAGMENT = "fs_shadow"
+    DEPTH = DEPTH_WRITE
     VARIABLES = {"fs_shadow": ("frame",)}
     writes = ("shadow_map",)
     when = "the scene or the light's frustum changed"
 
-    def __init__(self, device, graph, spheres: int = 0):
-        super().__init__(device, graph)
-        self.valid = False
-        self.set_spheres(spheres)
-
     def set_spheres(self, spheres: int) -> None:
-        """The scene's sphere count, a pipeline constant of the ray caster (trace.wgsl)."""
-        depth = {"format": DEPTH_FORMAT, "depth_write_enabled": True, "depth_compare": "always"}
-        self.shadow_pipeline = self.pipeline("fs_shadow", [], depth,
-                                             constants={"SCENE_SPHERES": spheres}, label="shadow")
+        super().set_spheres(spheres)
         self.valid = False
 
     def invalidate(self) -> None:
@@ -37,10 +30,9 @@ class ShadowMapPass(FullscreenPass):
     def wanted(self, frame) -> bool:
         return not self.valid
 
-    def bind(self, frame) -> None:
-        self.group = self.bind_group(self.shadow_pipeline, "fs_shadow")
-        self.desc = depth_pass("shadow map", self.graph.shadow_map)
+    def descriptor(self) -> dict:
+        return depth_pass("shadow map", self.graph.shadow_map)
 
     def encode(self, encoder, frame, timer=None) -> None:
-        self.draw(encoder, timer, "shadow_map", self.desc, self.shadow_pipeline, self.group)
+        super().encode(encoder, frame, timer)
         self.valid = True
