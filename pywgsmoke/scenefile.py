@@ -34,6 +34,14 @@ SECTIONS = ("simulation", "emitter", "wind", "turbulence", "light", "materials",
             "render")
 
 
+#: Keys a scene file may still hold from earlier versions, and what took their place.
+_RETIRED = {
+    "simulation.open_top": 'no key now: simulation.walls names the box\'s walls ("open-top": '
+                           'open_top = true, "box": open_top = false; the default "floor-back" '
+                           "is open air with a floor and a back wall)",
+}
+
+
 def _classes() -> dict[str, type]:
     from .render.camera import OrbitCamera
     from .render.params import RenderParams
@@ -216,6 +224,9 @@ def parse(data: dict, source: str = "<scene>") -> SceneConfig:
             raise SceneError(f"{source}: {section}: must be a [{section}] table")
         for key, value in content.items():
             if key not in sections[section]:
+                if f"{section}.{key}" in _RETIRED:
+                    raise SceneError(f"{source}: {section}.{key} = {_toml_value(_from_toml(value))}: "
+                                     f"{_RETIRED[f'{section}.{key}']}")
                 known = ", ".join(sections[section])
                 raise SceneError(f"{source}: {section}.{key}: unknown key (known: {known})")
             target, name = sections[section][key]

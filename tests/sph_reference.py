@@ -102,11 +102,13 @@ def integrate(pos, vel, rho, force, p: SimParams, dt: float, temperature=None,
     return x, v
 
 
-def cell_index(pos: np.ndarray, p: SimParams) -> np.ndarray:
-    """Linear cell index x + nx (y + ny z) of positions inside the domain."""
-    dims = np.asarray(p.grid_dims)
-    c = np.floor((pos.astype(np.float64) - np.asarray(p.domain_min)) / p.cell_size)
-    c = np.clip(c.astype(np.int64), 0, dims - 1)
+def cell_index(pos: np.ndarray, p: SimParams, grid) -> np.ndarray:
+    """Linear cell index x + nx (y + ny z) in the fitted ``grid`` (Simulation.read_grid) of
+    positions inside it: cells of grid.cell_size on the lattice from domain_min, less grid.lo.
+    """
+    dims = np.asarray(grid.dims)
+    c = np.floor((pos.astype(np.float64) - np.asarray(p.domain_min)) / grid.cell_size)
+    c = np.clip(c.astype(np.int64) - np.asarray(grid.lo), 0, dims - 1)
     return (c[:, 0] + dims[0] * (c[:, 1] + dims[1] * c[:, 2])).astype(np.uint32)
 
 

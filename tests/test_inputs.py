@@ -89,10 +89,10 @@ def test_every_emitter_field_refuses_a_wrong_type(name, value):
 
 
 def test_numbers_are_normalised_and_numpy_scalars_taken():
-    p = SimParams(stiffness=4, max_particles=np.int64(1000), open_top=np.bool_(True),
+    p = SimParams(stiffness=4, max_particles=np.int64(1000), clamp_pressure=np.bool_(False),
                   buoyancy=np.float32(2.5), wind=[1, 0, 0])
     assert type(p.stiffness) is float and type(p.max_particles) is int
-    assert p.open_top is True and p.buoyancy == 2.5 and p.wind == (1.0, 0.0, 0.0)
+    assert p.clamp_pressure is False and p.buoyancy == 2.5 and p.wind == (1.0, 0.0, 0.0)
     assert SimParams(stiffness=4) == SimParams(stiffness=4.0)
 
 
@@ -105,7 +105,8 @@ def test_render_params_types(field, value):
 
 
 @pytest.mark.parametrize("text,match", [
-    ('[simulation]\nopen_top = "false"', "simulation.open_top='false': must be a boolean"),
+    ('[simulation]\nclamp_pressure = "false"',
+     "simulation.clamp_pressure='false': must be a boolean"),
     ("[simulation]\nclamp_pressure = 1", "simulation.clamp_pressure=1: must be a boolean"),
     ("[simulation]\nmax_particles = 2e4", "simulation.max_particles=20000.0: must be an int"),
     ("[simulation]\ngrid_sort = 1", "simulation.grid_sort=1: must be a string"),
@@ -124,11 +125,11 @@ def test_scene_file_types_name_the_key(text, match):
 @pytest.mark.slow
 def test_a_string_boolean_stops_check_and_render_before_the_gpu(tmp_path):
     scene = tmp_path / "s.toml"
-    scene.write_text('[simulation]\nopen_top = "false"\n')
+    scene.write_text('[simulation]\nclamp_pressure = "false"\n')
     for args in (("scene", "--check", str(scene)),
                  ("render", "--scene", str(scene), "--output", str(tmp_path / "x.png"))):
         line = one_line(run_cli(*args))
-        assert f"{scene}: simulation.open_top='false'" in line
+        assert f"{scene}: simulation.clamp_pressure='false'" in line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
 
 
@@ -222,7 +223,7 @@ def test_info_memory_beyond_the_adapter(device):
 @pytest.fixture(scope="module")
 def sim(device):
     # A closed box: particles at the speed limit hit the lid instead of leaving.
-    return Simulation(SimParams(max_particles=64, emit_rate=0.0, open_top=False), device=device)
+    return Simulation(SimParams(max_particles=64, emit_rate=0.0, walls="box"), device=device)
 
 
 Z3, ONE = np.zeros((1, 3)), np.ones(1)

@@ -31,7 +31,7 @@ def test_layout_rules_catch_a_misaligned_vec3():
 
 def test_the_switches_stay_pipeline_constants():
     code = load_source("sim/common.wgsl").code
-    for name in ("OPEN_TOP", "CLAMP_PRESSURE", "SPHERE_COUNT", "TURBULENCE", "EMIT_STREAM",
+    for name in ("WALLS", "CLAMP_PRESSURE", "SPHERE_COUNT", "TURBULENCE", "EMIT_STREAM",
                  "EMITTER_COUNT"):
         assert f"override {name}:" in code
     lanes = load_source("sim/sph/lanes/density.wgsl").code
@@ -79,7 +79,8 @@ def test_every_wgsl_struct_is_defined_once():
 
 def test_every_uniform_is_filled():
     # Parameters with every term on: a SimUniforms field left at zero is one the fill missed
-    # (a SimParams field renamed, say). The fan's are Simulation.set_fan's.
+    # (a SimParams field renamed, say). The fan's are Simulation.set_fan's; the GridFrame's
+    # the GPU's (grid_fit), apart from the cell size it starts from.
     from pywgsmoke.sim.emitter import EmissionStep
     from pywgsmoke.sim.params import SimParams
     from pywgsmoke.sim.uniforms import COPIED, parameter_block, step_block
@@ -90,8 +91,10 @@ def test_every_uniform_is_filled():
                   emit_velocity=(0.3, 1.0, 0.2), emit_spread=10.0, lifetime_jitter=0.5)
     u = step_block(parameter_block(p, 4096, 37), p, 1.25, 1 / 120,
                    EmissionStep(17, 99, 0.001, 0.02, cut=3))
+    gpu_written = set(layout.GRID_FRAME_DTYPE.names)
     unfilled = [name for name in u.dtype.names
-                if not np.any(u[name]) and not name.startswith("fan_")]
+                if not np.any(u[name]) and not name.startswith("fan_")
+                and name not in gpu_written]
     assert not unfilled
     for name in COPIED:
         np.testing.assert_allclose(u[name], np.asarray(getattr(p, name), u[name].dtype))

@@ -14,7 +14,7 @@ def test_report_model_has_the_reports_values():
     assert (p.rest_density, p.particle_mass, p.smoothing_radius) == (0.59, 5e-5, 0.06)
     assert (p.stiffness, p.viscosity, p.buoyancy, p.dt) == (4.0, 0.01, 5.0, 0.005)
     assert p.gravity == (0.0, -9.81, 0.0)
-    assert (p.domain_min, p.domain_max, p.open_top) == ((-0.6, 0.0, -0.6), (0.6, 1.5, 0.6), False)
+    assert (p.domain_min, p.domain_max, p.walls) == ((-0.6, 0.0, -0.6), (0.6, 1.5, 0.6), "box")
     # Every extension off.
     assert (p.air_drag, p.emit_temperature, p.cooling, p.turbulence, p.gust, p.dissipation) == (
         0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -59,7 +59,7 @@ BAD = [
     ("air_drag", -1.0, "air_drag=-1.0"),
     ("cells_per_h", 0, "cells_per_h=0"),
     ("grid_sort", "quick", "grid_sort=.quick."),
-    ("domain_min", (1.5, 0.0, 0.0), "domain_min"),
+    ("domain_min", (2.5, 0.0, 0.0), "domain_min"),
 ]
 
 
@@ -74,9 +74,12 @@ def test_domain_min_not_below_max():
         SimParams(domain_min=(-1, 2, -1), domain_max=(1, 1, 1), emit_rate=0.0)
 
 
-def test_too_many_cells():
-    with pytest.raises(ValueError, match="grid cells"):
-        SimParams(smoothing_radius=0.001, emit_rate=0.0)
+def test_release_region_too_wide_for_the_grid():
+    # Cell coordinates stay far inside i32 (and the fitted grid's spans inside f32's exact
+    # integers): the region where particles live spans at most MAX_SPAN_CELLS finest cells.
+    with pytest.raises(ValueError, match="smoothing_radius=0.001: the release region is 2004 m"):
+        SimParams(smoothing_radius=0.001, release_distance=1000.0, emit_rate=0.0)
+    SimParams(smoothing_radius=0.001, release_distance=100.0, emit_rate=0.0)
 
 
 def test_more_particles_than_the_device_allows(device):

@@ -28,7 +28,7 @@ PLAIN = RenderParams(slices=16, noise_erosion=0.0, shutter=0.0, sprite_growth=0.
                      sprite_alpha=0.3, noise_scale=0.8)
 OPEN_AIR = Scene.default()
 #: The default box, closed, with no spheres.
-OPEN_WORLD = World(box_min=(-1.0, 0.0, -1.0), box_max=(1.0, 3.0, 1.0), open_top=False,
+OPEN_WORLD = World(box_min=(-1.0, 0.0, -1.0), box_max=(1.0, 3.0, 1.0), walls="box",
                    spheres=())
 
 
@@ -212,7 +212,7 @@ def test_sprites_fade_out_below_an_open_top(device):
                     world=world)
         return optical_depth(eye(r)[..., 3])
 
-    closed, open_ = OPEN_WORLD, OPEN_WORLD.replace(open_top=True)
+    closed, open_ = OPEN_WORLD, OPEN_WORLD.replace(walls="open-top")
     low = top - 0.6
     assert depth(open_, low) == pytest.approx(depth(closed, low), rel=1e-3)
     assert depth(open_, top - 0.25) == pytest.approx(0.5 * depth(closed, top - 0.25), rel=0.02)
@@ -729,7 +729,7 @@ SWITCHES = {**TECHNIQUES, "light_blur": 2.0}
 @pytest.fixture(scope="module")
 def switch_scene(device):
     scene = OPEN_AIR
-    world = OPEN_WORLD.replace(spheres=(((0.1, 0.5, 0.1), 0.12),), open_top=True,
+    world = OPEN_WORLD.replace(spheres=(((0.1, 0.5, 0.1), 0.12),), walls="open-top",
                                box_max=(1.0, 1.4, 1.0))
     rng = np.random.default_rng(3)
     n = 1500

@@ -38,7 +38,7 @@ def test_every_frame_field_is_written_by_frame_state():
     state = FrameState()
     params = RenderParams(haze=0.1, haze_g=0.2, fade_in=0.5, noise_erosion=0.3, shutter=0.01,
                           light_blur=1.0, phase_back_g=-0.3, phase_back=0.2)
-    state.set_scene(Scene.default(), World.default().replace(open_top=True), params, 0.06)
+    state.set_scene(Scene.default(), World.default(), params, 0.06)
     state.set_view(OrbitCamera(), (64, 36), 128)
     state.set_source(100, 10.0, 0.5)
     forgotten = [name for name in FRAME.dtype.names if not np.any(state.record[name])]
@@ -164,7 +164,8 @@ def test_the_default_world_is_the_simulations():
     from pywgsmoke.sim.params import SimParams
 
     sim, world = SimParams(), World.default()
-    assert world.spheres == sim.spheres and world.open_top == sim.open_top
+    assert world.spheres == sim.spheres and world.walls == sim.walls
+    assert world.release_max == sim.release_max
     assert (world.box_min, world.box_max) == (sim.domain_min, sim.domain_max)
     assert Scene.default().light_direction[1] > 0  # above the horizon
     moved = (((0.0, 1.0, 0.0), 0.2),)

@@ -150,12 +150,19 @@ def copy_gbps(device, mib: int) -> tuple[float, float]:
     return 2 * size / (ms_shader * 1e-3) / 1e9, 2 * size / (ms_copy * 1e-3) / 1e9
 
 
+def _box_dims(params) -> np.ndarray:
+    """Cells per axis of a grid over the whole box (the model's grid: the simulation fits
+    its own to the particles, with the same cells where they are)."""
+    span = np.asarray(params.domain_max) - np.asarray(params.domain_min)
+    return np.maximum(1, np.ceil(span / params.cell_size - 1e-9)).astype(np.int64)
+
+
 def _grid(pos: np.ndarray, params):
     """Cell coordinates, the sorted order (by cell, then index: the GPU orders each cell by
     slot, and the bench puts particle i in slot i) and the StartIndexList."""
     cs = params.cell_size
     lo = np.asarray(params.domain_min)
-    dims = np.asarray(params.grid_dims)
+    dims = _box_dims(params)
     cells = np.clip(np.floor((pos - lo) / cs).astype(np.int64), 0, dims - 1)
     key = cells[:, 0] + dims[0] * (cells[:, 1] + dims[1] * cells[:, 2])
     order = np.lexsort((np.arange(len(pos)), key))
@@ -168,7 +175,7 @@ def _row_ranges(lo3, hi3, cells, params, starts, dy, dz):
     (dy, dz)."""
     h, cs = params.smoothing_radius, params.cell_size
     lo = np.asarray(params.domain_min)
-    dims = np.asarray(params.grid_dims)
+    dims = _box_dims(params)
     y, z = cells[:, 1] + dy, cells[:, 2] + dz
     ok = (y >= 0) & (y < dims[1]) & (z >= 0) & (z < dims[2])
     ylo, zlo = lo[1] + y * cs, lo[2] + z * cs
@@ -193,7 +200,7 @@ def density_lane_pairs(pos: np.ndarray, params) -> tuple[int, int]:
 
     cells, key, spos, starts = _grid(pos, params)
     n = len(pos)
-    range_lo, range_hi, wide = group_ranges(key, starts, int(params.grid_dims[0]),
+    range_lo, range_hi, wide = group_ranges(key, starts, int(_box_dims(params)[0]),
                                             params.wide_cell)
     firsts = np.flatnonzero((np.arange(n) - range_lo) % 8 == 0)
     size = np.minimum(range_hi[firsts] - firsts, 8)

@@ -17,6 +17,8 @@ import time
 import numpy as np
 
 _STAGE_OF = {
+    "grid_bounds": "grid_particle_divide",
+    "grid_fit": "grid_particle_divide",
     "grid_count_divide": "grid_particle_divide",
     "scan": "sort_grid",
     "grid_scatter": "grid_particle_find_start",

@@ -51,7 +51,7 @@ class PrefixScan:
         for s in self.sizes:
             data = np.array([s, 0, 0, 0], np.uint32).tobytes()
             self._uniforms.append(device.create_buffer_with_data(
-                data=data, usage=usage.UNIFORM))
+                data=data, usage=usage.UNIFORM | usage.COPY_DST))
         blocks = gpu.compute_pipeline(device, FILE, "scan_blocks")
         add = gpu.compute_pipeline(device, FILE, "scan_add")
         self._passes = []
@@ -75,6 +75,12 @@ class PrefixScan:
     def total(self) -> tuple[object, int]:
         """(buffer, byte offset) of the sum of all elements, after encode()."""
         return self.raw[-1], 0
+
+    def count_from(self, recorder, buffer, offset: int) -> None:
+        """Scan only the first n elements from now on, n (<= the length made for) read on the
+        GPU from the u32 at ``offset`` of ``buffer``: the rest of the output is left as it
+        was, and the total is the first n's. Recorded as a copy through ``recorder``."""
+        recorder.copy_buffer_to_buffer(buffer, offset, self._uniforms[0], 0, 4)
 
     def encode(self, recorder) -> None:
         """Record the levels through a :class:`pywgsmoke.gpu.PassRecorder` (one compute pass

@@ -16,7 +16,10 @@ import numpy as np
 from pyglm import glm
 
 from ..gpu.hoststruct import Const, HostStruct, wgsl_text
-from ..sim.params import MAX_SPHERES
+from ..sim.params import FACES, MAX_SPHERES
+
+#: The ceiling's bit of World.wall_mask.
+CEILING = 1 << FACES.index("ceiling")
 
 #: Depth bias of shadow-map lookups, light NDC units (the map spans the box's depth).
 SHADOW_BIAS = 0.004
@@ -80,11 +83,13 @@ FRAME = HostStruct("Frame", [
     ("sky_horizon", "vec3<f32>", "rgb radiance"),
     ("fog_start", "f32", "distance where the ground's aerial fog starts, m"),
     ("ground_color", "vec3<f32>", "rgb albedo"),
-    ("top_fade", "f32", "band below an open box's top where sprites fade, m (0: none)"),
+    ("top_fade", "f32", "band below release_top where sprites fade, m (0: none)"),
     ("wall_color", "vec3<f32>", "rgb albedo"),
     ("sphere_color", "vec3<f32>", "rgb albedo"),
     ("box_min", "vec3<f32>", "world m"),
+    ("walls", "u32", "the box's faces that are walls, a bit each (sim params.FACES)"),
     ("box_max", "vec3<f32>", "world m"),
+    ("release_top", "f32", "world y where the simulation releases rising smoke, m"),
     # The smoke's sprites.
     ("smoke_color", "vec3<f32>", "rgb albedo"),
     ("sprite_alpha", "f32", "opacity of a newborn sprite's centre"),
@@ -127,6 +132,8 @@ def wgsl_include() -> str:
     return wgsl_text(
         Const("MAX_SPHERES", MAX_SPHERES, doc="Most spheres a scene has "
               "(pywgsmoke.sim.params.MAX_SPHERES)."),
+        Const("FACE_FLOOR", 1 << FACES.index("floor"), doc="The floor's bit of Frame.walls: the "
+              "ground is drawn where the floor is a wall."),
         Const("SHADOW_BIAS", SHADOW_BIAS, "f32", "Depth bias of shadow-map lookups, light NDC."),
         Const("FIRE_EXTINCTION", FIRE_EXTINCTION, "f32",
               "A glowing fire particle's extinction over the smoke's."),
@@ -290,6 +297,8 @@ class FrameState:
         r["shadow_alpha"] = params.shadow_alpha
         r["box_min"] = world.box_min
         r["box_max"] = world.box_max
+        r["walls"] = world.wall_mask
+        r["release_top"] = world.release_max[1]
         # Light NDC depth per m along the sun's rays: turns a ramp of one sprite radius into NDC.
         centre = (glm.vec3(*world.box_min) + glm.vec3(*world.box_max)) * 0.5
         per_m = ((lvp * glm.vec4(centre - sun_vector(scene), 1.0)).z
@@ -329,7 +338,8 @@ class FrameState:
         r["volume_dims"] = dims
         r["haze"] = params.haze
         r["haze_g"] = params.haze_g
-        r["top_fade"] = params.top_fade if world.open_top else 0.0
+        # Smoke rising through an open top is released at release_top: it fades out before.
+        r["top_fade"] = params.top_fade if not world.wall_mask & CEILING else 0.0
         r["fog_start"] = scene.fog_start
         r["lone_fade"] = params.lone_fade
         albedos = (scene.smoke_color, scene.steam_color, scene.soot_color, scene.soot_color)

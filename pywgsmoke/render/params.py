@@ -53,9 +53,10 @@ class RenderParams(Params):
       dissipation; 1 at emission); False ignores it.
     - ``fade_start``: age fraction (1 - lifetime_left / lifetime) where the opacity starts its
       linear fade to zero at the end of life. ``fade_in``: seconds over which a newborn particle
-      fades in (0: it appears at once). ``top_fade``: below an open box's top (the source's
-      ``world.open_top``), where the simulation removes the smoke, sprites fade out over this many m
-      instead of vanishing there (0: they vanish). ``lone_fade``: a particle with few neighbours
+      fades in (0: it appears at once). ``top_fade``: below the top of the release region
+      above a box without a ceiling (the source's ``world.release_max``), where the simulation
+      removes the smoke, sprites fade out over this many m instead of vanishing there (0: they
+      vanish). ``lone_fade``: a particle with few neighbours
       stands for a wisp thinner than the simulation resolves, and drawn whole its sprite is a lone
       ball beside the plume: its opacity fades in with its SPH density's excess over its own
       kernel's self term (a particle alone), reaching full opacity at ``1 + lone_fade`` times that
@@ -132,7 +133,7 @@ class RenderParams(Params):
         doc="a newborn particle fades in over this")
     top_fade: float = param(
         0.5, unit="m", low=0.0, high=100.0,
-        doc="sprites fade out over this below an open box's top")
+        doc="sprites fade out over this below where rising smoke is released")
     lone_fade: float = param(
         0.35, unit="dimensionless", low=0.0, high=10.0,
         doc="a particle is drawn whole once its density exceeds a lone particle's by this fraction"

@@ -55,6 +55,7 @@ BINDINGS: dict[str, Binding] = {
         ("dense_args", "dense_args"),
         ("dense_args_out", "dense_args"),
         ("emitters", "emitters"),        # this step's share of each emitter (uniform)
+        ("fit", "grid_fit"),             # the particles' bounds and the grid fitted to them
     ))
 }
 

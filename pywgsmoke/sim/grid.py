@@ -15,7 +15,11 @@ sizes the SPH passes' indirect dispatches. The passes over particles run over th
 
 from __future__ import annotations
 
-from .layout import counters_offset
+from .layout import GRID_FIT_DTYPE, GRID_FRAME_DTYPE, counters_offset
+
+#: Where grid_fit's GridFrame is in the GridFit buffer, and its size.
+FRAME_OFFSET = GRID_FIT_DTYPE.fields["frame"][1]
+FRAME_BYTES = GRID_FRAME_DTYPE.itemsize
 
 
 class _Grid:
@@ -25,31 +29,43 @@ class _Grid:
         self.sim = sim
 
     def build(self, rec) -> None:
-        """The whole build: divide, sort, find_start."""
+        """The whole build: divide (after fitting the grid), sort, find_start."""
         self.divide(rec)
         self.sort(rec)
         self.find_start(rec)
+
+    def fit(self, rec) -> None:
+        """The grid fitted to the particles (wgsl/sim/grid/bounds.wgsl; the bounds were reset
+        when the step was submitted), into SimUniforms' GridFrame for every pass after."""
+        sim = self.sim
+        sim.kernels.dispatch(rec, "grid_bounds", indirect="pool_args")
+        sim.kernels.dispatch(rec, "grid_fit", (1, 1, 1))
+        rec.copy_buffer_to_buffer(sim.buffers["grid_fit"], FRAME_OFFSET,
+                                  sim.buffers["uniforms"], 0, FRAME_BYTES)
 
 
 class CountingGrid(_Grid):
     """Counting-sort build (wgsl/sim/grid/counting.wgsl, scan.wgsl)."""
 
-    kernel_names = ("grid_count_divide", "grid_scatter")
+    kernel_names = ("grid_bounds", "grid_fit", "grid_count_divide", "grid_scatter")
 
     def divide(self, rec) -> None:
-        rec.clear_buffer(self.sim.buffers["cell_counts"])
-        self.sim.kernels.dispatch(rec, "grid_count_divide", indirect="pool_args")
+        self.fit(rec)
+        sim = self.sim
+        # The scan runs over this step's cells and the one after them (always empty), so
+        # its last entry is the count: the StartIndexList whole.
+        sim.scan.count_from(rec, sim.buffers["grid_fit"], GRID_FIT_DTYPE.fields["scan_count"][1])
+        rec.clear_buffer(sim.buffers["cell_counts"])
+        sim.kernels.dispatch(rec, "grid_count_divide", indirect="pool_args")
 
     def sort(self, rec) -> None:
         sim = self.sim
         sim.scan.encode(rec)
-        # The scan is the StartIndexList already; its total is the last entry and the count
-        # of particles in the grid.
+        # The scan is the StartIndexList already; its total is the count of particles in the
+        # grid.
         total, offset = sim.scan.total
         rec.copy_buffer_to_buffer(total, offset, sim.buffers["counters"],
                                   counters_offset("grid"), 4)
-        rec.copy_buffer_to_buffer(total, offset, sim.buffers["cell_starts"],
-                                  4 * sim.params.num_cells, 4)
 
     def find_start(self, rec) -> None:
         # The prefix sum is the StartIndexList; the scatter writes the GridList (its values
@@ -61,9 +77,11 @@ class CountingGrid(_Grid):
 class BitonicGrid(_Grid):
     """The report's build (wgsl/sim/grid/bitonic.wgsl around sort.wgsl)."""
 
-    kernel_names = ("grid_particle_divide", "grid_particle_find_start")
+    kernel_names = ("grid_bounds", "grid_fit", "grid_particle_divide",
+                    "grid_particle_find_start")
 
     def divide(self, rec) -> None:
+        self.fit(rec)
         rec.clear_buffer(self.sim.buffers["counters"], counters_offset("grid"), 4)
         self.sim.kernels.dispatch(rec, "grid_particle_divide", indirect="pool_args")
 

@@ -36,6 +36,9 @@ KERNELS: dict[str, Kernel] = {
     "emit_reserve": Kernel("sim/emit.wgsl", ("u", "counters", "pool_args")),
     "emit_particle": Kernel("sim/emit.wgsl", ("u", "pool", "dead_list", "counters",
                                               "emit_points", "emitters")),
+    # The grid fitted to the particles, before either build (wgsl/sim/grid/bounds.wgsl).
+    "grid_bounds": Kernel("sim/grid/bounds.wgsl", ("u", "pool", "fit")),
+    "grid_fit": Kernel("sim/grid/bounds.wgsl", ("u", "fit")),
     # The counting grid build (wgsl/sim/grid/counting.wgsl).
     "grid_count_divide": Kernel("sim/grid/counting.wgsl", (*_GRID_WRITE, "cell_counts",
                                                            "slot_cell")),
@@ -44,7 +47,7 @@ KERNELS: dict[str, Kernel] = {
     # The report's bitonic grid build (wgsl/sim/grid/bitonic.wgsl, around sort.wgsl).
     "grid_particle_divide": Kernel("sim/grid/bitonic.wgsl", (*_GRID_WRITE, "grid_keys",
                                                              "grid_values", "counters")),
-    "grid_particle_find_start": Kernel("sim/grid/bitonic.wgsl", ("grid_keys", "starts",
+    "grid_particle_find_start": Kernel("sim/grid/bitonic.wgsl", ("u", "grid_keys", "starts",
                                                                  "counters")),
     # Both builds end here on the plain path (wgsl/sim/grid/order_copy.wgsl).
     "grid_order_copy": Kernel("sim/grid/order_copy.wgsl", (

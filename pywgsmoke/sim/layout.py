@@ -85,12 +85,23 @@ SPHERE = HostStruct("Sphere", [
 ], doc="A sphere obstacle.")
 
 SIM_UNIFORMS = HostStruct("SimUniforms", [
-    ("domain_min", "vec3<f32>", "grid / domain lower corner, world m"),
-    ("cell_size", "f32", "grid cell edge, m (= h / cell_reach)"),
-    ("domain_max", "vec3<f32>", "upper corner, world m"),
-    ("particle_mass", "f32", "kg"),
+    # The fitted grid (GridFrame, the first 32 bytes): written on the GPU by grid_fit each
+    # step and copied here before the grid is built.
+    ("grid_lo", "vec3<i32>", "the grid's first cell, in cells of cell_size from grid_origin"),
+    ("cell_size", "f32", "grid cell edge, m (h / cell_reach, or a multiple where coarsened)"),
     ("grid_dims", "vec3<u32>", "cells per axis"),
     ("num_cells", "u32"),
+    ("grid_origin", "vec3<f32>", "world m: the corner every grid's cells are counted from "
+     "(the box's lower corner)"),
+    ("particle_mass", "f32", "kg"),
+    ("box_min", "vec3<f32>", "the box's lower corner (its walls: WALLS), world m"),
+    ("base_cell", "f32", "m: the finest cell edge, h / cell_reach"),
+    ("box_max", "vec3<f32>", "upper corner, world m"),
+    ("max_cells", "u32", "cells the grid's table holds"),
+    ("release_min", "vec3<f32>", "world m: a particle outside [release_min, release_max) is "
+     "released"),
+    ("smoke_release", "f32", "a particle with less smoke is released (0: never)"),
+    ("release_max", "vec3<f32>", "world m"),
     ("gravity", "vec3<f32>", "m/s^2"),
     ("dt", "f32", "s"),
     ("wind", "vec3<f32>", "external force density, N/m^3"),
@@ -144,6 +155,26 @@ SIM_UNIFORMS = HostStruct("SimUniforms", [
 ], doc="The uniform block every simulation kernel reads (sim/uniforms.py fills it). The sphere\n"
        "count and the switches are pipeline constants, not fields (common.wgsl says why).")
 
+GRID_FRAME = HostStruct("GridFrame", [
+    ("grid_lo", "vec3<i32>", "as SimUniforms.grid_lo"),
+    ("cell_size", "f32", "m"),
+    ("grid_dims", "vec3<u32>"),
+    ("num_cells", "u32"),
+], doc="The fitted grid as grid_fit writes it: the first fields of SimUniforms, copied there.")
+
+GRID_FIT = HostStruct("GridFit", [
+    ("lo_x", "atomic<i32>", "the particles' lowest cell, in cells of base_cell"),
+    ("lo_y", "atomic<i32>"),
+    ("lo_z", "atomic<i32>"),
+    ("hi_x", "atomic<i32>", "and their highest"),
+    ("hi_y", "atomic<i32>"),
+    ("hi_z", "atomic<i32>"),
+    ("scan_count", "u32", "num_cells + 1: the prefix scan's length this step"),
+    ("coarsening", "u32", "cell_size / base_cell"),
+    ("frame", "GridFrame", "the grid fitted to them (grid_fit)"),
+], nested=(GRID_FRAME,), doc="The particles' bounds in cells (grid_bounds) and the grid fitted\n"
+   "to them (grid_fit); Simulation resets the bounds before each step.")
+
 EMITTER_STEP = HostStruct("EmitterStep", [
     ("center0", "vec3<f32>", "world m: the centre at the step's start"),
     ("shape", "u32", "an index of params.EMITTER_SHAPES: 0 disc, 1 sphere, 2 box"),
@@ -172,6 +203,8 @@ COUNTERS_DTYPE = COUNTERS.dtype
 DISPATCH_ARGS_DTYPE = DISPATCH_ARGS.dtype
 SPHERE_DTYPE = SPHERE.dtype
 SIM_UNIFORMS_DTYPE = SIM_UNIFORMS.dtype
+GRID_FRAME_DTYPE = GRID_FRAME.dtype
+GRID_FIT_DTYPE = GRID_FIT.dtype
 EMITTER_DTYPE = EMITTER_STEP.dtype
 
 #: Invocations per workgroup of the simulation kernels.
@@ -200,7 +233,7 @@ def sim_layout_wgsl() -> str:
     from .params import MAX_EMITTERS, MAX_SPHERES
 
     return wgsl_text(
-        COUNTERS, SPHERE, DISPATCH_ARGS, SIM_UNIFORMS, EMITTER_STEP,
+        COUNTERS, SPHERE, DISPATCH_ARGS, SIM_UNIFORMS, EMITTER_STEP, GRID_FRAME, GRID_FIT,
         Const("SIM_WORKGROUP", SIM_WORKGROUP, doc="Invocations per workgroup of the simulation "
               "kernels."),
         Const("MAX_GROUPS_X", MAX_GROUPS_X, doc="Dispatches wider than this many workgroups "

@@ -12,7 +12,7 @@ def simulation_bytes(n: int, device, params=None) -> dict:
     params = (params or SimParams()).replace(max_particles=n)
     sim = Simulation(params, device=device)
     sizes = sim.buffer_sizes()
-    cells = params.num_cells
+    cells = params.max_cells + 1
     cell_names = ("cell_counts", "cell_starts")
     per_cell = sum(sizes[k] for k in cell_names) / cells
     fixed_names = ("uniforms", "counters", "spheres", "emit_points", "scan levels", *cell_names)
@@ -28,7 +28,7 @@ def print_report(n: int, device) -> None:
     if n < 1:
         raise ValueError(f"--memory={n}: must be >= 1")
     report = simulation_bytes(n, device)
-    print(f"GPU memory for {n} particles (default domain, {report['cells']} grid cells, "
+    print(f"GPU memory for {n} particles (default scene, a table of {report['cells']} grid cells, "
           f"{report['sph_path']} SPH path):")
     for name, size in sorted(report["buffers"].items(), key=lambda kv: -kv[1]):
         print(f"  {name:38s} {size / 2**20:10.3f} MiB")

@@ -35,6 +35,28 @@ Path = tuple[tuple[float, float, float, float], ...]
 MAX_SPHERES = 16
 #: Most grid cells (StartIndexList entries, 4 bytes each).
 MAX_CELLS = 1 << 24
+#: Grid cells per ParticlePool slot: the fitted grid's table (SimParams.max_cells). At the
+#: default pool a plume's bounding box needs about a cell a particle; eight leave room for a
+#: column blown sideways before the grid must coarsen.
+CELLS_PER_PARTICLE = 8
+#: The fitted grid's table has at least this many cells (a small pool's plume still spans a
+#: box of cells).
+MIN_CELLS = 1 << 16
+#: Cells the release region may span per axis at the finest grid: cell coordinates are i32
+#: on the GPU and float32 resolves positions to 2^-24 of their magnitude.
+MAX_SPAN_CELLS = 1 << 20
+#: Which faces of the box are walls (SimParams.walls); each name stands for a set of faces.
+WALLS = ("box", "open-top", "floor-back", "floor", "none")
+#: The faces, by bit of SimParams.wall_mask (the WALLS pipeline constant of
+#: wgsl/sim/common.wgsl): -x, +x, floor (-y), ceiling (+y), back (-z), front (+z).
+FACES = ("left", "right", "floor", "ceiling", "back", "front")
+WALL_FACES = {
+    "box": FACES,
+    "open-top": ("left", "right", "floor", "back", "front"),
+    "floor-back": ("floor", "back"),
+    "floor": ("floor",),
+    "none": (),
+}
 #: Grid build methods (SimParams.grid_sort).
 GRID_SORTS = ("counting", "bitonic")
 #: SPH paths (SimParams.sph_path; pywgsmoke.sim.sph).
@@ -53,6 +75,19 @@ MATERIALS = ("smoke", "steam", "soot", "fire")
 MAX_DT = 0.1
 #: Largest emission seed: the GPU's random stream takes it as a u32.
 MAX_SEED = (1 << 32) - 1
+
+
+def wall_mask(walls: str) -> int:
+    """The faces of ``walls`` (a WALLS name) as bits of FACES (bit k: FACES[k] is a wall)."""
+    return sum(1 << k for k, face in enumerate(FACES) if face in WALL_FACES[walls])
+
+
+def release_corner(corner, walls: str, distance: float, side: int) -> Vec3:
+    """A corner of the release region, world m: the box's ``corner`` (its lower for side -1,
+    its upper for +1) moved ``distance`` m outward on each axis whose face there is no wall."""
+    mask = wall_mask(walls)
+    return tuple(c if mask >> (2 * axis + (side > 0)) & 1 else c + side * distance
+                 for axis, c in enumerate(corner))
 
 
 # Checks of the annotated types typecheck does not know; each message names the field, the
@@ -264,13 +299,13 @@ def _emitters(name, value) -> tuple:
 REPORT_MODEL = dict(
     rest_density=0.59, particle_mass=5e-5, smoothing_radius=0.06, stiffness=4.0,
     viscosity=0.01, buoyancy=5.0, gravity=(0.0, -9.81, 0.0), dt=0.005,
-    domain_min=(-0.6, 0.0, -0.6), domain_max=(0.6, 1.5, 0.6), open_top=False, restitution=0.3,
+    domain_min=(-0.6, 0.0, -0.6), domain_max=(0.6, 1.5, 0.6), walls="box", restitution=0.3,
     clamp_pressure=True, air_drag=0.0, wind=(0.0, 0.0, 0.0),
     spheres=(((-0.05, 0.5, 0.03), 0.12), ((0.12, 0.95, -0.06), 0.1)),
     emitter_position=(0.0, 0.08, 0.0), emitter_radius=0.1, emit_rate=240.0,
     emit_velocity=(0.0, 0.5, 0.0), emit_jitter=0.1, lifetime=40.0, lifetime_jitter=5.0,
     emit_spacing=None,
-    emit_temperature=0.0, cooling=0.0, wind_velocity=(0.0, 0.0, 0.0), gust=0.0,
+    smoke_release=0.0, emit_temperature=0.0, cooling=0.0, wind_velocity=(0.0, 0.0, 0.0), gust=0.0,
     turbulence=0.0, emit_pattern="lattice", emit_spread=0.0, dissipation=0.0,
 )
 
@@ -307,14 +342,21 @@ class SimParams(Params):
     dt: float = param(0.005, doc="largest time step (above 0.01 s the report's parameters "
                       "oscillate and blow apart)", unit="s", low=0.0, low_open=True,
                       high=MAX_DT)
-    domain_min: Vec3 = param((-1.0, 0.0, -1.0), doc="lower corner of the box, the grid and "
-                             "the domain, world space", unit="m",
+    domain_min: Vec3 = param((-2.0, 0.0, -2.0), doc="lower corner of the scene's box: its "
+                             "walls stand on its faces, the renderer lights and shadows it, "
+                             "world space", unit="m", change="rebuild")
+    domain_max: Vec3 = param((2.0, 5.0, 2.0), doc="upper corner, world space", unit="m",
                              change="rebuild")
-    domain_max: Vec3 = param((1.0, 3.0, 1.0), doc="upper corner, world space", unit="m",
-                             change="rebuild")
-    open_top: bool = param(True, doc="no lid: smoke rising above domain_max.y is removed "
-                           "(false: the lid reflects it like the walls)", unit="switch",
-                           change="pipeline")
+    walls: str = param("floor-back", doc='the faces of the box that are walls: "box" (all '
+                       'six, the report\'s), "open-top", "floor-back" (a floor and the wall '
+                       'behind), "floor" or "none"; smoke leaves through the others',
+                       unit="choice", choices=WALLS, change="pipeline")
+    release_distance: float = param(1.0, doc="smoke farther than this outside the box (through "
+                                    "a face that is no wall) is released", unit="m", low=0.0,
+                                    high=1e4, change="rebuild")
+    smoke_release: float = param(1.0 / 256.0, doc="a particle whose smoke has thinned below "
+                                 "this amount is released (invisible; 0: never)",
+                                 unit="dimensionless", low=0.0, high=1.0)
     restitution: float = param(0.3, doc="normal velocity kept (reversed) on a bounce off a "
                                "wall or a sphere", unit="dimensionless", low=0.0, high=1.0,
                                panel=(0.0, 1.0))
@@ -421,11 +463,11 @@ class SimParams(Params):
             if not lo < hi:
                 raise bad("domain_min", f"min must be < max on every axis ({'xyz'[axis]}: "
                           f"{lo} >= domain_max's {hi})")
-        cells = self.grid_dims
-        if cells[0] * cells[1] * cells[2] > MAX_CELLS:
-            raise bad("smoothing_radius", f"the domain gives {cells[0]}x{cells[1]}x{cells[2]} "
-                      f"grid cells: at most {MAX_CELLS} allowed (enlarge smoothing_radius, lower "
-                      "cells_per_h or shrink the domain)")
+        span = max(b - a for a, b in zip(self.release_min, self.release_max))
+        if span / self.cell_size > MAX_SPAN_CELLS:
+            raise bad("smoothing_radius", f"the release region is {span:g} m across, "
+                      f"{span / self.cell_size:.4g} cells: at most {MAX_SPAN_CELLS} allowed "
+                      "(enlarge smoothing_radius, shrink the box or release_distance)")
         if len(self.spheres) > MAX_SPHERES:
             raise bad("spheres", f"{len(self.spheres)} given, at most {MAX_SPHERES}")
         for i, (center, radius) in enumerate(self.spheres):
@@ -478,17 +520,26 @@ class SimParams(Params):
         return self.smoothing_radius / self.cells_per_h
 
     @property
-    def grid_dims(self) -> tuple[int, int, int]:
-        """Cells per axis."""
-        return tuple(
-            max(1, math.ceil((hi - lo) / self.cell_size - 1e-9))
-            for lo, hi in zip(self.domain_min, self.domain_max)
-        )
+    def wall_mask(self) -> int:
+        """The walls as bits of FACES (bit k: face FACES[k] is a wall)."""
+        return wall_mask(self.walls)
 
     @property
-    def num_cells(self) -> int:
-        x, y, z = self.grid_dims
-        return x * y * z
+    def release_min(self) -> Vec3:
+        """Lower corner of the release region, world m: the box grown by release_distance
+        through each face that is no wall; a particle outside it is released."""
+        return release_corner(self.domain_min, self.walls, self.release_distance, -1)
+
+    @property
+    def release_max(self) -> Vec3:
+        """Upper corner of the release region, world m."""
+        return release_corner(self.domain_max, self.walls, self.release_distance, 1)
+
+    @property
+    def max_cells(self) -> int:
+        """Cells of the fitted grid's table (the StartIndexList holds one more): the grid
+        covers the particles' bounds each step and coarsens where they span more."""
+        return min(MAX_CELLS, max(MIN_CELLS, CELLS_PER_PARTICLE * self.max_particles))
 
     @property
     def rest_spacing(self) -> float:

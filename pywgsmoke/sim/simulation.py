@@ -36,10 +36,13 @@ from ..spec import CHANGES, specs
 from .emitter import EmissionStep, disc_lattice, make_clock
 from .grid import GRIDS
 from .kernels import KernelSet, args_buffer, dispatch_size
+from .grid import FRAME_BYTES
 from .layout import (
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
     EMITTER_DTYPE,
+    GRID_FIT_DTYPE,
+    GRID_FRAME_DTYPE,
     PARTICLE_DTYPE,
     SIM_UNIFORMS_DTYPE,
     SORTED_DTYPE,
@@ -151,12 +154,11 @@ class Simulation:
                 f"max_particles={self.capacity}: needs {pool_bytes} bytes per particle buffer, "
                 f"the device allows {limit} (at most {limit // PARTICLE_DTYPE.itemsize} particles)"
             )
-        cell_bytes = 4 * (self.params.num_cells + 1)
+        cell_bytes = 4 * (self.params.max_cells + 1)
         if cell_bytes > limit:
             raise ParameterError(
-                f"grid of {self.params.num_cells} cells needs {cell_bytes} bytes, the device "
-                f"allows {limit}: enlarge smoothing_radius or shrink the domain"
-            )
+                f"max_particles={self.capacity}: the grid's {self.params.max_cells} cells need "
+                f"{cell_bytes} bytes, the device allows {limit}")
 
     def _make_buffers(self) -> None:
         """The buffers whose size follows the capacity alone."""
@@ -196,11 +198,15 @@ class Simulation:
         self._emit_points = disc_lattice(p.emitter_radius, p.lattice_spacing)
         points4 = np.zeros((len(self._emit_points), 4), np.float32)
         points4[:, :2] = self._emit_points
-        b["cell_counts"] = gpu.storage_buffer(dev, 4 * p.num_cells, label="GridCount.cell_counts")
-        # The StartIndexList: num_cells + 1 starts (the counting build's prefix sum and its
-        # total), so that cell c holds starts[c] .. starts[c + 1].
-        b["cell_starts"] = gpu.storage_buffer(dev, 4 * (p.num_cells + 1), label="StartIndexList")
-        self.scan = PrefixScan(dev, p.num_cells, b["cell_counts"], b["cell_starts"])
+        # The fitted grid's table: up to max_cells cells and one always empty after them, so
+        # that the StartIndexList (the counting build's prefix sum) ends with the count and
+        # cell c holds starts[c] .. starts[c + 1].
+        cells = p.max_cells + 1
+        b["cell_counts"] = gpu.storage_buffer(dev, 4 * cells, label="GridCount.cell_counts")
+        b["cell_starts"] = gpu.storage_buffer(dev, 4 * cells, label="StartIndexList")
+        self.scan = PrefixScan(dev, cells, b["cell_counts"], b["cell_starts"])
+        b["grid_fit"] = gpu.storage_buffer(dev, GRID_FIT_DTYPE.itemsize, label="GridFit")
+        self.set_grid()
         # A uniform buffer of MAX_SPHERES: every invocation reads the same sphere at a time,
         # and a uniform load is one load where a storage load is one per SIMD lane on
         # llvmpipe.
@@ -212,6 +218,30 @@ class Simulation:
             label="Emitters", size=MAX_EMITTERS * EMITTER_DTYPE.itemsize,
             usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         b["emit_points"] = gpu.upload(dev, points4, label="EmitterLattice")
+
+    def set_grid(self, lo=(0, 0, 0), dims=(1, 1, 1)) -> None:
+        """A grid of ``dims`` cells of the finest size from cell ``lo`` of the lattice into
+        SimUniforms' GridFrame, until a step fits one to the particles: stages run alone on
+        prepared buffers (run_stages without the grid's divide) read it there."""
+        dims = tuple(int(d) for d in dims)
+        if min(dims) < 1 or dims[0] * dims[1] * dims[2] > self.params.max_cells:
+            raise ValueError(f"dims={dims}: 1 to {self.params.max_cells} cells in all")
+        frame = np.zeros((), GRID_FRAME_DTYPE)
+        frame["grid_lo"] = lo
+        frame["cell_size"] = self.params.cell_size
+        frame["grid_dims"] = dims
+        frame["num_cells"] = dims[0] * dims[1] * dims[2]
+        self.device.queue.write_buffer(self.buffers["uniforms"], 0, frame.tobytes())
+
+    def read_grid(self) -> GridFrame:
+        """The grid the last step fitted to the particles (waits for the GPU)."""
+        fit = gpu.download(self.device, self.buffers["grid_fit"], GRID_FIT_DTYPE, 1)[0]
+        frame = fit["frame"]
+        cell = float(frame["cell_size"])
+        lo = tuple(int(c) for c in frame["grid_lo"])
+        origin = tuple(float(o) + c * cell for o, c in zip(self.params.domain_min, lo))
+        return GridFrame(lo, cell, tuple(int(d) for d in frame["grid_dims"]),
+                         int(frame["num_cells"]), int(fit["coarsening"]), origin)
 
     def _place_spheres(self) -> None:
         """The spheres where the parameters put them, at rest, into the GPU's sphere buffer."""
@@ -240,7 +270,7 @@ class Simulation:
         "pipeline" parameter changes: a switch or count compiled into the shaders)."""
         p = self.params
         # The switches of common.wgsl, as pipeline constants.
-        constants = {"OPEN_TOP": p.open_top, "CLAMP_PRESSURE": p.clamp_pressure,
+        constants = {"WALLS": p.wall_mask, "CLAMP_PRESSURE": p.clamp_pressure,
                      "SPHERE_COUNT": len(p.spheres), "TURBULENCE": p.turbulence > 0,
                      "EMIT_STREAM": p.emit_pattern == "stream" or bool(p.emitters),
                      "EMITTER_COUNT": len(p.emitter_list)}
@@ -389,9 +419,9 @@ class Simulation:
         n <= max_particles. ``temperature`` (n,) K above the ambient air (default 0) and
         ``smoke`` (n,) the visible amount 0..1 (default 1). Real numbers only (no complex, bool
         or string arrays), finite in float32, speeds at most MAX_SPEED. A particle on an upper
-        face of the domain is moved just inside, as the walls do (the grid holds
-        [domain_min, domain_max)); one outside the domain returns to the DeadList at the
-        first step. Resets the emission clock.
+        face of the release region is moved just inside, as the walls do (the region is
+        [release_min, release_max): the box where its faces are walls); one outside it
+        returns to the DeadList at the first step. Resets the emission clock.
         """
         pos = _as_array("position", position, (None, 3))
         n = len(pos)
@@ -415,7 +445,7 @@ class Simulation:
             extra["smoke"] = _as_array("smoke", smoke, (n,))
             if n and not ((extra["smoke"] >= 0) & (extra["smoke"] <= 1)).all():
                 raise ParameterError("smoke: every amount must be in [0, 1]")
-        self._write_state(n, _inside_upper_faces(pos, self.params.domain_max), vel, life,
+        self._write_state(n, _inside_upper_faces(pos, self.params.release_max), vel, life,
                           **extra)
 
     def _write_state(self, n, pos, vel, life, **extra) -> None:
@@ -538,7 +568,10 @@ class Simulation:
             0, self._clock.serial, 0.0, math.inf)
         queue = self.device.queue
         uniforms = self._uniforms(dt, self._emission)
-        queue.write_buffer(self.buffers["uniforms"], 0, uniforms.tobytes())
+        # All but the GridFrame, which the GPU fits (grid.fit) and later stages read.
+        queue.write_buffer(self.buffers["uniforms"], FRAME_BYTES,
+                           uniforms.tobytes()[FRAME_BYTES:])
+        queue.write_buffer(self.buffers["grid_fit"], 0, _EMPTY_BOUNDS)
         self._follow_sphere_paths(dt)
         if self._emission.emitters is not None and self._emission.count:
             queue.write_buffer(self.buffers["emitters"], 0, self._emission.emitters.tobytes())
@@ -573,6 +606,24 @@ class Simulation:
     def return_released(self, rec) -> None:
         """The slots released by this step's stages back to DeadList, in slot order."""
         self.kernels.dispatch(rec, "dead_return", (1, 1, 1))
+
+
+@dataclass(frozen=True)
+class GridFrame:
+    """A grid fitted to the particles: its first cell ``lo`` (in cells from the box's lower
+    corner), cell edge ``cell_size`` (m; ``coarsening`` times h / cells_per_h), cells per axis
+    ``dims``, ``num_cells`` and the world position of its lower corner ``origin`` (m)."""
+
+    lo: tuple[int, int, int]
+    cell_size: float
+    dims: tuple[int, int, int]
+    num_cells: int
+    coarsening: int
+    origin: tuple[float, float, float]
+
+
+#: GridFit's bounds before a step's particles: lo above every cell, hi below.
+_EMPTY_BOUNDS = np.array([2**31 - 1] * 3 + [-(2**31 - 1)] * 3, np.int32).tobytes()
 
 
 def _as_array(name: str, value, shape) -> np.ndarray:

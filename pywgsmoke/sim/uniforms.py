@@ -46,6 +46,10 @@ def parameter_block(p: SimParams, capacity: int, layer_points: int) -> np.ndarra
     h = p.smoothing_radius
     _, eu, ev = disc_basis(p.emit_velocity)
     u["cell_reach"] = p.cells_per_h
+    # The grid's lattice starts at the box's lower corner (grid_fit offsets it by whole cells).
+    u["base_cell"] = p.cell_size
+    u["grid_origin"] = u["box_min"] = p.domain_min
+    u["box_max"] = p.domain_max
     u["h"], u["h2"] = h, h * h
     for name, value in kernel_constants(h).items():
         u[name] = value

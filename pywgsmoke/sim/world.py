@@ -11,18 +11,30 @@ import dataclasses
 from dataclasses import dataclass
 
 from ..errors import ParameterError
-from .params import MAX_SPHERES, SimParams, Spheres, Vec3, _spheres, _vec3
+from .params import (
+    MAX_SPHERES,
+    WALLS,
+    SimParams,
+    Spheres,
+    Vec3,
+    _spheres,
+    _vec3,
+    release_corner,
+    wall_mask,
+)
 
 
 @dataclass(frozen=True)
 class World:
-    """The box (``box_min``..``box_max``, world m; ``open_top``: no lid, smoke rising through
-    the top is removed) and the spheres (((x, y, z), radius) each, world m)."""
+    """The box (``box_min``..``box_max``, world m), which of its faces are walls (``walls``, a
+    name of ``params.WALLS``: smoke leaves through the others and is released
+    ``release_distance`` m beyond them) and the spheres (((x, y, z), radius) each, world m)."""
 
     box_min: Vec3
     box_max: Vec3
-    open_top: bool
+    walls: str
     spheres: Spheres
+    release_distance: float = 0.0
 
     def __post_init__(self):
         for name in ("box_min", "box_max"):
@@ -33,7 +45,28 @@ class World:
         object.__setattr__(self, "spheres", _spheres("spheres", self.spheres))
         if len(self.spheres) > MAX_SPHERES:
             raise ParameterError(f"spheres: {len(self.spheres)} given, at most {MAX_SPHERES}")
-        object.__setattr__(self, "open_top", bool(self.open_top))
+        if self.walls not in WALLS:
+            raise ParameterError(f"walls={self.walls!r}: must be one of {', '.join(WALLS)}")
+        distance = self.release_distance
+        if isinstance(distance, bool) or not isinstance(distance, (int, float)) \
+                or not 0 <= distance < float("inf"):
+            raise ParameterError(f"release_distance={distance!r}: must be a number >= 0 (m)")
+        object.__setattr__(self, "release_distance", float(distance))
+
+    @property
+    def wall_mask(self) -> int:
+        """The walls as bits of ``params.FACES``."""
+        return wall_mask(self.walls)
+
+    @property
+    def release_min(self) -> Vec3:
+        """The release region's lower corner, world m (SimParams.release_min)."""
+        return release_corner(self.box_min, self.walls, self.release_distance, -1)
+
+    @property
+    def release_max(self) -> Vec3:
+        """Its upper corner, world m."""
+        return release_corner(self.box_max, self.walls, self.release_distance, 1)
 
     @classmethod
     def default(cls) -> World:
@@ -48,5 +81,6 @@ class World:
     def of(cls, params: SimParams, spheres: Spheres | None = None) -> World:
         """The world of ``params``, with its spheres where ``spheres`` puts them (default:
         where the parameters place them)."""
-        return cls(tuple(params.domain_min), tuple(params.domain_max), bool(params.open_top),
-                   tuple(params.spheres if spheres is None else spheres))
+        return cls(tuple(params.domain_min), tuple(params.domain_max), params.walls,
+                   tuple(params.spheres if spheres is None else spheres),
+                   params.release_distance)

@@ -38,7 +38,7 @@ def test_divide_cells_and_outside_particles(device):
     values = sim.read_buffer("grid_values", np.uint32, int(c["grid"]))
     got = sorted(zip(values.tolist(), keys.tolist()))
     slots = np.flatnonzero(is_inside)
-    want = sorted(zip(slots.tolist(), ref.cell_index(pos[slots], p).tolist()))
+    want = sorted(zip(slots.tolist(), ref.cell_index(pos[slots], p, sim.read_grid()).tolist()))
     assert got == want
     # The particles outside went back to DeadList: lifetime 0 and their slots on the stack.
     state = sim.read_particles()
@@ -58,14 +58,15 @@ def test_divide_ignores_dead_slots(device, grid_sort):
 
 def test_find_start_ranges_and_sorted_copy(device):
     sim = make(device, max_particles=32, grid_sort="bitonic")
-    p = sim.params
     rng = np.random.default_rng(3)
     n = 20
     pool = np.zeros(sim.capacity, PARTICLE_DTYPE)
     pool["position"][:n] = rng.random((n, 3))
     pool["velocity"][:n] = rng.random((n, 3)) - 0.5
     pool["lifetime"][:n] = np.arange(1, n + 1)
-    keys = np.sort(rng.choice([0, 5, 6, 7, 100, p.num_cells - 1], size=n)).astype(np.uint32)
+    sim.set_grid(dims=(10, 11, 12))
+    num_cells = 10 * 11 * 12
+    keys = np.sort(rng.choice([0, 5, 6, 7, 100, num_cells - 1], size=n)).astype(np.uint32)
     values = rng.permutation(n).astype(np.uint32)
     q = device.queue
     q.write_buffer(sim.buffers["pool"], 0, pool.tobytes())
@@ -77,9 +78,9 @@ def test_find_start_ranges_and_sorted_copy(device):
     q.write_buffer(sim.buffers["counters"], counters_offset("grid"), np.uint32(n).tobytes())
     sim.run_stages(["grid_particle_find_start"])
 
-    starts = sim.read_buffer("cell_starts", np.uint32, p.num_cells + 1)
+    starts = sim.read_buffer("cell_starts", np.uint32, num_cells + 1)
     # Dense: an empty cell starts (and ends) where the next cell's particles start.
-    all_cells = np.arange(p.num_cells)
+    all_cells = np.arange(num_cells)
     np.testing.assert_array_equal(starts[:-1], np.searchsorted(keys, all_cells, "left"))
     np.testing.assert_array_equal(starts[1:], np.searchsorted(keys, all_cells, "right"))
     # Each cell's slots come out ascending (the run-to-run order of atomics must not matter).
@@ -103,9 +104,10 @@ def test_grid_after_sort_is_consistent(device, grid_sort):
     values = sim.read_buffer("grid_values", np.uint32, n)
     assert (np.diff(keys.astype(np.int64)) >= 0).all()
     np.testing.assert_array_equal(np.sort(values), np.arange(n))
-    np.testing.assert_array_equal(keys, ref.cell_index(pos[values], sim.params))
-    starts = sim.read_buffer("cell_starts", np.uint32, sim.params.num_cells + 1)
-    all_cells = np.arange(sim.params.num_cells)
+    np.testing.assert_array_equal(keys, ref.cell_index(pos[values], sim.params, sim.read_grid()))
+    num_cells = sim.read_grid().num_cells
+    starts = sim.read_buffer("cell_starts", np.uint32, num_cells + 1)
+    all_cells = np.arange(num_cells)
     np.testing.assert_array_equal(starts[:-1], np.searchsorted(keys, all_cells, "left"))
     np.testing.assert_array_equal(starts[1:], np.searchsorted(keys, all_cells, "right"))
     copy = sim.read_buffer("sorted", SORTED_DTYPE, n)
@@ -127,14 +129,15 @@ def test_counting_and_bitonic_builds_agree(device):
         n = int(c["grid"])
         keys = sim.read_buffer("grid_keys", np.uint32, n)
         values = sim.read_buffer("grid_values", np.uint32, n)
-        cells = sim.read_buffer("cell_starts", np.uint32, sim.params.num_cells + 1)
+        grid = sim.read_grid()
+        cells = sim.read_buffer("cell_starts", np.uint32, grid.num_cells + 1)
         args = sim.read_buffer("args", DISPATCH_ARGS_DTYPE, 1)[0]
         copy = sim.read_buffer("sorted", SORTED_DTYPE, n)
         eight, four, wide = group_lists(sim)
         for name, listed in (("group_args", eight), ("four_args", four), ("wide_args", wide)):
             assert sim.read_buffer(name, DISPATCH_ARGS_DTYPE, 1)[0]["count"] == len(listed)
         results[grid_sort] = (int(c["dead"]), n, keys, cells, values, tuple(args), copy, eight,
-                              four, wide)
+                              four, wide, grid)
     a, b = results["bitonic"], results["counting"]
     assert a[0] == b[0] and a[1] == b[1] == 600
     np.testing.assert_array_equal(a[2], b[2])
@@ -152,7 +155,8 @@ def test_counting_and_bitonic_builds_agree(device):
     cells = list(zip(a[3][:-1], a[3][1:]))
     wide = [s for lo, hi in cells if hi - lo >= wide_cell
             for s in range(lo, hi, 2 * GROUP_SIZE)]
-    firsts, ends, _ = group_ranges(np.arange(len(a[3]) - 1), a[3], sim.params.grid_dims[0],
+    assert a[10] == b[10]
+    firsts, ends, _ = group_ranges(np.arange(len(a[3]) - 1), a[3], a[10].dims[0],
                                    wide_cell)
     ranges = sorted(set(zip(firsts.tolist(), ends.tolist())))
     narrow = sorted((s, hi) for lo, hi in ranges for s in range(lo, hi, 2 * GROUP_SIZE)

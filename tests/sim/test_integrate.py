@@ -76,7 +76,7 @@ def test_collisions_with_box_and_sphere(device):
 
 
 def test_open_top_returns_particles_to_deadlist(device):
-    sim = make(device, open_top=True, buoyancy=0.0)
+    sim = make(device, walls="open-top", release_distance=0.0, buoyancy=0.0)
     pos = np.array([[0.0, 1.495, 0.0], [0.2, 0.5, 0.2]], np.float32)
     vel = np.array([[0, 1, 0], [0, 1, 0]], np.float32)
     sim.set_particles(pos, vel, np.ones(2))
@@ -97,7 +97,7 @@ def test_switches_and_spheres_follow_set_params(device):
     sim.step(dt=0.01)
     closed = sim.read_particles()
     assert len(closed) == 2 and closed.position[:, 1].max() < 1.5  # kept under the lid
-    changed = sim.params.replace(open_top=True, spheres=(sphere,))
+    changed = sim.params.replace(walls="open-top", release_distance=0.0, spheres=(sphere,))
     sim.set_params(changed)
     sim.set_particles(pos, vel, np.ones(2))
     sim.step(dt=0.01)
@@ -198,7 +198,7 @@ def test_set_params_remakes_only_what_the_change_needs(device):
     sim.set_params(sim.params.replace(viscosity=0.05, wind=(0.1, 0.0, 0.0)))
     assert change_cost(sim.params, sim.params.replace(viscosity=0.2)) == "live"
     assert sim.kernels is kernels and sim.buffers == buffers
-    sim.set_params(sim.params.replace(open_top=True))
+    sim.set_params(sim.params.replace(walls="open-top"))
     assert sim.kernels is not kernels and sim.buffers == buffers
     kernels = sim.kernels
     sim.set_params(sim.params.replace(domain_max=(0.6, 1.6, 0.6)))

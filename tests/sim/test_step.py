@@ -15,7 +15,7 @@ def test_full_steps_are_repeatable(device):
     # its atomics in does not matter: two runs agree exactly.
     def run():
         p = emitter_params(emit_rate=900.0, lifetime=0.3, lifetime_jitter=0.1,
-                           max_particles=600, open_top=True)
+                           max_particles=600, walls="open-top", release_distance=0.0)
         sim = Simulation(p, device=device)
         for _ in range(300):
             sim.step()
@@ -34,7 +34,7 @@ def test_timed_steps_give_the_untimed_particles(device):
     # each has its own. Both must run the same work in the same order, deaths, reuse and
     # emission included.
     p = emitter_params(emit_rate=900.0, lifetime=0.3, lifetime_jitter=0.1, max_particles=600,
-                       open_top=True)
+                       walls="open-top", release_distance=0.0)
     sims = [Simulation(p, device=device) for _ in range(2)]
     timer = gpu.PassTimer(device, max_passes=64)
     for _ in range(120):
@@ -49,16 +49,16 @@ def test_timed_steps_give_the_untimed_particles(device):
     np.testing.assert_array_equal(*(s.read_buffer("dead_list", np.uint32) for s in sims))
 
 
-@pytest.mark.parametrize("open_top", [False, True], ids=["closed", "open"])
+@pytest.mark.parametrize("walls", ["box", "open-top", "floor-back"])
 @pytest.mark.slow
-def test_invariants_over_1000_steps(device, open_top):
+def test_invariants_over_1000_steps(device, walls):
     p = emitter_params(
         max_particles=1500, emit_rate=900.0, lifetime=1.2, lifetime_jitter=0.4,
-        open_top=open_top, spheres=(((0.0, 0.8, 0.0), 0.15), ((0.3, 1.2, 0.2), 0.1)),
+        walls=walls, spheres=(((0.0, 0.8, 0.0), 0.15), ((0.3, 1.2, 0.2), 0.1)),
         wind=(0.2, 0.0, 0.1),
     )
     sim = Simulation(p, device=device)
-    lo, hi = np.asarray(p.domain_min), np.asarray(p.domain_max)
+    lo, hi = np.asarray(p.release_min), np.asarray(p.release_max)
     for step in range(1, 1001):
         sim.step()
         if step % 100:

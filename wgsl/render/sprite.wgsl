@@ -27,7 +27,7 @@ fn sprite_amount(frame: Frame, switches: Frame, p: Particle, growth: f32) -> f32
     }
     let band = frame.top_fade;
     if (switches.top_fade > 0.0) {
-        amount = amount * clamp((frame.box_max.y - p.position.y) / band, 0.0, 1.0);
+        amount = amount * clamp((frame.release_top - p.position.y) / band, 0.0, 1.0);
     }
     // A particle alone has its kernel's self term as its density: it stands for a wisp
     // thinner than the simulation resolves, and drawn whole it would be a ball beside the

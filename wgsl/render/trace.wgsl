@@ -1,5 +1,5 @@
-// Ray casting against the opaque scene: the ground plane (the box's floor, extended), the box's
-// four walls as a cut-away case, and the spheres. Every opaque pass (shadow map, eye depth,
+// Ray casting against the opaque scene: the ground plane (the box's floor, extended, where the
+// floor is a wall), the box's side walls that are walls as a cut-away case, and the spheres. Every opaque pass (shadow map, eye depth,
 // shading, shaft occlusion) casts its rays through this one function, so they agree exactly.
 //
 // Needs frame.wgsl. World space, m.
@@ -28,9 +28,9 @@ struct Hit {
 // only from inside the box (dot(dir, inward) < 0): walls between the eye and the interior are
 // cut away, so the smoke stays visible.
 fn wall_hit(frame: Frame, o: vec3<f32>, d: vec3<f32>, axis: u32, plane: f32, inward: vec3<f32>,
-            best: Hit) -> Hit {
+            face: u32, best: Hit) -> Hit {
     let denom = dot(d, inward);
-    if (denom >= -1e-7) {
+    if (denom >= -1e-7 || (frame.walls & (1u << face)) == 0u) {
         return best;
     }
     let t = (plane - o[axis]) / d[axis];
@@ -61,7 +61,7 @@ fn trace_scene(frame: Frame, o: vec3<f32>, d: vec3<f32>, walls: bool) -> Hit {
     let lo = frame.box_min;
     let hi = frame.box_max;
     // Ground: the plane y = box_min.y seen from above.
-    if (d.y < -1e-7) {
+    if (d.y < -1e-7 && (frame.walls & FACE_FLOOR) != 0u) {
         let t = (lo.y - o.y) / d.y;
         let p = o + t * d;
         let center = 0.5 * (lo.xz + hi.xz);
@@ -70,10 +70,10 @@ fn trace_scene(frame: Frame, o: vec3<f32>, d: vec3<f32>, walls: bool) -> Hit {
         }
     }
     if (walls) {
-        best = wall_hit(frame, o, d, 0u, lo.x, vec3<f32>(1.0, 0.0, 0.0), best);
-        best = wall_hit(frame, o, d, 0u, hi.x, vec3<f32>(-1.0, 0.0, 0.0), best);
-        best = wall_hit(frame, o, d, 2u, lo.z, vec3<f32>(0.0, 0.0, 1.0), best);
-        best = wall_hit(frame, o, d, 2u, hi.z, vec3<f32>(0.0, 0.0, -1.0), best);
+        best = wall_hit(frame, o, d, 0u, lo.x, vec3<f32>(1.0, 0.0, 0.0), 0u, best);
+        best = wall_hit(frame, o, d, 0u, hi.x, vec3<f32>(-1.0, 0.0, 0.0), 1u, best);
+        best = wall_hit(frame, o, d, 2u, lo.z, vec3<f32>(0.0, 0.0, 1.0), 4u, best);
+        best = wall_hit(frame, o, d, 2u, hi.z, vec3<f32>(0.0, 0.0, -1.0), 5u, best);
     }
     let count = min(SCENE_SPHERES, MAX_SPHERES);
     for (var i = 0u; i < count; i = i + 1u) {

@@ -9,7 +9,9 @@
 // when the parameters change). As pipeline constants they cost nothing at run time; read from
 // the uniform buffer, a branch on them made lavapipe (Mesa 22) recompile the shader with the
 // value inlined each time the pipeline was bound: 0.7-2 ms a dispatch for the big passes.
-override OPEN_TOP: bool = false;        // the box has no lid: particles above domain_max.y die
+// The box's faces that are walls, a bit each (SimParams.wall_mask: -x, +x, floor, ceiling,
+// back, front); smoke leaves through the others and is released beyond the release region.
+override WALLS: u32 = 63u;
 override CLAMP_PRESSURE: bool = true;   // p = max(k (rho - rho0), 0)
 override SPHERE_COUNT: u32 = 0u;        // sphere obstacles in use (at most MAX_SPHERES)
 // The extensions beyond the report's model that cost work per particle (SimParams): the air's
@@ -70,15 +72,23 @@ fn pressure_of(rho: f32) -> f32 {
 // The grid helpers below read the module's `u: SimUniforms`, which every simulation shader
 // declares at @group(0) @binding(0).
 
-// Inside the grid's half-open box [domain_min, domain_max)? False for NaN positions.
+// Inside the release region's half-open box [release_min, release_max)? False for NaN
+// positions. The grid is fitted to the particles inside it each step (sim/grid/bounds.wgsl).
 fn inside_domain(p: vec3<f32>) -> bool {
-    return all(p >= u.domain_min) && all(p < u.domain_max);
+    return all(p >= u.release_min) && all(p < u.release_max);
 }
 
-// Integer cell coordinates of a position inside the domain, clamped against rounding at the
-// upper faces.
+// Cell coordinates of a position on the lattice of cell_size from grid_origin, not offset
+// by the fitted grid's first cell. The offset is subtracted in integers: the same cell as a
+// grid over the whole box gives, to the bit.
+fn lattice_cell(p: vec3<f32>) -> vec3<i32> {
+    return vec3<i32>(floor((p - u.grid_origin) / u.cell_size));
+}
+
+// Integer cell coordinates in the fitted grid of a position inside it, clamped against
+// rounding at its faces.
 fn cell_coords(p: vec3<f32>) -> vec3<i32> {
-    let c = vec3<i32>(floor((p - u.domain_min) / u.cell_size));
+    let c = lattice_cell(p) - u.grid_lo;
     return clamp(c, vec3<i32>(0), vec3<i32>(u.grid_dims) - vec3<i32>(1));
 }
 

@@ -88,22 +88,22 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
             }
         }
 
-        let lo = u.domain_min + vec3<f32>(WALL_GAP);
-        let hi = u.domain_max - vec3<f32>(WALL_GAP);
-        if (OPEN_TOP && position.y > hi.y) {
-            gone = true;
-        } else {
-            // The walls, all three axes at once: bounce() against an axis normal changes only
-            // that component, to v - (1 + restitution) v when v points into the wall.
-            let below = position < lo;
-            let above = (position > hi) & !below;
-            position = select(select(position, hi, above), lo, below);
-            let zero = vec3<f32>(0.0);
-            let into = (below & (velocity < zero)) | (above & (velocity > zero));
-            velocity = select(velocity, velocity - (1.0 + u.restitution) * velocity, into);
-            // Only a position that is not a number is outside now (the walls clamp the rest).
-            gone = !inside_domain(position);
-        }
+        // The walls, all three axes at once: bounce() against an axis normal changes only
+        // that component, to v - (1 + restitution) v when v points into the wall. A face
+        // that is no wall lets the smoke through (WALLS).
+        let lo = u.box_min + vec3<f32>(WALL_GAP);
+        let hi = u.box_max - vec3<f32>(WALL_GAP);
+        let bits = vec3<u32>(WALLS) >> vec3<u32>(0u, 2u, 4u);
+        let low_wall = (bits & vec3<u32>(1u)) != vec3<u32>(0u);
+        let high_wall = (bits & vec3<u32>(2u)) != vec3<u32>(0u);
+        let below = (position < lo) & low_wall;
+        let above = (position > hi) & high_wall & !below;
+        position = select(select(position, hi, above), lo, below);
+        let zero = vec3<f32>(0.0);
+        let into = (below & (velocity < zero)) | (above & (velocity > zero));
+        velocity = select(velocity, velocity - (1.0 + u.restitution) * velocity, into);
+        // Released: beyond the release region (or not a number), or thinned to nothing.
+        gone = !inside_domain(position) || smoke < u.smoke_release;
     }
     if (gone) {
         release_slot(slot);

@@ -90,7 +90,7 @@ fn turbulence_at(x: vec3<f32>) -> vec3<f32> {
         d3 += weight * n3.yzw;
     }
     // The nearest obstacle: the floor or a sphere's surface, and the direction away from it.
-    var distance = x.y - u.domain_min.y;
+    var distance = x.y - u.box_min.y;
     var away = vec3<f32>(0.0, 1.0, 0.0);
     for (var s = 0u; s < SPHERE_COUNT; s++) {
         let d = x - spheres[s].center;

@@ -49,7 +49,7 @@ fn grid_particle_find_start(@builtin(global_invocation_id) gid: vec3<u32>,
         }
     }
     if (i + 1u == n) {
-        for (var c = key + 1u; c < arrayLength(&starts); c++) {
+        for (var c = key + 1u; c <= u.num_cells; c++) {
             starts[c] = n;
         }
     }

@@ -16,7 +16,8 @@
 // a point this is exactly the search of one particle; a bigger box gives a superset, in the
 // same order.
 fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
-    let lo = u.domain_min.yz + vec2<f32>(f32(y), f32(z)) * u.cell_size;
+    let lo = u.grid_origin.yz + vec2<f32>(f32(y + u.grid_lo.y), f32(z + u.grid_lo.z))
+        * u.cell_size;
     let gap = max(max(lo - hi3.yz, lo3.yz - (lo + u.cell_size)), vec2<f32>(0.0));
     let d2 = dot(gap, gap);
     if (d2 >= u.h2) {
@@ -24,8 +25,10 @@ fn row_range(lo3: vec3<f32>, hi3: vec3<f32>, y: i32, z: i32) -> vec2<u32> {
     }
     let w = sqrt(u.h2 - d2);
     let last = i32(u.grid_dims.x) - 1;
-    let x0 = clamp(i32(floor((lo3.x - w - u.domain_min.x) / u.cell_size)), 0, last);
-    let x1 = clamp(i32(floor((hi3.x + w - u.domain_min.x) / u.cell_size)), 0, last);
+    let x0 = clamp(i32(floor((lo3.x - w - u.grid_origin.x) / u.cell_size)) - u.grid_lo.x, 0,
+                   last);
+    let x1 = clamp(i32(floor((hi3.x + w - u.grid_origin.x) / u.cell_size)) - u.grid_lo.x, 0,
+                   last);
     let base = u.grid_dims.x * (u32(y) + u.grid_dims.y * u32(z));
     return vec2<u32>(starts[base + u32(x0)], starts[base + u32(x1) + 1u]);
 }
