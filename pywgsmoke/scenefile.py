@@ -224,9 +224,10 @@ def parse(data: dict, source: str = "<scene>") -> SceneConfig:
             raise SceneError(f"{source}: {section}: must be a [{section}] table")
         for key, value in content.items():
             if key not in sections[section]:
-                if f"{section}.{key}" in _RETIRED:
-                    raise SceneError(f"{source}: {section}.{key} = {_toml_value(_from_toml(value))}: "
-                                     f"{_RETIRED[f'{section}.{key}']}")
+                retired = _RETIRED.get(f"{section}.{key}")
+                if retired:
+                    written = _toml_value(_from_toml(value))
+                    raise SceneError(f"{source}: {section}.{key} = {written}: {retired}")
                 known = ", ".join(sections[section])
                 raise SceneError(f"{source}: {section}.{key}: unknown key (known: {known})")
             target, name = sections[section][key]

@@ -41,6 +41,8 @@ BAD = [
     ("[simulation]\nsmoothing_radius = 0.0", "simulation.smoothing_radius", "0.0"),
     ("[simulation]\nmax_particles = -4", "simulation.max_particles", "-4"),
     ("[simulation]\nviscositty = 0.1", "simulation.viscositty: unknown key", None),
+    ("[simulation]\nopen_top = true", "simulation.open_top = true: no key now: simulation.walls",
+     None),
     ("[emitter]\nrate = -5", "emitter.rate", "-5"),
     ("[emitter]\nradius = 0", "emitter.radius", "0"),
     ("[emitter]\ncolour = 1", "emitter.colour: unknown key", None),

@@ -34,9 +34,8 @@ from ..errors import ParameterError
 from ..gpu.scan import PrefixScan
 from ..spec import CHANGES, specs
 from .emitter import EmissionStep, disc_lattice, make_clock
-from .grid import GRIDS
+from .grid import FRAME_BYTES, GRIDS
 from .kernels import KernelSet, args_buffer, dispatch_size
-from .grid import FRAME_BYTES
 from .layout import (
     COUNTERS_DTYPE,
     DISPATCH_ARGS_DTYPE,
