@@ -53,6 +53,33 @@ def internal_force(pos, vel, rho, prs, p: SimParams) -> np.ndarray:
     return f_p + f_v
 
 
+def heat_rate(pos, rho, temperature, p: SimParams) -> np.ndarray:
+    """The heat mixing between neighbours, K/s: dT'_i/dt = alpha sum_j m (T'_j - T'_i) / rho_j
+    lap W_visc(r_ij) over j != i within h (the viscosity term of eq. 8 with T' for v)."""
+    return heat_mixing(pos, rho, temperature, p)[0]
+
+
+def heat_mixing(pos, rho, temperature, p: SimParams):
+    """(rate, relaxation rate k): the mixing's dT'_i/dt (K/s) and k_i = alpha sum_j m / rho_j
+    lap W_visc(r_ij) (1/s), the rate T'_i relaxes toward its neighbours' weighted mean at."""
+    h, m = p.smoothing_radius, p.particle_mass
+    _, r, near = pair_table(pos.astype(np.float64), h)
+    np.fill_diagonal(near, False)
+    lap = np.where(near, 45.0 / (math.pi * h**6) * (h - r), 0.0) / rho[None, :]
+    t = np.asarray(temperature, np.float64)
+    rate = p.heat_mixing * m * (lap * (t[None, :] - t[:, None])).sum(axis=1)
+    return rate, p.heat_mixing * m * lap.sum(axis=1)
+
+
+def heat_change(pos, rho, temperature, p: SimParams, dt: float) -> np.ndarray:
+    """A step's change of T' by the mixing (K), exact over ``dt`` for each particle's
+    relaxation toward its neighbours' mean: dt rate (1 - e^(-k dt)) / (k dt)."""
+    rate, k = heat_mixing(pos, rho, temperature, p)
+    x = k * dt
+    safe = np.where(x > 0, x, 1.0)
+    return dt * rate * np.where(x > 0, -np.expm1(-safe) / safe, 1.0)
+
+
 def integrate(pos, vel, rho, force, p: SimParams, dt: float, temperature=None,
               time: float = 0.0):
     """Buoyancy + wind, Euler (v first, then x with the new v), spheres, then box walls;

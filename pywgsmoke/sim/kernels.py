@@ -51,7 +51,7 @@ KERNELS: dict[str, Kernel] = {
                                                                  "counters")),
     # Both builds end here on the plain path (wgsl/sim/grid/order_copy.wgsl).
     "grid_order_copy": Kernel("sim/grid/order_copy.wgsl", (
-        "pool", "sorted", "grid_keys", "grid_values", "starts", "counters", "unordered")),
+        "u", "pool", "sorted", "grid_keys", "grid_values", "starts", "counters", "unordered")),
     "grid_dispatch_args": Kernel("sim/grid/order_copy.wgsl", ("counters", "args_out")),
     # The plain SPH path (wgsl/sim/sph): a particle an invocation.
     "density": Kernel("sim/sph/density.wgsl", ("u", "sorted", "starts", "args")),

@@ -10,7 +10,10 @@ Buffers (all sized for ``capacity`` particles unless noted):
 
 - ParticlePool: ``PARTICLE_DTYPE`` per slot; a slot keeps its particle from emission to death.
 - ParticlePoolSorted: ``SORTED_DTYPE`` per particle in grid order (position, density,
-  velocity, pressure).
+  velocity, pressure), then ``sorted_heat_bytes(capacity)`` more: each particle's temperature
+  excess T' (f32, K) in the same order, for the heat mixing between neighbours (written only
+  while SimParams.heat_mixing > 0; in the same buffer because the lane path's grid_order_copy
+  already binds WebGPU's 8 storage buffers).
 - DeadList: u32 slot indices; ``Counters.dead`` says how many are valid.
 - GridList: two u32 arrays, keys (cell index) and values (ParticlePool slot); ``Counters.grid``.
 - SortList: two u32 arrays for drawing (key = mapped half-vector depth, value = slot) with
@@ -152,6 +155,7 @@ SIM_UNIFORMS = HostStruct("SimUniforms", [
     ("emit_cut", "u32", "particles this step's emitters wanted beyond the pool's size"),
     ("fan_position", "vec3<f32>", "world m: where it blows from"),
     ("fan_velocity", "vec3<f32>", "m/s: the air's velocity on its axis (0: no fan)"),
+    ("heat_mixing", "f32", "m^2/s: alpha of the heat mixing between neighbours"),
 ], doc="The uniform block every simulation kernel reads (sim/uniforms.py fills it). The sphere\n"
        "count and the switches are pipeline constants, not fields (common.wgsl says why).")
 
@@ -216,6 +220,12 @@ MAX_GROUPS_X = 65535
 WALL_GAP = 1e-5
 #: A cell index or rank that is none (a particle not in the grid).
 INVALID = 0xFFFFFFFF
+
+
+def sorted_heat_bytes(capacity: int) -> int:
+    """Bytes of ParticlePoolSorted's temperature array after its records: a f32 a particle,
+    rounded up to whole vec4 (the shaders view the buffer as vec4)."""
+    return 16 * -(-capacity // 4)
 
 
 def counters_offset(name: str) -> int:

@@ -75,8 +75,6 @@ MATERIALS = ("smoke", "steam", "soot", "fire")
 MAX_DT = 0.1
 #: Largest emission seed: the GPU's random stream takes it as a u32.
 MAX_SEED = (1 << 32) - 1
-
-
 def wall_mask(walls: str) -> int:
     """The faces of ``walls`` (a WALLS name) as bits of FACES (bit k: FACES[k] is a wall)."""
     return sum(1 << k for k, face in enumerate(FACES) if face in WALL_FACES[walls])
@@ -305,7 +303,8 @@ REPORT_MODEL = dict(
     emitter_position=(0.0, 0.08, 0.0), emitter_radius=0.1, emit_rate=240.0,
     emit_velocity=(0.0, 0.5, 0.0), emit_jitter=0.1, lifetime=40.0, lifetime_jitter=5.0,
     emit_spacing=None,
-    smoke_release=0.0, emit_temperature=0.0, cooling=0.0, wind_velocity=(0.0, 0.0, 0.0), gust=0.0,
+    smoke_release=0.0, emit_temperature=0.0, cooling=0.0, heat_mixing=0.0,
+    wind_velocity=(0.0, 0.0, 0.0), gust=0.0,
     turbulence=0.0, emit_pattern="lattice", emit_spread=0.0, dissipation=0.0,
 )
 
@@ -377,6 +376,11 @@ class SimParams(Params):
     cooling: float = param(0.5, doc="rate the smoke's heat decays toward the ambient air, "
                            "T' ~ exp(-cooling t)", unit="1/s", low=0.0, high=1000.0,
                            panel=(0.0, 5.0))
+    heat_mixing: float = param(0.01, doc="alpha, the eddy diffusivity that mixes heat between "
+                               "neighbours, dT'_i/dt = alpha sum_j m (T'_j - T'_i) / rho_j "
+                               "lap W_visc(r_ij) (0: each particle keeps its own heat; "
+                               "docs/physics.md)", unit="m^2/s", low=0.0, high=10.0,
+                               change="pipeline", panel=(0.0, 0.04))
     thermal_expansion: float = param(1.0 / 300.0, doc="beta of the Boussinesq buoyancy "
                                      "a = -g beta T' (air: about 1 / T_ambient)", unit="1/K",
                                      low=0.0, high=1.0)

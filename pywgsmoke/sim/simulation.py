@@ -47,8 +47,16 @@ from .layout import (
     SORTED_DTYPE,
     SPHERE_DTYPE,
     WALL_GAP,
+    sorted_heat_bytes,
 )
-from .params import MAX_DT, MAX_EMITTERS, MAX_SPHERES, SimParams, path_point, path_velocity
+from .params import (
+    MAX_DT,
+    MAX_EMITTERS,
+    MAX_SPHERES,
+    SimParams,
+    path_point,
+    path_velocity,
+)
 from .sph import PATHS, resolve_path
 from .uniforms import parameter_block, step_block
 from .world import World
@@ -168,7 +176,7 @@ class Simulation:
                 usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST),
             "pool": gpu.storage_buffer(dev, n * PARTICLE_DTYPE.itemsize, label="ParticlePool",
                                        extra_usage=wgpu.BufferUsage.VERTEX),
-            "sorted": gpu.storage_buffer(dev, n * SORTED_DTYPE.itemsize,
+            "sorted": gpu.storage_buffer(dev, n * SORTED_DTYPE.itemsize + sorted_heat_bytes(n),
                                          label="ParticlePoolSorted"),
             "dead_list": gpu.storage_buffer(dev, 4 * n, label="DeadList"),
             "grid_keys": gpu.storage_buffer(dev, 4 * n, label="GridList.keys"),
@@ -272,7 +280,7 @@ class Simulation:
         constants = {"WALLS": p.wall_mask, "CLAMP_PRESSURE": p.clamp_pressure,
                      "SPHERE_COUNT": len(p.spheres), "TURBULENCE": p.turbulence > 0,
                      "EMIT_STREAM": p.emit_pattern == "stream" or bool(p.emitters),
-                     "EMITTER_COUNT": len(p.emitter_list)}
+                     "EMITTER_COUNT": len(p.emitter_list), "HEAT_MIXING": p.heat_mixing > 0}
         names = ("emit_reserve", "emit_particle", *self.grid.kernel_names, "dead_return")
         self.kernels = KernelSet(self.device, self.buffers, names, constants)
         self.sph.make_kernels(constants)

@@ -15,9 +15,11 @@ override WALLS: u32 = 63u;
 override CLAMP_PRESSURE: bool = true;   // p = max(k (rho - rho0), 0)
 override SPHERE_COUNT: u32 = 0u;        // sphere obstacles in use (at most MAX_SPHERES)
 // The extensions beyond the report's model that cost work per particle (SimParams): the air's
-// turbulence, the emitter's continuous stream.
+// turbulence, the emitter's continuous stream, the heat mixing between neighbours (a load per
+// neighbour in the force pass).
 override TURBULENCE: bool = false;
 override EMIT_STREAM: bool = false;
+override HEAT_MIXING: bool = false;
 // Emitters in use (SimParams.emitter_list; at most MAX_EMITTERS, pywgsmoke.sim.params).
 override EMITTER_COUNT: u32 = 1u;
 

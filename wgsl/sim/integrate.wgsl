@@ -45,18 +45,24 @@ fn bounce(v: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return v;
 }
 
-// Sorted particle i (`p`) with the force just summed for it (N/m^3), integrated over u.dt and
-// written to its slot, with the lifetime it started the step with there less u.dt. One exit
-// for every path.
-fn integrate(i: u32, p: SortedParticle, force: vec3<f32>) {
+// Sorted particle i (`p`) with the force just summed for it (N/m^3) and the heat mixing's
+// change of T' over the step (K; 0 without HEAT_MIXING), integrated over u.dt and written to
+// its slot, with the lifetime it started the step with there less u.dt. One exit for every
+// path.
+fn integrate(i: u32, p: SortedParticle, force: vec3<f32>, heat_change: f32) {
     var position = p.position;
     let density = p.density;
     var velocity = p.velocity;
     let slot = grid_values[i];
     let lifetime = pool[4u * slot + 2u].w - u.dt;
     let state = pool[4u * slot + 3u];
-    // Newton's cooling toward the ambient air and the smoke's thinning, exactly over the step.
-    let temperature = state.x * u.cooling_factor;
+    // The heat mixing with the neighbours, then Newton's cooling toward the ambient air and
+    // the smoke's thinning, each exactly over the step (docs/physics.md).
+    var temperature = state.x;
+    if (HEAT_MIXING) {
+        temperature += heat_change;
+    }
+    temperature *= u.cooling_factor;
     let smoke = state.y * u.smoke_factor;
     let age = state.z + u.dt;
 

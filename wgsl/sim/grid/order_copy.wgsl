@@ -31,6 +31,10 @@ fn copy_in_order(i: u32, range: vec2<u32>) {
     // and pressure (on llvmpipe a load costs per component, used or not).
     sorted[2u * place] = vec4<f32>(pool[slot].position, 0.0);
     sorted[2u * place + 1u] = vec4<f32>(pool[slot].velocity, 0.0);
+    if (HEAT_MIXING) {
+        // T' in the array after the records (layout.py), four to a vec4: one scalar store.
+        sorted[2u * u.capacity + (place >> 2u)][place & 3u] = pool[slot].temperature;
+    }
 }
 
 @compute @workgroup_size(SIM_WORKGROUP)

@@ -1,6 +1,6 @@
 // Stages 7 and 8 of the seed, one invocation a particle of ParticlePoolSorted (grid order):
-// the force (simulate_particle_force: pressure, eq. 5, and viscosity, eq. 8) over the 27 cells
-// around the particle's own, then at once its integration and the copy back to its slot in
+// the force (simulate_particle_force: pressure, eq. 5, and viscosity, eq. 8) and the heat
+// mixing over the 27 cells around the particle's own, then at once its integration and the copy back to its slot in
 // ParticlePool (simulate_particle, sim/integrate.wgsl).
 #include "sim/sph/search.wgsl"
 #include "sim/sph/pairs.wgsl"
@@ -19,7 +19,7 @@ fn force_and_integrate(@builtin(global_invocation_id) gid: vec3<u32>,
     let c = cell_coords(me.position);
     let dims = vec3<i32>(u.grid_dims);
     let reach = i32(u.cell_reach);
-    var sums = PairTerms(vec3<f32>(0.0), vec3<f32>(0.0));
+    var sums = no_terms();
     for (var z = max(c.z - reach, 0); z <= min(c.z + reach, dims.z - 1); z++) {
         for (var y = max(c.y - reach, 0); y <= min(c.y + reach, dims.y - 1); y++) {
             let range = row_range(me.position, me.position, y, z);
@@ -28,9 +28,7 @@ fn force_and_integrate(@builtin(global_invocation_id) gid: vec3<u32>,
                 let d = me.position - other.position;
                 let r2 = dot(d, d);
                 if (j != i && r2 < u.h2) {
-                    let t = pair_terms(i, me, j, other, d, r2);
-                    sums.pressure += t.pressure;
-                    sums.viscosity += t.viscosity;
+                    sums = add_terms(sums, pair_terms(i, me, j, other, d, r2));
                 }
             }
         }

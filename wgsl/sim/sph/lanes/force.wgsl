@@ -1,5 +1,5 @@
 // Stages 7 and 8 of the report over ParticlePoolSorted (grid order), in one pass: the force
-// (simulate_particle_force, eqs. 5 and 8) over the neighbour list of the density pass
+// (simulate_particle_force, eqs. 5 and 8) and the heat mixing over the neighbour list of the density pass
 // (lanes/density.wgsl, which also does stage 6, the pressure) or, where it did not fit, the grid
 // search; then, as soon as a particle's force is summed, its integration and the copy back to
 // ParticlePool (simulate_particle, integrate.wgsl).
@@ -32,7 +32,7 @@ fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
         return;
     }
     let me = force_input(i);
-    var sums = PairTerms(vec3<f32>(0.0), vec3<f32>(0.0));
+    var sums = no_terms();
     // The density pass listed exactly the pairs within h, in the grid search's order: the
     // same sums as simulate_particle_groups gives, over about a fifth of the pairs.
     let count = list.y & 0xffu;
@@ -61,9 +61,7 @@ fn simulate_particle(@builtin(global_invocation_id) gid: vec3<u32>,
         bits &= bits - 1u;
         let other = force_input(j);
         let d = me.position - other.position;
-        let t = pair_terms(i, me, j, other, d, dot(d, d));
-        sums.pressure += t.pressure;
-        sums.viscosity += t.viscosity;
+        sums = add_terms(sums, pair_terms(i, me, j, other, d, dot(d, d)));
     }
     finish(i, me, sums);
 }
@@ -76,8 +74,9 @@ fn add_if_neighbour(sums: PairTerms, i: u32, me: ForceInput, j: u32,
     let r2 = dot(d, d);
     let t = pair_terms(i, me, j, other, d, r2);
     let keep = j != i && r2 < u.h2;
-    return PairTerms(sums.pressure + select(vec3<f32>(0.0), t.pressure, keep),
-                     sums.viscosity + select(vec3<f32>(0.0), t.viscosity, keep));
+    return add_terms(sums, PairTerms(select(vec3<f32>(0.0), t.pressure, keep),
+                                     select(vec3<f32>(0.0), t.viscosity, keep),
+                                     select(vec2<f32>(0.0), t.heat, keep)));
 }
 
 // One invocation: the indirect dispatch over the groups whose list did not fit.
@@ -120,7 +119,7 @@ fn simulate_particle_groups(@builtin(global_invocation_id) gid: vec3<u32>,
                   min(min(me4.position, me5.position), min(me6.position, me7.position)));
     let hi3 = max(max(max(me0.position, me1.position), max(me2.position, me3.position)),
                   max(max(me4.position, me5.position), max(me6.position, me7.position)));
-    let zero = PairTerms(vec3<f32>(0.0), vec3<f32>(0.0));
+    let zero = no_terms();
     var s0 = zero;
     var s1 = zero;
     var s2 = zero;
