@@ -80,12 +80,26 @@ def heat_change(pos, rho, temperature, p: SimParams, dt: float) -> np.ndarray:
     return dt * rate * np.where(x > 0, -np.expm1(-safe) / safe, 1.0)
 
 
+def ambient_temperature(y, p: SimParams) -> np.ndarray:
+    """The ambient air's excess over the ground air at world heights ``y`` (m), K: 0 below
+    inversion_height, inversion_lapse (y - inversion_height) above it."""
+    return p.inversion_lapse * np.maximum(np.asarray(y, np.float64) - p.inversion_height, 0.0)
+
+
+def cooled(temperature, pos, p: SimParams, dt: float) -> np.ndarray:
+    """Temperatures (K over the ground air) after a step of Newton's cooling toward the
+    ambient air at the step's start positions ``pos`` (world m)."""
+    ambient = ambient_temperature(np.asarray(pos)[:, 1], p)
+    return ambient + (np.asarray(temperature, np.float64) - ambient) * np.exp(-p.cooling * dt)
+
+
 def integrate(pos, vel, rho, force, p: SimParams, dt: float, temperature=None,
               time: float = 0.0):
     """Buoyancy + wind, Euler (v first, then x with the new v), spheres, then box walls;
-    beyond the report's model the heat's Boussinesq buoyancy (``temperature``, K over ambient,
-    at the step's start) and the drag toward the air (wind_velocity and gusts at the step's
-    middle, turbulence at the particle, for a step starting at ``time``).
+    beyond the report's model the heat's Boussinesq buoyancy (``temperature``, K over the
+    ground air, at the step's start, against the stratified ambient at the start positions)
+    and the drag toward the air (wind_velocity and gusts at the step's middle, turbulence at
+    the particle, for a step starting at ``time``).
 
     Returns (position, velocity) before any particle is killed.
     """
@@ -100,7 +114,8 @@ def integrate(pos, vel, rho, force, p: SimParams, dt: float, temperature=None,
         air = air + turbulence_of(p, pos, time)
     acc = (force + ext) / rho[:, None] + p.air_drag * (air - vel.astype(np.float64))
     if temperature is not None:
-        acc -= g[None, :] * (p.thermal_expansion * np.asarray(temperature, np.float64))[:, None]
+        excess = np.asarray(temperature, np.float64) - ambient_temperature(pos[:, 1], p)
+        acc -= g[None, :] * (p.thermal_expansion * excess)[:, None]
     v = vel.astype(np.float64) + dt * acc
     x = pos.astype(np.float64) + dt * v
     gap = 1e-5

@@ -55,3 +55,21 @@ def test_fog_stays_low_and_spreads(device):
     assert np.mean(s.position[:, 1] < 0.35) >= 0.9
     xz = s.position[:, [0, 2]]
     assert (np.percentile(xz, 95, axis=0) - np.percentile(xz, 5, axis=0)).max() >= 1.0
+
+
+@pytest.mark.slow
+def test_inversion_levels_the_plume_into_a_layer(device):
+    config = scenefile.load(EXAMPLES[[p.stem for p in EXAMPLES].index("inversion")])
+    p = config.sim
+    sim = Simulation(p, device=device)
+    sim.advance(5.0)
+    s = sim.read_particles()
+    y = s.position[:, 1]
+    # The smoke reaches the inversion about 40 K over the ground air: it is as warm as the air
+    # aloft 0.2 m above the inversion's base (y* = height + T' / lapse). None gets far above
+    # that, and most of the smoke (the rest is the rising column) lies in the layer, spread.
+    assert np.percentile(y, 99) < p.inversion_height + 0.6
+    layer = (y > p.inversion_height - 0.1) & (y < p.inversion_height + 0.5)
+    assert layer.mean() >= 0.5
+    xz = s.position[layer][:, [0, 2]]
+    assert (np.percentile(xz, 95, axis=0) - np.percentile(xz, 5, axis=0)).min() >= 0.8

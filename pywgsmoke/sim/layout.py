@@ -138,7 +138,7 @@ SIM_UNIFORMS = HostStruct("SimUniforms", [
     ("air_drag", "f32", "1/s: drag toward the air, a = air_drag (v_air - v) (0: none)"),
     ("emit_temperature", "f32", "K above ambient, of emitted smoke"),
     ("emit_cos_spread", "f32", "cosine of the emitted velocities' cone half-angle (stream)"),
-    ("thermal_expansion", "f32", "1/K: Boussinesq buoyancy a = -g thermal_expansion T'"),
+    ("thermal_expansion", "f32", "1/K: Boussinesq buoyancy a = -g beta (T' - T_a)"),
     ("air_velocity", "vec3<f32>", "m/s: the wind and this step's gust"),
     ("turbulence", "f32", "m/s: the curl noise's speed scale"),
     ("noise_frequency", "f32", "1/m: 1 / the eddies' size"),
@@ -156,6 +156,8 @@ SIM_UNIFORMS = HostStruct("SimUniforms", [
     ("fan_position", "vec3<f32>", "world m: where it blows from"),
     ("fan_velocity", "vec3<f32>", "m/s: the air's velocity on its axis (0: no fan)"),
     ("heat_mixing", "f32", "m^2/s: alpha of the heat mixing between neighbours"),
+    ("inversion_height", "f32", "world y, m: the ambient air is stratified above it"),
+    ("inversion_lapse", "f32", "K/m: the ambient's excess T_a = lapse (y - height) above it"),
 ], doc="The uniform block every simulation kernel reads (sim/uniforms.py fills it). The sphere\n"
        "count and the switches are pipeline constants, not fields (common.wgsl says why).")
 

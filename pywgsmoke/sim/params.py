@@ -304,7 +304,7 @@ REPORT_MODEL = dict(
     emit_velocity=(0.0, 0.5, 0.0), emit_jitter=0.1, lifetime=40.0, lifetime_jitter=5.0,
     emit_spacing=None,
     smoke_release=0.0, emit_temperature=0.0, cooling=0.0, heat_mixing=0.0,
-    wind_velocity=(0.0, 0.0, 0.0), gust=0.0,
+    inversion_lapse=0.0, wind_velocity=(0.0, 0.0, 0.0), gust=0.0,
     turbulence=0.0, emit_pattern="lattice", emit_spread=0.0, dissipation=0.0,
 )
 
@@ -373,17 +373,24 @@ class SimParams(Params):
                                     "(hot smoke rises by Boussinesq buoyancy)", unit="K",
                                     low=-200.0, high=5000.0, key="emitter.temperature",
                                     panel=(-50.0, 300.0))
-    cooling: float = param(0.5, doc="rate the smoke's heat decays toward the ambient air, "
-                           "T' ~ exp(-cooling t)", unit="1/s", low=0.0, high=1000.0,
-                           panel=(0.0, 5.0))
+    cooling: float = param(0.5, doc="rate the smoke's heat decays toward the ambient air "
+                           "where it is, T' - T_a ~ exp(-cooling t)", unit="1/s", low=0.0,
+                           high=1000.0, panel=(0.0, 5.0))
     heat_mixing: float = param(0.01, doc="alpha, the eddy diffusivity that mixes heat between "
                                "neighbours, dT'_i/dt = alpha sum_j m (T'_j - T'_i) / rho_j "
                                "lap W_visc(r_ij) (0: each particle keeps its own heat; "
                                "docs/physics.md)", unit="m^2/s", low=0.0, high=10.0,
                                change="pipeline", panel=(0.0, 0.04))
     thermal_expansion: float = param(1.0 / 300.0, doc="beta of the Boussinesq buoyancy "
-                                     "a = -g beta T' (air: about 1 / T_ambient)", unit="1/K",
-                                     low=0.0, high=1.0)
+                                     "a = -g beta (T' - T_a) (air: about 1 / T_ambient)",
+                                     unit="1/K", low=0.0, high=1.0)
+    inversion_height: float = param(1.5, doc="where the ambient air's stratification starts, "
+                                    "world y (no effect while inversion_lapse is 0)", unit="m",
+                                    panel=(0.0, 3.0))
+    inversion_lapse: float = param(0.0, doc="the ambient air's warming with height above "
+                                   "inversion_height, T_a = lapse (y - height) (> 0: stable, "
+                                   "smoke levels out where T' = T_a; 0: uniform air)",
+                                   unit="K/m", low=-1000.0, high=1000.0, panel=(0.0, 100.0))
     wind_velocity: Vec3 = param((0.0, 0.0, 0.0), doc="the air's velocity that air_drag pulls "
                                 "the smoke toward", unit="m/s", key="wind.velocity")
     gust: float = param(0.15, doc="amplitude of horizontal gusts added to the wind, smooth in "

@@ -149,6 +149,63 @@ def test_extensions_against_reference(device, path):
     assert np.abs(report_v - v).max() > 50 * 2e-4 * np.abs(v).max()
 
 
+@pytest.mark.parametrize("path", PATHS)
+def test_stratified_ambient_against_reference(device, path):
+    # The block straddles the inversion: the half above it feels the warmer air aloft in its
+    # buoyancy and cools toward it.
+    sim = make(device, sph_path=path, clamp_pressure=False, air_drag=1.5, cooling=0.7,
+               inversion_height=0.75, inversion_lapse=150.0)
+    pos, vel, life = block(sim, 300, seed=7, speed=0.2)
+    temperature = np.random.default_rng(3).uniform(0.0, 60.0, len(pos))
+    sim.set_particles(pos, vel, life, temperature=temperature)
+    dt = 0.005
+    sim.step(dt=dt)
+    got = by_slot(sim.read_particles())
+    p = sim.params
+    rho = ref.density(pos, p)
+    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
+    x, v = ref.integrate(pos, vel, rho, force, p, dt, temperature)
+    np.testing.assert_allclose(got["velocity"], v, rtol=0, atol=2e-4 * np.abs(v).max())
+    np.testing.assert_allclose(got["position"], x, rtol=0, atol=2e-6)
+    np.testing.assert_allclose(got["temperature"], ref.cooled(temperature, pos, p, dt),
+                               rtol=1e-5, atol=1e-4)
+    ambient = ref.ambient_temperature(pos[:, 1], p)
+    assert (ambient > 10.0).sum() > 50 and (ambient == 0.0).sum() > 50
+    # The stratification really acted: in uniform air the velocities differ by ten times the
+    # tolerance.
+    _, uniform_v = ref.integrate(pos, vel, rho, force, p.replace(inversion_lapse=0.0), dt,
+                                 temperature)
+    assert np.abs(uniform_v - v).max() > 10 * 2e-4 * np.abs(v).max()
+
+
+def test_warm_smoke_levels_out_under_an_inversion(device):
+    # A warm particle that keeps its heat rises through the uniform air below the inversion,
+    # slows above it, overshoots and settles, damped by the drag, where the air is as warm as
+    # it: T' = lapse (y - height), y* = height + T' / lapse = 1.0 m. About that height it
+    # oscillates at the buoyancy frequency N = sqrt(g beta lapse) = 1.28 rad/s.
+    height, lapse, warm = 0.6, 50.0, 20.0
+    settle = height + warm / lapse
+    sim = make(device, buoyancy=0.0, air_drag=1.0, cooling=0.0, dt=0.01,
+               inversion_height=height, inversion_lapse=lapse)
+    sim.set_particles(np.array([[0.0, 0.3, 0.0]]), np.zeros((1, 3)), np.full(1, 100.0),
+                      temperature=np.array([warm]))
+    track = []
+    for _ in range(24):
+        sim.advance(0.5)
+        s = sim.read_particles()
+        track.append((float(s.position[0, 1]), float(s.velocity[0, 1])))
+    y, vy = np.array(track).T
+    crossing = np.argmax(y > height)
+    assert vy[crossing] > 0.3  # rising fast through the uniform air
+    top = np.argmax(y)
+    assert top > crossing and vy[top] < 0.5 * vy[crossing]  # slowed above the inversion
+    assert y.max() > settle + 0.05  # overshot: an oscillation about y*, not a creep up to it
+    assert y.max() < 1.5 - 0.1  # and it never reached the lid
+    np.testing.assert_allclose(y[-4:], settle, atol=0.02)
+    assert np.abs(vy[-4:]).max() < 0.03
+    np.testing.assert_allclose(s.temperature, warm, rtol=1e-6)
+
+
 def test_hot_smoke_rises_and_cools(device):
     # An isolated hot particle in still air, no density buoyancy: it rises at the terminal
     # speed g beta T' / drag as long as it is hot, slower as it cools.

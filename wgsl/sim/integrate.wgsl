@@ -36,6 +36,12 @@ fn fan_at(x: vec3<f32>) -> vec3<f32> {
     return select(vec3<f32>(0.0), u.fan_velocity * (reach * exp(-across2 / r2)), speed > 0.0);
 }
 
+// The ambient air's temperature excess over the ground air at world height y (K): 0 below
+// inversion_height, warming by inversion_lapse per metre above it (docs/physics.md).
+fn ambient_temperature(y: f32) -> f32 {
+    return u.inversion_lapse * max(y - u.inversion_height, 0.0);
+}
+
 // Reflect the normal velocity component when it points into the obstacle (n points out).
 fn bounce(v: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     let vn = dot(v, n);
@@ -56,13 +62,16 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>, heat_change: f32) {
     let slot = grid_values[i];
     let lifetime = pool[4u * slot + 2u].w - u.dt;
     let state = pool[4u * slot + 3u];
-    // The heat mixing with the neighbours, then Newton's cooling toward the ambient air and
-    // the smoke's thinning, each exactly over the step (docs/physics.md).
+    // The heat mixing with the neighbours, then Newton's cooling toward the ambient air where
+    // the particle is (smoke that has levelled out in a warm layer stays neutral there instead
+    // of sinking back), and the smoke's thinning, each exactly over the step
+    // (docs/physics.md).
     var temperature = state.x;
     if (HEAT_MIXING) {
         temperature += heat_change;
     }
-    temperature *= u.cooling_factor;
+    let ambient = ambient_temperature(position.y);
+    temperature = ambient + (temperature - ambient) * u.cooling_factor;
     let smoke = state.y * u.smoke_factor;
     let age = state.z + u.dt;
 
@@ -77,8 +86,9 @@ fn integrate(i: u32, p: SortedParticle, force: vec3<f32>, heat_change: f32) {
         }
         // Drag toward the air (SimParams.air_drag; 0 in the report's model) as an acceleration.
         var acceleration = (force + external_force) / density + u.air_drag * (air - velocity);
-        // Boussinesq: hot smoke is lighter than the air around it by thermal_expansion T'.
-        acceleration -= u.gravity * (u.thermal_expansion * state.x);
+        // Boussinesq: smoke warmer than the air around it is lighter by thermal_expansion
+        // (T' - T_a).
+        acceleration -= u.gravity * (u.thermal_expansion * (state.x - ambient));
         velocity += u.dt * acceleration;
         position += u.dt * velocity;
 
