@@ -60,15 +60,24 @@ def heat_rate(pos, rho, temperature, p: SimParams) -> np.ndarray:
 
 
 def heat_mixing(pos, rho, temperature, p: SimParams):
-    """(rate, relaxation rate k): the mixing's dT'_i/dt (K/s) and k_i = alpha sum_j m / rho_j
-    lap W_visc(r_ij) (1/s), the rate T'_i relaxes toward its neighbours' weighted mean at."""
+    """(rate, relaxation rate k): the mixing's dT'_i/dt (K/s) and k_i (1/s), the rate T'_i
+    relaxes toward the weighted mean of its neighbours and of the ambient air that fills the
+    rest of its kernel: weights m / rho_j lap W_visc(r_ij) for the neighbours, alpha times
+    them summed; the air's the shortfall of that sum from 15 / h^2 less the particle's own
+    share m / rho0 lap W_visc(0), times entrainment."""
     h, m = p.smoothing_radius, p.particle_mass
     _, r, near = pair_table(pos.astype(np.float64), h)
     np.fill_diagonal(near, False)
-    lap = np.where(near, 45.0 / (math.pi * h**6) * (h - r), 0.0) / rho[None, :]
+    coef = 45.0 / (math.pi * h**6)
+    lap = np.where(near, coef * (h - r), 0.0) * m / rho[None, :]
     t = np.asarray(temperature, np.float64)
-    rate = p.heat_mixing * m * (lap * (t[None, :] - t[:, None])).sum(axis=1)
-    return rate, p.heat_mixing * m * lap.sum(axis=1)
+    weight = lap.sum(axis=1)
+    full = 15.0 / h**2 - m / p.rest_density * coef * h
+    air = p.entrainment * np.maximum(full - weight, 0.0)
+    ambient = ambient_temperature(np.asarray(pos)[:, 1], p)
+    rate = p.heat_mixing * ((lap * (t[None, :] - t[:, None])).sum(axis=1)
+                            + air * (ambient - t))
+    return rate, p.heat_mixing * (weight + air)
 
 
 def heat_change(pos, rho, temperature, p: SimParams, dt: float) -> np.ndarray:

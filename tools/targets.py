@@ -55,11 +55,12 @@ def plume(sim, config) -> list[str]:
 
     sim.advance(8.0)
     m = measure(sim.read_particles(), sim.params)
-    return [f"after 8 s: {m['particles']} particles; speed p95 {m['speed_p95']:.2f}, max "
-            f"{m['speed_max']:.2f} m/s; fastest band {m['max_band_vertical_speed']:.2f} m/s; "
-            f"{100 * m['near_top_fraction']:.1f} % near the top; rms radius "
-            f"{figure_text(m['rms_radius_near_source'], 2)} -> "
-            f"{figure_text(m['rms_radius_mid_height'], 2)} m"]
+    return [f"after 8 s: {m['particles']} particles ({m['visible']} visible); speed p95 "
+            f"{m['speed_p95']:.2f}, max {m['speed_max']:.2f} m/s; fastest band "
+            f"{m['max_band_vertical_speed']:.2f} m/s; smoke top {m['smoke_top']:.2f} m; "
+            f"{len(m['stalled_bands'])} stalled bands; centreline exponent "
+            f"{figure_text(m['centreline_exponent'], 2)}; half-width growth "
+            f"{figure_text(m['half_width_growth'], 3)}"]
 
 
 CHECKS = {"explosion": explosion, "fog": fog}

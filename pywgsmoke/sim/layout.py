@@ -156,6 +156,9 @@ SIM_UNIFORMS = HostStruct("SimUniforms", [
     ("fan_position", "vec3<f32>", "world m: where it blows from"),
     ("fan_velocity", "vec3<f32>", "m/s: the air's velocity on its axis (0: no fan)"),
     ("heat_mixing", "f32", "m^2/s: alpha of the heat mixing between neighbours"),
+    ("entrainment", "f32", "the share of the ambient air's weight the mixing takes"),
+    ("heat_air_weight", "f32", "m^4/kg: the ambient air's full weight in the mixing's sum, "
+     "sum_j (h - r) / rho_j"),
     ("inversion_height", "f32", "world y, m: the ambient air is stratified above it"),
     ("inversion_lapse", "f32", "K/m: the ambient's excess T_a = lapse (y - height) above it"),
 ], doc="The uniform block every simulation kernel reads (sim/uniforms.py fills it). The sphere\n"

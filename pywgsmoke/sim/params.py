@@ -332,7 +332,8 @@ class SimParams(Params):
                                     "cell size", unit="m", low=0.0, low_open=True, change="rebuild")
     stiffness: float = param(4.0, doc="k of the pressure p = k (rho - rho0) (eq. 6)", unit="J",
                              low=0.0, low_open=True, panel=(0.1, 20.0))
-    viscosity: float = param(0.01, doc="mu of eq. 8", unit="Pa s", low=0.0, panel=(0.0, 0.2))
+    viscosity: float = param(0.002, doc="mu of eq. 8 (the report's model: 0.01)", unit="Pa s",
+                             low=0.0, panel=(0.0, 0.2))
     buoyancy: float = param(0.0, doc="b of the buoyancy f = b (rho - rho0) g (eq. 9); the "
                             "report's model has 5, the default lifts by heat (docs/physics.md)",
                             unit="dimensionless", panel=(-20.0, 20.0))
@@ -373,7 +374,7 @@ class SimParams(Params):
                                     "(hot smoke rises by Boussinesq buoyancy)", unit="K",
                                     low=-200.0, high=5000.0, key="emitter.temperature",
                                     panel=(-50.0, 300.0))
-    cooling: float = param(0.5, doc="rate the smoke's heat decays toward the ambient air "
+    cooling: float = param(0.08, doc="rate the smoke's heat decays toward the ambient air "
                            "where it is, T' - T_a ~ exp(-cooling t)", unit="1/s", low=0.0,
                            high=1000.0, panel=(0.0, 5.0))
     heat_mixing: float = param(0.01, doc="alpha, the eddy diffusivity that mixes heat between "
@@ -381,6 +382,11 @@ class SimParams(Params):
                                "lap W_visc(r_ij) (0: each particle keeps its own heat; "
                                "docs/physics.md)", unit="m^2/s", low=0.0, high=10.0,
                                change="pipeline", panel=(0.0, 0.04))
+    entrainment: float = param(0.0, doc="how much the heat mixing mixes with the ambient air "
+                               "filling the part of a particle's kernel the smoke leaves "
+                               "empty (1: as if that air were particles; 0: smoke mixes only "
+                               "with smoke and keeps its heat)", unit="dimensionless",
+                               low=0.0, high=10.0, panel=(0.0, 2.0))
     thermal_expansion: float = param(1.0 / 300.0, doc="beta of the Boussinesq buoyancy "
                                      "a = -g beta (T' - T_a) (air: about 1 / T_ambient)",
                                      unit="1/K", low=0.0, high=1.0)
@@ -398,7 +404,7 @@ class SimParams(Params):
                         key="wind.gust", panel=(0.0, 2.0))
     gust_period: float = param(5.0, doc="typical time between gusts", unit="s", low=0.0,
                                low_open=True, key="wind.gust_period")
-    turbulence: float = param(0.3, doc="speed of the curl-noise turbulence added to the air "
+    turbulence: float = param(0.7, doc="speed of the curl-noise turbulence added to the air "
                               "(0: none)", unit="m/s", low=0.0, high=100.0,
                               key="turbulence.amplitude", change="pipeline", panel=(0.0, 2.0))
     turbulence_scale: float = param(0.35, doc="size of the eddies", unit="m", low=1e-3,

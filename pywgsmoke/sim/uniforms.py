@@ -23,6 +23,17 @@ def kernel_constants(h: float) -> dict[str, float]:
     }
 
 
+def heat_air_weight(p: SimParams) -> float:
+    """The weight of the ambient air in the heat mixing's sum sum_j (h - r_ij) / rho_j (m^4/kg)
+    for a particle whose kernel holds no smoke (before ``entrainment``): the integral of
+    lap W_visc over the kernel's support, 15 / h^2, less the share a particle's own volume
+    m / rho0 takes of it at its centre, in the sum's units (docs/physics.md). A particle amid
+    smoke at rest sums about this much and mixes with no air."""
+    h, m = p.smoothing_radius, p.particle_mass
+    full = 15.0 / h**2 / (m * kernel_constants(h)["visc_lap"])
+    return max(full - h / p.rest_density, 0.0)
+
+
 def self_density(mass: float, h: float) -> float:
     """The density eq. 2 gives a particle alone, kg/m^3: its own kernel at 0, m W(0)."""
     return mass * kernel_constants(h)["poly6"] * h**6
@@ -62,6 +73,7 @@ def parameter_block(p: SimParams, capacity: int, layer_points: int) -> np.ndarra
     u["emit_spacing"] = p.lattice_spacing
     u["emit_cos_spread"] = math.cos(math.radians(p.emit_spread))
     u["noise_frequency"] = 1.0 / p.turbulence_scale
+    u["heat_air_weight"] = heat_air_weight(p)
     return u
 
 

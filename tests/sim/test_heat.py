@@ -41,9 +41,10 @@ def assert_heat_matches_reference(got, pos, temperature, params, dt=DT):
     np.testing.assert_allclose(change, want, rtol=0, atol=2e-4 * scale)
 
 
+@pytest.mark.parametrize("entrainment", [0.0, 1.0])
 @pytest.mark.parametrize("path", PATHS)
-def test_heat_mixing_against_reference(device, path):
-    sim = make(device, sph_path=path, heat_mixing=KAPPA)
+def test_heat_mixing_against_reference(device, path, entrainment):
+    sim = make(device, sph_path=path, heat_mixing=KAPPA, entrainment=entrainment)
     pos, vel, life, temperature = hot_block(sim)
     got = step_heat(sim, pos, vel, life, temperature)
     assert_heat_matches_reference(got, pos, temperature, sim.params)
@@ -80,8 +81,8 @@ def test_both_paths_mix_alike(device):
 def test_total_heat_is_kept_in_a_closed_box(device, path):
     # Each pair moves m (T'_j - T'_i) lap W between its two, weighted 1 / rho_j one way and
     # 1 / rho_i the other: the total is kept up to the two densities' difference, small
-    # beside the heat that moves.
-    sim = make(device, sph_path=path, heat_mixing=KAPPA)
+    # beside the heat that moves. Without entrainment no heat goes to the air.
+    sim = make(device, sph_path=path, heat_mixing=KAPPA, entrainment=0.0)
     pos, vel, life, temperature = hot_block(sim, 500, seed=9)
     got = step_heat(sim, pos, vel, life, temperature)
     change = got["temperature"].astype(np.float64) - temperature
@@ -102,7 +103,7 @@ def test_a_hot_particle_warms_its_cold_neighbours(device, path):
     middle = n // 2
     temperature = np.zeros(n, np.float32)
     temperature[middle] = 100.0
-    sim = make(device, sph_path=path, heat_mixing=KAPPA)
+    sim = make(device, sph_path=path, heat_mixing=KAPPA, entrainment=0.0)
     got = step_heat(sim, pos, np.zeros((n, 3)), np.ones(n), temperature)
     t = got["temperature"].astype(np.float64)
     r = np.linalg.norm(pos - pos[middle], axis=1)
@@ -155,3 +156,39 @@ def test_a_long_step_of_strong_mixing_stays_within_the_neighbours_heat(device, p
     assert t.min() >= temperature.min() - 1e-3 and t.max() <= temperature.max() + 1e-3
     assert t.std() < 0.6 * temperature.std()  # each T' about its neighbours' mean
     assert_heat_matches_reference(got, pos, temperature, sim.params, dt=dt)
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_entrainment_cools_the_smoke_from_its_edge(device, path):
+    # A block of smoke, all of it 50 K warm: mixing among itself changes nothing, the air
+    # around it takes heat from the particles near its surface, the most from the most
+    # exposed; the interior keeps most of its heat.
+    sim = make(device, sph_path=path, heat_mixing=KAPPA, entrainment=1.0)
+    pos, vel, life = block(sim, 1000, seed=2)
+    temperature = np.full(len(pos), 50.0, np.float32)
+    got = step_heat(sim, pos, vel, life, temperature)
+    assert_heat_matches_reference(got, pos, temperature, sim.params)
+    t = got["temperature"].astype(np.float64)
+    center = pos.mean(axis=0)
+    depth = (np.abs(pos - center).max(axis=1))
+    side = depth.max()
+    inner, outer = depth < 0.5 * side, depth > side - 0.5 * sim.params.smoothing_radius
+    # (The random block has holes inside too, where a little air mixes in.)
+    loss = 50.0 - t
+    assert loss[outer].mean() > 2 * loss[inner].mean() > 0.0
+    assert (t <= 50.0 + 1e-4).all()
+
+
+def test_a_lone_hot_particle_takes_the_airs_temperature(device):
+    # No neighbour: its whole kernel is air, it relaxes toward the ambient at the rate
+    # alpha (15 / h^2 - m / rho0 lap W_visc(0)), exactly over the step.
+    sim = make(device, heat_mixing=KAPPA, entrainment=1.0, inversion_height=0.3,
+               inversion_lapse=20.0)
+    p = sim.params
+    pos = np.array([[0.0, 0.8, 0.0]], np.float32)
+    got = step_heat(sim, pos, np.zeros((1, 3)), np.ones(1), np.array([40.0], np.float32))
+    h = p.smoothing_radius
+    k = KAPPA * (15 / h**2 - p.particle_mass / p.rest_density * 45 / (np.pi * h**5))
+    ambient = 20.0 * (0.8 - 0.3)
+    want = ambient + (40.0 - ambient) * np.exp(-k * DT)
+    np.testing.assert_allclose(got["temperature"], [want], rtol=2e-5)

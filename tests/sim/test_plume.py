@@ -9,7 +9,7 @@ from pywgsmoke.bench.plume import measure
 from pywgsmoke.sim.params import Emitter
 
 
-def plume(device, seconds=3.0, **kw):
+def plume(device, seconds=4.0, **kw):
     sim = Simulation(SimParams(max_particles=12000, **kw), device=device)
     sim.advance(seconds)
     return measure(sim.read_particles(), sim.params)
@@ -17,13 +17,15 @@ def plume(device, seconds=3.0, **kw):
 
 @pytest.mark.slow
 def test_the_default_plume(device):
+    # The first seconds of `bench plume`'s figures (docs/physics.md has the full run).
     still = plume(device)
-    assert still["particles"] > 3000
+    assert still["particles"] > 4000
     assert still["speed_p95"] <= 2.0 and still["speed_max"] <= 4.0
     assert still["max_band_vertical_speed"] <= 1.5
-    assert all(b["mean_vertical_speed"] > 0 for b in still["bands"][:4])  # it rises
-    assert still["near_top_fraction"] <= 0.15
-    assert still["radius_ratio"] >= 1.3
+    assert not still["stalled_bands"]
+    assert all(b["mean_vertical_speed"] > 0.15 for b in still["bands"] if b["from"] >= 0.5)
+    assert still["smoke_top"] > 2.5  # it keeps rising
+    assert -0.6 < still["centreline_exponent"] < 0.0
     windy = plume(device, wind_velocity=(1.0, 0.0, 0.0))
     assert windy["mid_height_x"] - still["mid_height_x"] >= 0.2
     assert abs(windy["mid_height_z"] - still["mid_height_z"]) < 0.15
@@ -50,8 +52,23 @@ def test_measure_reads_a_known_column(source_y):
     s = State()
     s.position = np.stack([r * np.cos(angle), y, r * np.sin(angle)], 1)
     s.velocity = np.tile([0.0, 0.5, 0.0], (n, 1))
+    s.smoke = np.ones(n)
     m = measure(s, p)
     np.testing.assert_allclose(m["max_band_vertical_speed"], 0.5)
     # A disc of radius R has rms radius R / sqrt(2).
     np.testing.assert_allclose(m["half_width_growth"], 0.2 / np.sqrt(2), rtol=0.1)
-    assert m["radius_ratio"] > 2.5 and m["near_top_fraction"] < 0.05
+    assert m["centreline_exponent"] == pytest.approx(0.0, abs=1e-6)
+    assert not m["stalled_bands"] and m["share_above_high"] == 0.0
+    # Morton-Taylor-Turner's centreline speed, w ~ z^(-1/3) above the source: its exponent.
+    s.velocity[:, 1] = 0.5 * (y - source + 1e-3) ** (-1.0 / 3.0)
+    assert measure(s, p)["centreline_exponent"] == pytest.approx(-1.0 / 3.0, abs=0.03)
+    # A layer of slow smoke at 2 m: a stalled band; the invisible particles do not count.
+    layer = 10000
+    s.position = np.concatenate([s.position, s.position[:layer] * [1, 0, 1] + [0, 2.05, 0]])
+    s.velocity = np.concatenate([s.velocity, np.tile([0.0, 0.05, 0.0], (layer, 1))])
+    s.smoke = np.concatenate([s.smoke, np.ones(layer)])
+    m = measure(s, p)
+    assert [b["from"] for b in m["stalled_bands"]] == [2.0]
+    s.smoke[n:] = 0.01
+    m = measure(s, p)
+    assert not m["stalled_bands"] and m["visible"] == n and m["particles"] == n + layer

@@ -88,17 +88,23 @@ fn internal_force(terms: PairTerms) -> vec3<f32> {
 
 // Stage 8 for sorted particle i (read as `me`) once its pair sums are complete, with the heat
 // mixing's change of T' over the step (K; 0 without HEAT_MIXING). The mixing relaxes T'_i
-// toward its neighbours' weighted mean at the rate k = alpha m visc_lap sum_j lap/rho_j; taken
-// exactly over the step, the change is dt rate (1 - e^(-k dt)) / (k dt): the explicit step's
-// for short steps, and never past the mean for any step (docs/physics.md).
+// toward the weighted mean of its neighbours and of the ambient air T_a filling the rest of
+// its kernel (weight: entrainment times heat_air_weight less the smoke's sum, where
+// positive) at the rate
+// k = alpha m visc_lap (sum_j lap / rho_j + air). Taken exactly over the step, the change is
+// dt rate (1 - e^(-k dt)) / (k dt): the explicit step's for short steps, never past the mean
+// for any step (docs/physics.md).
 fn finish(i: u32, me: ForceInput, sums: PairTerms) {
     var heat_change = 0.0;
     if (HEAT_MIXING) {
         let scale = u.heat_mixing * u.particle_mass * u.visc_lap;
-        let x = u.dt * scale * sums.heat.y;
+        let air = u.entrainment * max(u.heat_air_weight - sums.heat.y, 0.0);
+        let rate = scale * (sums.heat.x + air * (ambient_temperature(me.position.y)
+                                                  - me.temperature));
+        let x = u.dt * scale * (sums.heat.y + air);
         // (1 - e^-x) / x, by its series where the division would lose the digits.
         let exact = select((1.0 - exp(-x)) / x, 1.0 - x * (0.5 - x / 6.0), x < 1e-3);
-        heat_change = u.dt * scale * sums.heat.x * exact;
+        heat_change = u.dt * rate * exact;
     }
     integrate(i, SortedParticle(me.position, me.density, me.velocity, me.pressure),
               internal_force(sums), heat_change);
