@@ -176,7 +176,12 @@ def cmd_scene(args) -> int:
 
     if args.check:
         config = scenefile.load(args.check)
-        print(f"{args.check}: ok ({plural(config.sim.max_particles, 'particle')}, "
+        sim = config.sim
+        pool = plural(sim.max_particles, "particle")
+        if sim.resolution not in (None, 1.0):  # a resolution of its own: the pool it gives
+            pool = (f"{plural(sim.resolved(None).max_particles, 'particle')} at resolution "
+                    f"{sim.resolution:g}")
+        print(f"{args.check}: ok ({pool}, "
               f"{plural(len(config.sim.spheres), 'sphere')}, "
               f"{plural(config.render.slices, 'slice')})")
         return 0
@@ -195,9 +200,13 @@ def cmd_export(args) -> int:
     fps = frame_rate("--fps", args.fps, config.sim.dt)
     # From here a temporary folder exists: a signal must not end the process before it is
     # removed (or, with frames done, put in place).
+    # The pool as its resolution sizes it, the larger of a CPU adapter's and a GPU's (the
+    # device is not open yet).
+    resolution = max(config.sim.resolution_for(kind) for kind in ("CPU", None))
+    pool = math.ceil(config.sim.max_particles * resolution**3)
     with StopRequests() as stop:
         folder = open_folder(args.output, overwrite=args.overwrite,
-                             need_bytes=bytes_per_frame(config.sim.max_particles, args.format))
+                             need_bytes=bytes_per_frame(pool, args.format))
         try:
             sim = Simulation(config.sim)
             progress = Progress(frames, "export", enabled=not args.quiet)

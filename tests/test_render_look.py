@@ -193,7 +193,7 @@ def test_the_lone_fade_takes_particles_with_few_neighbours_and_keeps_the_plume(d
     assert alone == pytest.approx(s.density.min(), rel=1e-4)  # the loneliest has only itself
     factor = lone_factor(s.density.astype(np.float64), alone, RenderParams().lone_fade)
     pos = s.position.astype(np.float64)
-    near = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(-1) < config.sim.smoothing_radius ** 2
+    near = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(-1) < sim.params.smoothing_radius ** 2
     neighbours = near.sum(1) - 1
     faded, whole = factor < 0.5, factor > 0.99
     assert faded.any() and whole.any()

@@ -69,7 +69,7 @@ def test_the_campfire_burns_at_its_base_and_smokes_dark_above(device):
 
     def image(materials):
         source = ParticleSet(device, s.position, s.lifetime, lifetime=config.sim.lifetime,
-                             smoothing_radius=config.sim.smoothing_radius, ages=s.age,
+                             smoothing_radius=sim.params.smoothing_radius, ages=s.age,
                              velocities=s.velocity, smoke=s.smoke, materials=materials,
                              temperatures=s.temperature)
         img, _ = draw(device, source, camera, config.scene, params, size)

@@ -126,7 +126,7 @@ def main(argv: list[str]) -> int:
     (sx, sy, sz), sr = config.sim.spheres[0]
     floor_cloud = ParticleSet.cloud(device, 3000, (sx, 0.15, sz), max(0.45, sy + sr), seed=5,
                                     lifetime=config.sim.lifetime,
-                                    smoothing_radius=config.sim.smoothing_radius,
+                                    smoothing_radius=sim.params.smoothing_radius,
                                     world=sim.world)
 
     def frame(params, scene=None, camera=None, source=None):

@@ -9,7 +9,8 @@ def simulation_bytes(n: int, device, params=None) -> dict:
     from .params import SimParams
     from .simulation import Simulation
 
-    params = (params or SimParams()).replace(max_particles=n)
+    # A pool of n, whatever resolution the adapter would give the scene.
+    params = (params or SimParams()).replace(max_particles=n, resolution=1.0)
     sim = Simulation(params, device=device)
     sizes = sim.buffer_sizes()
     cells = params.max_cells + 1

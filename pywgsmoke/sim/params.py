@@ -75,6 +75,26 @@ MATERIALS = ("smoke", "steam", "soot", "fire")
 MAX_DT = 0.1
 #: Largest emission seed: the GPU's random stream takes it as a u32.
 MAX_SEED = (1 << 32) - 1
+#: SimParams.resolution's allowed range: h from four times to a quarter of the scene's, the
+#: particle count from 1/64 to 64 times.
+RESOLUTION_RANGE = (0.25, 4.0)
+#: The resolution a scene without one (SimParams.resolution None) runs at on a GPU adapter. A
+#: GPU has the throughput a CPU adapter (lavapipe) lacks, so it runs the scene finer: h / 1.75
+#: and 1.75^3 = 5.36 times the particles (the default pool of 32768 becomes 175616, its
+#: steady smoke of about 20k particles over 100k), for smaller eddies and wisps in the same
+#: smoke. A CPU adapter runs the scene as written (1.0), where a step of 50k particles already
+#: takes 15-50 ms (README, "Limits"). 1.75 keeps the default dt of 5 ms inside the step limits
+#: that shrink with h, which it passes near 2.3 (docs/physics.md, "The resolution knob").
+GPU_RESOLUTION = 1.75
+
+
+def is_cpu_adapter(adapter_type: str | None) -> bool:
+    """Whether wgpu's ``adapter_info["adapter_type"]`` is a CPU adapter's ("CPU": lavapipe,
+    llvmpipe); the SPH path (pywgsmoke.sim.sph.resolve_path) and the resolution
+    (SimParams.resolved) follow it."""
+    return adapter_type == "CPU"
+
+
 def wall_mask(walls: str) -> int:
     """The faces of ``walls`` (a WALLS name) as bits of FACES (bit k: FACES[k] is a wall)."""
     return sum(1 << k for k, face in enumerate(FACES) if face in WALL_FACES[walls])
@@ -302,7 +322,7 @@ REPORT_MODEL = dict(
     spheres=(((-0.05, 0.5, 0.03), 0.12), ((0.12, 0.95, -0.06), 0.1)),
     emitter_position=(0.0, 0.08, 0.0), emitter_radius=0.1, emit_rate=240.0,
     emit_velocity=(0.0, 0.5, 0.0), emit_jitter=0.1, lifetime=40.0, lifetime_jitter=5.0,
-    emit_spacing=None,
+    emit_spacing=None, resolution=1.0,
     smoke_release=0.0, emit_temperature=0.0, cooling=0.0, heat_mixing=0.0,
     inversion_lapse=0.0, wind_velocity=(0.0, 0.0, 0.0), gust=0.0,
     turbulence=0.0, emit_pattern="lattice", emit_spread=0.0, dissipation=0.0,
@@ -322,8 +342,14 @@ class SimParams(Params):
     SECTION = "simulation"
     CHECKS = {Vec3: _vec3, Spheres: _spheres, Emitters: _emitters, Path: _path}
 
-    max_particles: int = param(32768, doc="particle pool capacity", unit="count", low=1,
-                               high=1 << 26, change="rebuild")
+    max_particles: int = param(32768, doc="particle pool capacity (times resolution^3)",
+                               unit="count", low=1, high=1 << 26, change="rebuild")
+    resolution: float | None = param(None, doc="r: h / r, particle_mass / r^3, the pool and "
+                                     "the emission rates x r^3, the same smoke in finer "
+                                     "particles (default: 1 on a CPU adapter, 1.75 on a GPU; "
+                                     "docs/physics.md)", unit="dimensionless",
+                                     low=RESOLUTION_RANGE[0], high=RESOLUTION_RANGE[1],
+                                     change="rebuild")
     rest_density: float = param(0.59, doc="rho0, the density at rest", unit="kg/m^3", low=0.0,
                                 low_open=True)
     particle_mass: float = param(5e-5, doc="mass of one particle", unit="kg", low=0.0,
@@ -508,6 +534,10 @@ class SimParams(Params):
                                                          self.domain_min, self.domain_max)):
                 raise bad("emitter_position", f"must lie inside the domain "
                           f"{self.domain_min}..{self.domain_max}")
+        if self.resolution is not None and self.resolution != 1.0:
+            # The resolved parameters are checked as any: a resolution that would take the
+            # pool, a rate or h out of its range is refused here, naming the resolution.
+            self.resolved(None)
 
     @classmethod
     def report_model(cls, **overrides) -> SimParams:
@@ -516,6 +546,94 @@ class SimParams(Params):
         lattice emitter, no heat, air, turbulence or dissipation. ``overrides`` change single
         fields (validated as usual)."""
         return cls(**{**REPORT_MODEL, **overrides})
+
+    def resolution_for(self, adapter_type: str | None) -> float:
+        """The resolution r these parameters run at on an adapter of ``adapter_type`` (wgpu's
+        ``adapter_info["adapter_type"]``): ``resolution``, or without one 1.0 on a CPU adapter
+        and GPU_RESOLUTION on any other."""
+        if self.resolution is not None:
+            return self.resolution
+        return 1.0 if is_cpu_adapter(adapter_type) else GPU_RESOLUTION
+
+    def resolved(self, adapter_type: str | None) -> SimParams:
+        """These parameters at their resolution r on an adapter of ``adapter_type`` (see
+        :meth:`resolution_for`), with ``resolution=1.0``: resolving again changes nothing.
+
+        The same smoke in r times finer particles. Lengths tied to the particle shrink by r,
+        counts of particles grow by r^3:
+
+        - ``smoothing_radius``: h / r; ``emit_spacing`` (where set): / r.
+        - ``particle_mass``: m / r^3, so the number density rho0 / m grows by r^3 while the
+          rest density rho0 stays: each particle's neighbours within h stay as many, and the
+          sums of eq. 2 stay at the scale of rho0 (m W ~ m / h^3).
+        - ``max_particles``: ceil(max_particles r^3); ``emit_rate`` and every emitter's
+          ``rate``: x r^3; every burst's count: round(count r^3), at least 1. The emitted smoke
+          is as dense as before, in r^3 times the particles.
+
+        Kept as they are, with why:
+
+        - ``rest_density``, ``stiffness`` (p = k (rho - rho0), rho at the same scale),
+          ``viscosity`` and ``heat_mixing`` (the SPH Laplacians sum m / rho_j over the
+          neighbours against the kernel's 1 / h^5: the same operator at any h), ``buoyancy``
+          (a force density of rho - rho0), ``wind`` (N/m^3), ``air_drag``, ``gravity``.
+        - ``cells_per_h`` and ``wide_cell``: counts per smoothing radius and per cell, which
+          hold as many particles at any r; the grid (``max_cells``) follows the pool.
+        - ``dt``: a time, the scene's largest step. The step limits shrink with h (sound
+          0.4 h / sqrt(k), viscosity h^2 rho0 / (8 mu)): the defaults' 5 ms stays inside them
+          up to r of about 2.3 (docs/physics.md).
+        - The scene: the box, ``walls``, ``release_distance``, the spheres and their paths, the
+          emitters' places, shapes and sizes, velocities, spreads, temperatures, lifetimes;
+          the air's wind, gusts and turbulence (``turbulence_scale`` is the eddies' size, not
+          the particles'); cooling, dissipation and ``smoke_release`` (a particle's own
+          amount); ``emit_jitter`` (a fraction of the spacing) and ``seed``.
+
+        A resolution that takes a field out of its range raises ParameterError naming the
+        resolution (the resolved parameters are validated as any)."""
+        r = self.resolution_for(adapter_type)
+        if self.resolution == 1.0:
+            return self
+        if r == 1.0:
+            return self.replace(resolution=1.0)
+        volume = r**3
+        changes = dict(
+            resolution=1.0,
+            smoothing_radius=self.smoothing_radius / r,
+            particle_mass=self.particle_mass / volume,
+            max_particles=math.ceil(self.max_particles * volume),
+            emit_rate=self.emit_rate * volume,
+        )
+        if self.emit_spacing is not None:
+            changes["emit_spacing"] = self.emit_spacing / r
+        emitters = []
+        for i, e in enumerate(self.emitters):
+            scaled = dict(rate=e.rate * volume,
+                          bursts=tuple((t, max(1, round(n * volume))) for t, n in e.bursts))
+            try:
+                emitters.append(e.replace(**scaled))
+            except ParameterError as exc:
+                raise self._unresolvable(r, f"emitters[{i}].{exc.field}",
+                                         getattr(e, exc.field), scaled[exc.field], exc) from None
+        changes["emitters"] = tuple(emitters)
+        try:
+            return self.replace(**changes)
+        except ParameterError as exc:
+            if exc.field in changes:
+                raise self._unresolvable(r, exc.field, getattr(self, exc.field),
+                                         changes[exc.field], exc) from None
+            raise self._bad("resolution", f"{self._resolution_words(r)}gives: "
+                            f"{exc}") from None
+
+    def _resolution_words(self, r: float) -> str:
+        if self.resolution is not None:
+            return ""
+        return f"the default on a GPU adapter, {r:g}, "
+
+    def _unresolvable(self, r: float, name: str, before, after, exc) -> ParameterError:
+        """The error of a resolution that takes field ``name`` from ``before`` to ``after``,
+        out of its range (``exc``, the resolved field's error)."""
+        why = exc.reason if exc.reason is not None else str(exc)
+        return self._bad("resolution", f"{self._resolution_words(r)}makes {name}={after!r} "
+                         f"(from {before!r}): {why}")
 
     @classmethod
     def seed_model(cls, **overrides) -> SimParams:

@@ -129,13 +129,23 @@ class Simulation:
     Buffers stay on the GPU: ``particle_buffer`` (ParticlePool, ``layout.PARTICLE_DTYPE`` per
     slot, a slot is alive iff its lifetime > 0) is what the renderer reads.
     ``sph_path`` is the SPH path in use ("plain" or "lanes", from ``params.sph_path``).
+
+    ``params`` run at their resolution on the device's adapter (:meth:`SimParams.resolved`):
+    ``resolution`` is the one applied and ``params`` are the resolved parameters (h, mass,
+    pool and rates as the GPU uses them, ``params.resolution`` 1.0), which is what the
+    renderer and every reader of ``params`` sees.
     """
 
     def __init__(self, params: SimParams | None = None, device=None):
-        self.params = params if params is not None else SimParams()
-        if not isinstance(self.params, SimParams):
+        given = params if params is not None else SimParams()
+        if not isinstance(given, SimParams):
             raise ValueError(f"params={params!r}: must be a SimParams")
         self.device = device if device is not None else gpu.get_device()
+        #: wgpu's adapter_info["adapter_type"] of the device ("CPU" for lavapipe).
+        self.adapter_type = gpu.device_adapter_info(self.device).get("adapter_type")
+        #: The resolution the given parameters were resolved at (SimParams.resolution_for).
+        self.resolution = given.resolution_for(self.adapter_type)
+        self.params = given.resolved(self.adapter_type)
         self.capacity = self.params.max_particles
         self._check_device_limits()
         self._uniform_base = None  # (params, their SimUniforms part); see _uniforms
@@ -156,15 +166,18 @@ class Simulation:
         max_buffer = limits["max-buffer-size"]
         limit = min(binding, max_buffer)
         pool_bytes = self.capacity * PARTICLE_DTYPE.itemsize
+        # A pool the resolution grew says so: the user wrote max_particles / r^3.
+        pool = f"max_particles={self.capacity}" + (
+            f" (at resolution {self.resolution:g})" if self.resolution != 1.0 else "")
         if pool_bytes > limit:
             raise ParameterError(
-                f"max_particles={self.capacity}: needs {pool_bytes} bytes per particle buffer, "
+                f"{pool}: needs {pool_bytes} bytes per particle buffer, "
                 f"the device allows {limit} (at most {limit // PARTICLE_DTYPE.itemsize} particles)"
             )
         cell_bytes = 4 * (self.params.max_cells + 1)
         if cell_bytes > limit:
             raise ParameterError(
-                f"max_particles={self.capacity}: the grid's {self.params.max_cells} cells need "
+                f"{pool}: the grid's {self.params.max_cells} cells need "
                 f"{cell_bytes} bytes, the device allows {limit}")
 
     def _make_buffers(self) -> None:
@@ -265,8 +278,7 @@ class Simulation:
         """The buffers the parameters size, the grid build, the SPH path and every kernel, for
         the current parameters (made again when a "rebuild" parameter changes)."""
         p = self.params
-        adapter_type = gpu.device_adapter_info(self.device).get("adapter_type")
-        self.sph_path = resolve_path(p.sph_path, adapter_type)
+        self.sph_path = resolve_path(p.sph_path, self.adapter_type)
         self._make_scene_buffers()
         self.grid = GRIDS[p.grid_sort](self)
         self.sph = PATHS[self.sph_path](self)
@@ -317,18 +329,25 @@ class Simulation:
     def set_params(self, params: SimParams) -> None:
         """Change parameters live (a parameter panel, a scripted scene); the particles stay.
 
-        Everything may change but ``max_particles`` (make a new Simulation for that). What is
-        made again follows the changed fields' declared cost (``Spec.change``): "live" ones
-        only change the uniform block of the next step; "pipeline" ones remake the kernels
-        (and place the spheres again); "rebuild" ones, or an emitter lattice of other points,
-        also remake the buffers they size. A new domain or smoothing radius rebuilds the grid;
-        particles outside the new domain return to the DeadList at the next step.
+        ``params`` are resolved as the constructor's are (:meth:`SimParams.resolved` on this
+        device's adapter) and compared, resolved, with ``self.params``: ``sim.params.replace(...)``
+        (already resolved) and the scene's own parameters with a change both work.
+        Everything may change but the resolved ``max_particles`` (make a new Simulation for
+        that, or for another resolution). What is made again follows the changed fields'
+        declared cost (``Spec.change``): "live" ones only change the uniform block of the next
+        step; "pipeline" ones remake the kernels (and place the spheres again); "rebuild"
+        ones, or an emitter lattice of other points, also remake the buffers they size. A new
+        domain or smoothing radius rebuilds the grid; particles outside the new domain return
+        to the DeadList at the next step.
         """
         if not isinstance(params, SimParams):
             raise ValueError(f"params={params!r}: must be a SimParams")
+        resolution = params.resolution_for(self.adapter_type)
+        params = params.resolved(self.adapter_type)
         if params.max_particles != self.capacity:
+            at = f" at resolution {resolution:g}" if resolution != 1.0 else ""
             raise ValueError(
-                f"max_particles={params.max_particles}: a running simulation keeps its "
+                f"max_particles={params.max_particles}{at}: a running simulation keeps its "
                 f"capacity {self.capacity}; create a new Simulation instead")
         old = self.params
         cost = change_cost(old, params)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from .kernels import KernelSet
 from .lanes import LanePath
+from .params import is_cpu_adapter
 
 
 def resolve_path(choice: str, adapter_type: str | None) -> str:
@@ -24,7 +25,7 @@ def resolve_path(choice: str, adapter_type: str | None) -> str:
     ``adapter_info["adapter_type"]``: "CPU" for lavapipe)."""
     if choice != "auto":
         return choice
-    return "lanes" if adapter_type == "CPU" else "plain"
+    return "lanes" if is_cpu_adapter(adapter_type) else "plain"
 
 
 class PlainPath:
