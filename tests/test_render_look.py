@@ -1,7 +1,7 @@
 """The look of the smoke, on real renders: the sprites (falloff, noise, growth, opacity),
 soft particles, the phase function and ambient occlusion, one extinction, depth-aware
-upsampling, exposure, in-scattering, the default shot's composition, motion and flicker, and
-that every technique is a switch.
+upsampling, exposure, in-scattering, the default shot's composition, motion and flicker,
+that every technique is a switch, and the same smoke at a finer simulation resolution.
 
 Each property is checked against a render with the technique off where that can fail, so a
 test fails when the technique stops doing what it is for.
@@ -780,3 +780,47 @@ def test_the_report_look_is_the_reports_renderer(device):
     for name, off in SWITCHES.items():
         if name not in ("light_blur", "shafts", "tone_map"):
             assert getattr(params, name) == off, name
+
+
+# --------------------------------------------------------------------------------------------
+# 11. The simulation's resolution
+
+
+@pytest.mark.slow
+def test_a_finer_resolution_keeps_the_smokes_optical_depth_and_look(device):
+    # The default scene 1.5 s in at SimParams.resolution 1 and 1.5, 128x96, the young plume in
+    # view. At 1.5 there are 1.5^3 = 3.4 times the particles, their sprites 1 / 1.5 as wide
+    # and (render.frame.particle_opacity) 1 / 1.5 as opaque: a line of sight meets 1.5 times
+    # the sprites, and the eye's summed optical depth stays. Without the per-particle factor it
+    # would be 1.36 times the first (1.5, less the saturated core near the source).
+    from pywgsmoke import scenefile
+    from pywgsmoke.sim import Simulation
+
+    config = scenefile.default()
+    camera = OrbitCamera(target=(0.0, 0.9, 0.0), yaw=30.0, pitch=10.0, distance=2.6)
+    renderer = Renderer(device, (128, 96), config.scene, config.render)
+    frames = {}
+    for r in (1.0, 1.5):
+        sim = Simulation(config.sim.replace(max_particles=3000, resolution=r), device=device)
+        sim.advance(1.5)
+        img = renderer.render(sim, camera)
+        frames[r] = (sim.alive_count, img, eye(renderer))
+    (n1, img1, eye1), (n2, img2, eye2) = frames[1.0], frames[1.5]
+    assert n1 > 1500 and abs(n2 / n1 / 1.5**3 - 1.0) < 0.2, (n1, n2)
+    # The integrated optical depth: 1.004 measured on lavapipe. What differs is where the
+    # particles fall and how the eye buffer's texels sample smaller sprites.
+    depth = optical_depth(eye2[..., 3]) / optical_depth(eye1[..., 3])
+    assert abs(depth - 1.0) < 0.1, depth
+    # The mean coverage (eye opacity over the frame): 0.94 measured. The same optical depth
+    # covers a little less, as the plume's soft fringe is sprite_size h wide and h is 1 / 1.5
+    # of the first (the fraction of the frame more than 5 % opaque: 0.87 of the first); the
+    # simulation's finer plume is a little more compact besides (with sprites of the first's
+    # world size it covers 0.93 of the first).
+    coverage = eye2[..., 3].mean() / eye1[..., 3].mean()
+    assert abs(coverage - 1.0) < 0.12, coverage
+    # The smoke's brightness: the mean luminance of the pixels either frame has smoke in,
+    # 171.2 and 164.5 (0.96) measured; 157.4 (0.92) without the per-particle factor.
+    smoke = _smoke_mask(img1, eye1, 0.05) | _smoke_mask(img2, eye2, 0.05)
+    assert smoke.mean() > 0.1
+    bright = luma(img2)[smoke].mean() / luma(img1)[smoke].mean()
+    assert abs(bright - 1.0) < 0.06, bright

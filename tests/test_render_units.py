@@ -10,8 +10,18 @@ from pyglm import glm
 
 from pywgsmoke import gpu
 from pywgsmoke.render import ParticleSet, Renderer, RenderParams
-from pywgsmoke.render.frame import FRAME, FrameState, half_angle, light_matrices, sun_screen
+from pywgsmoke.render.camera import OrbitCamera
+from pywgsmoke.render.frame import (
+    FRAME,
+    REFERENCE_PARTICLE,
+    FrameState,
+    half_angle,
+    light_matrices,
+    particle_opacity,
+    sun_screen,
+)
 from pywgsmoke.render.scene import Scene
+from pywgsmoke.sim.params import GPU_RESOLUTION, SimParams
 from pywgsmoke.sim.world import World
 
 
@@ -33,8 +43,6 @@ def test_every_frame_field_is_read_by_a_shader():
 def test_every_frame_field_is_written_by_frame_state():
     # Each field is filled with a value that cannot be the dtype's zero: a field the frame
     # state leaves at 0 is one it forgot (the spheres: the scene has some).
-    from pywgsmoke.render.camera import OrbitCamera
-
     state = FrameState()
     params = RenderParams(haze=0.1, haze_g=0.2, fade_in=0.5, noise_erosion=0.3, shutter=0.01,
                           light_blur=1.0, phase_back_g=-0.3, phase_back=0.2)
@@ -43,6 +51,30 @@ def test_every_frame_field_is_written_by_frame_state():
     state.set_source(100, 10.0, 0.5)
     forgotten = [name for name in FRAME.dtype.names if not np.any(state.record[name])]
     assert forgotten == []
+
+
+def test_the_reference_particle_is_the_default_and_the_reports():
+    p, report = SimParams(), SimParams.report_model()
+    for q in (p, report):
+        assert (q.particle_mass, q.rest_density, q.smoothing_radius) == REFERENCE_PARTICLE
+        assert particle_opacity(q.particle_mass, q.rest_density, q.smoothing_radius) == 1.0
+    for r in (0.5, 1.5, GPU_RESOLUTION, 4.0):
+        q = p.replace(resolution=r).resolved("CPU")
+        assert math.isclose(particle_opacity(q.particle_mass, q.rest_density,
+                                             q.smoothing_radius), 1.0 / r, rel_tol=1e-12)
+
+
+def test_a_sources_particles_carry_their_share_of_the_opacity(device):
+    from pywgsmoke.render.renderer import _check_source
+
+    src = ParticleSet(device, np.zeros((4, 3)))
+    assert _check_source(device, src)[4] == 1.0  # no rest density: sprite_alpha as it is
+    src.params = SimParams(resolution=1.5).resolved("CPU")  # a Simulation's, at 1.5
+    capacity, lifetime, _, alone, opacity = _check_source(device, src)
+    assert math.isclose(opacity, 1.0 / 1.5, rel_tol=1e-12)
+    state = FrameState()
+    state.set_source(capacity, lifetime, alone, opacity)
+    assert state.record["particle_opacity"] == np.float32(opacity)
 
 
 def _unit(v):

@@ -31,6 +31,28 @@ FIRE_EXTINCTION = 0.6
 #: soot much thicker, fire (once cool) soot.
 MATERIAL_EXTINCTION = (1.0, 0.75, 2.5, 2.5)
 
+#: The particle whose opacity RenderParams.sprite_alpha (and extinction, shadow_alpha) is:
+#: mass kg, rest density kg/m^3 and smoothing radius m of the default simulation's particle
+#: (and the report's), at SimParams.resolution 1.
+REFERENCE_PARTICLE = (5e-5, 0.59, 0.06)
+
+
+def _column(mass: float, rest_density: float, smoothing_radius: float) -> float:
+    # A particle's rest volume over the area ~ h^2 its sprite covers, m.
+    return mass / rest_density / smoothing_radius**2
+
+
+def particle_opacity(mass: float, rest_density: float, smoothing_radius: float) -> float:
+    """A particle's share of the smoke's opacity, over REFERENCE_PARTICLE's: its rest volume
+    m / rho0 over its sprite's area (sprite_size h, squared), (m / rho0) / h^2, over the same
+    of the reference particle. Each particle's optical depth is scaled by it, so a region of
+    smoke has the optical depth of its volume, whatever the particles it is made of: at
+    SimParams.resolution r there are r^3 times the particles, each with a sprite of 1 / r^2
+    the area and this factor 1 / r; a line of sight through a region meets r^3 / r^2 = r times
+    the sprites, each 1 / r as opaque. 1.0 exactly for the reference particle."""
+    return (_column(mass, rest_density, smoothing_radius) / _column(*REFERENCE_PARTICLE))
+
+
 #: The techniques a frame may switch on (RenderParams and Scene): bit i of Frame.flags is
 #: technique i, ``FLAG_<NAME>`` in WGSL. The shaders read them as uniform branches (loop counts
 #: are pipeline constants instead, see trace.wgsl).
@@ -114,6 +136,7 @@ FRAME = HostStruct("Frame", [
     ("phase_back", "f32", "its back lobe's weight 0..1"),
     ("lone_fade", "f32", "drawn whole from 1 + lone_fade times lone_density"),
     ("lone_density", "f32", "a lone particle's density, kg/m^3 (0: unknown)"),
+    ("particle_opacity", "f32", "a particle's opacity over REFERENCE_PARTICLE's (1: unknown)"),
     ("fire_temperature", "f32", "K above ambient of a fully glowing fire particle"),
     ("fire_brightness", "f32", "the glow's HDR radiance there, over sun_intensity"),
     # The air and the smoke volume.
@@ -378,12 +401,15 @@ class FrameState:
         r["sun_uv"] = (u, v)
         r["shaft_visibility"] = vis
 
-    def set_source(self, capacity: int, lifetime: float, self_density: float = 0.0) -> None:
-        """The particle pool's size, the particles' initial lifetime (s) and the density a
-        particle alone has (its kernel's self term, kg/m^3; 0: unknown, no lone fade)."""
+    def set_source(self, capacity: int, lifetime: float, self_density: float = 0.0,
+                   opacity: float = 1.0) -> None:
+        """The particle pool's size, the particles' initial lifetime (s), the density a
+        particle alone has (its kernel's self term, kg/m^3; 0: unknown, no lone fade) and a
+        particle's opacity over the reference particle's (:func:`particle_opacity`)."""
         self.record["capacity"] = capacity
         self.record["lifetime"] = lifetime
         self.record["lone_density"] = self_density
+        self.record["particle_opacity"] = opacity
 
     def tobytes(self) -> bytes:
         return self.record.tobytes()

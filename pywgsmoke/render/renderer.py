@@ -23,7 +23,7 @@ from ..sim.uniforms import self_density
 from ..sim.world import World
 from ..spec import specs
 from .composite import VIEWS, CompositePass
-from .frame import FrameState, volume_grid
+from .frame import FrameState, particle_opacity, volume_grid
 from .graph import OUTPUT_FORMAT, RenderGraph, check_size
 from .inscatter import InScatterPass
 from .opaque import SceneColorPass, SceneDepthPass
@@ -36,9 +36,11 @@ from .sorting import HalfVectorSort, SortPass
 from .volume import SmokeVolumePass
 
 
-def _check_source(device, source) -> tuple[int, float, float, float]:
+def _check_source(device, source) -> tuple[int, float, float, float, float]:
     """(capacity, lifetime s, smoothing radius m, a lone particle's density kg/m^3 or 0 where
-    the source's params have no ``particle_mass``) of a particle source, or ValueError."""
+    the source's params have no ``particle_mass``, a particle's opacity over the reference
+    particle's or 1 where they have no ``particle_mass`` and ``rest_density``) of a particle
+    source, or ValueError."""
     for name in ("device", "particle_buffer", "capacity", "params", "world"):
         if not hasattr(source, name):
             raise ValueError(f"particle source {type(source).__name__} has no .{name}")
@@ -70,7 +72,14 @@ def _check_source(device, source) -> tuple[int, float, float, float]:
         if not (math.isfinite(mass) and mass > 0):
             raise ValueError(f"source params.particle_mass={mass!r} must be finite and > 0")
         alone = self_density(mass, radius)
-    return int(capacity), lifetime, radius, alone
+    rest = getattr(source.params, "rest_density", None)
+    opacity = 1.0
+    if mass is not None and rest is not None:
+        rest = float(rest)
+        if not (math.isfinite(rest) and rest > 0):
+            raise ValueError(f"source params.rest_density={rest!r} must be finite and > 0")
+        opacity = particle_opacity(mass, rest, radius)
+    return int(capacity), lifetime, radius, alone, opacity
 
 
 def _target_view(target) -> tuple[object, tuple[int, int], str]:
@@ -94,9 +103,12 @@ class Renderer:
 
     A particle source (a :class:`~pywgsmoke.sim.Simulation`, a :class:`.ParticleSet`) has
     ``device``, ``particle_buffer`` (``capacity`` records of ``PARTICLE_DTYPE``), ``capacity``,
-    ``params`` (``lifetime`` s, ``smoothing_radius`` m, optionally ``particle_mass`` kg) and
-    ``world``, the :class:`~pywgsmoke.sim.World` whose box and spheres each frame draws where
-    they are.
+    ``params`` (``lifetime`` s, ``smoothing_radius`` m, optionally ``particle_mass`` kg and
+    ``rest_density`` kg/m^3) and ``world``, the :class:`~pywgsmoke.sim.World` whose box and
+    spheres each frame draws where they are. Sprites are ``sprite_size`` h across; with a
+    mass and a rest density each particle's opacity is scaled by its rest volume per sprite
+    area (:func:`.frame.particle_opacity`), so the smoke looks the same at any
+    SimParams.resolution.
 
     ``size``: (width, height) px of the image. ``scene``: :class:`pywgsmoke.scene.Scene`
     (default ``Scene.default()``). ``params``: :class:`RenderParams` (default settings).
@@ -226,7 +238,7 @@ class Renderer:
         """Record one frame into ``encoder`` (the frame's uniforms are written at once)."""
         if self.view not in VIEWS:
             raise ValueError(f"Renderer.view={self.view!r}: one of {', '.join(VIEWS)}")
-        capacity, lifetime, radius, self_density = _check_source(self.device, source)
+        capacity, lifetime, radius, self_density, opacity = _check_source(self.device, source)
         self._follow_world(source.world)
         # What the light's frustum (and so the shadow map) and the smoke volume's cells depend
         # on besides the scene and the world.
@@ -242,7 +254,7 @@ class Renderer:
             self._frame_dirty = False
         self.frame.set_view(camera, self.graph.size, params.light_buffer_size,
                             self.graph.eye_size)
-        self.frame.set_source(capacity, lifetime, self_density)
+        self.frame.set_source(capacity, lifetime, self_density, opacity)
         self.last_front_to_back = self.frame.front_to_back
         self.device.queue.write_buffer(self.graph.uniforms, 0, self.frame.tobytes())
 

@@ -206,6 +206,8 @@ fn fs_eye(v: Sprite) -> @location(0) vec4<f32> {
     var a = v.color.a * density * seen;
     if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
         a = 1.0 - exp(-a);
+    } else {
+        a = min(a, 1.0);  // an opacity past 1 (a dense material, a large particle) is 1
     }
     var rgb = v.color.rgb;
     if (has_flag(switches, FLAG_PER_PIXEL_LIGHT)) {
@@ -238,6 +240,8 @@ fn fs_light(v: Sprite) -> @location(0) vec4<f32> {
     var rgb = v.color.rgb * density;
     if (has_flag(switches, FLAG_UNIFIED_EXTINCTION)) {
         rgb = 1.0 - exp(-rgb);
+    } else {
+        rgb = min(rgb, vec3<f32>(1.0));
     }
     return vec4<f32>(rgb, v.color.a);
 }

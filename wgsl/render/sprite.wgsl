@@ -17,10 +17,12 @@ fn sprite_growth(frame: Frame, p: Particle) -> f32 {
 // How much of a newborn particle's opacity a particle has, before its sprite's falloff: the
 // fades at both ends of life and below an open box's top (where the simulation removes it),
 // the fade of a particle with few neighbours, the simulation's smoke amount, and the
-// growth's spreading (the same smoke over a larger sprite: 1 / growth^2). Off switches skip their factor, so the report's look computes exactly
-// what the report computed.
+// growth's spreading (the same smoke over a larger sprite: 1 / growth^2), and the particle's
+// share of the smoke (Frame.particle_opacity: its rest volume per sprite area, 1 for the
+// default particle, 1 / r at SimParams.resolution r). Off switches skip their factor, so the
+// report's look computes exactly what the report computed.
 fn sprite_amount(frame: Frame, switches: Frame, p: Particle, growth: f32) -> f32 {
-    var amount = age_fade(frame, p);
+    var amount = age_fade(frame, p) * frame.particle_opacity;
     let fade_in = frame.fade_in;
     if (switches.fade_in > 0.0) {
         amount = amount * clamp(p.age / fade_in, 0.0, 1.0);
