@@ -180,6 +180,20 @@ def test_panel_with_imgui(device):
     canvas.close()
 
 
+def test_the_panels_physics_are_the_scenes_at_any_resolution(device):
+    # The panel shows and changes the scene's parameters; the simulation runs them resolved.
+    from rendercanvas.offscreen import RenderCanvas
+
+    config = scenefile.replace_sim(scenefile.default(), max_particles=500, resolution=1.5)
+    canvas = RenderCanvas(size=(64, 48))
+    viewer = SmokeApp(canvas, config, device=device, clock=FakeClock(), gui=False)
+    assert viewer.sim_params == config.sim and viewer.sim.capacity == 1688
+    viewer.set_sim_params(emit_rate=100.0)
+    assert viewer.sim_params.emit_rate == 100.0 and viewer.sim.params.emit_rate == 337.5
+    assert viewer.sim.params.smoothing_radius == 0.06 / 1.5
+    canvas.close()
+
+
 def test_camera_key_resets_the_view(app):
     submit(app, event_type="key_down", key=" ")  # paused: only the camera changes the picture
     start = frame(app)

@@ -175,6 +175,7 @@ class FakeApp:
         self.fps, self.alive, self.paused, self.speed = 30.0, 100, False, 1.0
         self.pass_ms = {}
         self.sim = SimpleNamespace(params=SimParams(), time=0.0)
+        self.sim_params = SimParams()
         self.render_params = RenderParams()
         self.view = VIEWS[-1]
         self.show_help = False

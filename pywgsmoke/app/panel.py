@@ -177,7 +177,7 @@ class Panel:
             for name, ms in app.pass_ms.items():
                 imgui.text(f"{name:24s} {ms:7.3f}")
         if imgui.collapsing_header("Physics", section):
-            self._apply(app.set_sim_params, draw_fields(imgui, app.sim.params, self.physics))
+            self._apply(app.set_sim_params, draw_fields(imgui, app.sim_params, self.physics))
         if imgui.collapsing_header("Rendering", section):
             self._apply(app.set_render_params,
                         draw_fields(imgui, app.render_params, self.rendering))

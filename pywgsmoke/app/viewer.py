@@ -58,6 +58,9 @@ class SmokeApp:
         self.camera = dataclasses.replace(config.camera)
         self.scene = config.scene
         self.render_params = config.render
+        #: The simulation's parameters as the scene writes them, before the adapter's
+        #: resolution (SimParams.resolved): what the panel shows and changes.
+        self.sim_params = config.sim
         self.sim = Simulation(config.sim, device=self.device)
         self.context = canvas.get_wgpu_context()
         self.format = self.context.get_preferred_format(self.device.adapter)
@@ -258,8 +261,12 @@ class SmokeApp:
             self.renderer = Renderer(self.device, self.renderer.size, self.scene, params)
 
     def set_sim_params(self, **changes) -> None:
-        """Physics changes take effect at the next step (the particles stay)."""
-        self.sim.set_params(self.sim.params.replace(**changes))
+        """Physics changes take effect at the next step (the particles stay). ``changes`` are
+        in the scene's terms (``sim_params``): the simulation runs them at its resolution, so
+        an emission rate is the scene's, not its r^3 times."""
+        params = self.sim_params.replace(**changes)
+        self.sim.set_params(params)
+        self.sim_params = params
 
     # ----------------------------------------------------------------------------------------
     # The frame
