@@ -89,7 +89,7 @@ def test_every_uniform_is_filled():
                   turbulence=0.3, cooling=0.5, dissipation=0.1, seed=7, emit_jitter=0.2,
                   thermal_expansion=0.003, emit_temperature=50.0, buoyancy=1.5,
                   emit_velocity=(0.3, 1.0, 0.2), emit_spread=10.0, lifetime_jitter=0.5,
-                  inversion_lapse=10.0)
+                  inversion_lapse=10.0, entrainment=0.5)
     u = step_block(parameter_block(p, 4096, 37), p, 1.25, 1 / 120,
                    EmissionStep(17, 99, 0.001, 0.02, cut=3))
     gpu_written = set(layout.GRID_FRAME_DTYPE.names)

@@ -20,10 +20,13 @@ def test_report_model_has_the_reports_values():
         0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     assert p.emit_pattern == "lattice" and p.wind_velocity == (0.0, 0.0, 0.0)
     assert SimParams.report_model(max_particles=20000).max_particles == 20000
-    # The defaults keep the report's SPH parameters.
+    # The defaults keep the report's SPH parameters but its viscosity (a fifth of it: the
+    # smoke's eddies spread it instead of it moving as one, docs/physics.md) and its heat
+    # mixing off.
     d = SimParams()
-    assert (d.rest_density, d.particle_mass, d.smoothing_radius, d.stiffness, d.viscosity) == (
-        p.rest_density, p.particle_mass, p.smoothing_radius, p.stiffness, p.viscosity)
+    assert (d.rest_density, d.particle_mass, d.smoothing_radius, d.stiffness) == (
+        p.rest_density, p.particle_mass, p.smoothing_radius, p.stiffness)
+    assert d.viscosity == p.viscosity / 5 and p.heat_mixing == 0.0 < d.heat_mixing
     # About 11-12 particles inside the support at rest spacing.
     inside = 4 / 3 * math.pi * p.smoothing_radius**3 / p.rest_spacing**3
     assert 10 < inside < 14

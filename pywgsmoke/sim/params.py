@@ -368,10 +368,10 @@ class SimParams(Params):
     dt: float = param(0.005, doc="largest time step (above 0.01 s the report's parameters "
                       "oscillate and blow apart)", unit="s", low=0.0, low_open=True,
                       high=MAX_DT)
-    domain_min: Vec3 = param((-2.0, 0.0, -2.0), doc="lower corner of the scene's box: its "
+    domain_min: Vec3 = param((-4.0, 0.0, -2.0), doc="lower corner of the scene's box: its "
                              "walls stand on its faces, the renderer lights and shadows it, "
                              "world space", unit="m", change="rebuild")
-    domain_max: Vec3 = param((2.0, 5.0, 2.0), doc="upper corner, world space", unit="m",
+    domain_max: Vec3 = param((4.0, 5.0, 3.0), doc="upper corner, world space", unit="m",
                              change="rebuild")
     walls: str = param("floor-back", doc='the faces of the box that are walls: "box" (all '
                        'six, the report\'s), "open-top", "floor-back" (a floor and the wall '
@@ -400,7 +400,7 @@ class SimParams(Params):
                                     "(hot smoke rises by Boussinesq buoyancy)", unit="K",
                                     low=-200.0, high=5000.0, key="emitter.temperature",
                                     panel=(-50.0, 300.0))
-    cooling: float = param(0.08, doc="rate the smoke's heat decays toward the ambient air "
+    cooling: float = param(0.09, doc="rate the smoke's heat decays toward the ambient air "
                            "where it is, T' - T_a ~ exp(-cooling t)", unit="1/s", low=0.0,
                            high=1000.0, panel=(0.0, 5.0))
     heat_mixing: float = param(0.01, doc="alpha, the eddy diffusivity that mixes heat between "
@@ -430,10 +430,10 @@ class SimParams(Params):
                         key="wind.gust", panel=(0.0, 2.0))
     gust_period: float = param(5.0, doc="typical time between gusts", unit="s", low=0.0,
                                low_open=True, key="wind.gust_period")
-    turbulence: float = param(0.7, doc="speed of the curl-noise turbulence added to the air "
+    turbulence: float = param(0.6, doc="speed of the curl-noise turbulence added to the air "
                               "(0: none)", unit="m/s", low=0.0, high=100.0,
                               key="turbulence.amplitude", change="pipeline", panel=(0.0, 2.0))
-    turbulence_scale: float = param(0.35, doc="size of the eddies", unit="m", low=1e-3,
+    turbulence_scale: float = param(0.5, doc="size of the eddies", unit="m", low=1e-3,
                                     high=1e3, key="turbulence.scale")
     turbulence_period: float = param(2.0, doc="time for the turbulence to change into a new "
                                      "field", unit="s", low=0.0, low_open=True,
