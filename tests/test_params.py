@@ -62,7 +62,7 @@ BAD = [
     ("air_drag", -1.0, "air_drag=-1.0"),
     ("cells_per_h", 0, "cells_per_h=0"),
     ("grid_sort", "quick", "grid_sort=.quick."),
-    ("domain_min", (2.5, 0.0, 0.0), "domain_min"),
+    ("domain_min", (4.5, 0.0, 0.0), "domain_min"),
 ]
 
 
@@ -80,7 +80,7 @@ def test_domain_min_not_below_max():
 def test_release_region_too_wide_for_the_grid():
     # Cell coordinates stay far inside i32 (and the fitted grid's spans inside f32's exact
     # integers): the region where particles live spans at most MAX_SPAN_CELLS finest cells.
-    with pytest.raises(ValueError, match="smoothing_radius=0.001: the release region is 2004 m"):
+    with pytest.raises(ValueError, match="smoothing_radius=0.001: the release region is 2008 m"):
         SimParams(smoothing_radius=0.001, release_distance=1000.0, emit_rate=0.0)
     SimParams(smoothing_radius=0.001, release_distance=100.0, emit_rate=0.0)
 

@@ -71,7 +71,8 @@ def shadow_on_floor(center, light):
 
 def test_zero_particles_renders_the_scene(device):
     renderer = Renderer(device, SIZE, None, RenderParams(slices=8))
-    camera = OrbitCamera()
+    # From the side, along the back wall: sky above it.
+    camera = OrbitCamera(yaw=90.0)
     no_pool = renderer.render(ParticleSet(device, np.zeros((0, 3))), camera)  # capacity 0
     assert_sane(no_pool)
     dead = ParticleSet(device, np.random.default_rng(0).uniform(-0.3, 0.3, (64, 3)) + (0, 0.7, 0),
@@ -79,7 +80,7 @@ def test_zero_particles_renders_the_scene(device):
     all_dead = renderer.render(dead, camera)
     assert np.array_equal(no_pool, all_dead)
     assert read_texture(device, renderer.graph.eye_buffer.texture)[..., 3].max() == 0.0
-    # The scene is there: sky above, a floor below, spheres in the box.
+    # The scene is there: sky above, a floor below, spheres over it.
     top, bottom = no_pool[2, :, :3].mean(axis=0), no_pool[-3, :, :3].mean(axis=0)
     assert top[2] > top[0]  # bluish sky
     assert abs(float(top.mean()) - float(bottom.mean())) > 5

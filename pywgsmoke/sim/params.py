@@ -377,7 +377,7 @@ class SimParams(Params):
                        'six, the report\'s), "open-top", "floor-back" (a floor and the wall '
                        'behind), "floor" or "none"; smoke leaves through the others',
                        unit="choice", choices=WALLS, change="pipeline")
-    release_distance: float = param(1.0, doc="smoke farther than this outside the box (through "
+    release_distance: float = param(3.0, doc="smoke farther than this outside the box (through "
                                     "a face that is no wall) is released", unit="m", low=0.0,
                                     high=1e4, change="rebuild")
     smoke_release: float = param(1.0 / 256.0, doc="a particle whose smoke has thinned below "
