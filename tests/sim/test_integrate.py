@@ -115,6 +115,17 @@ def test_switches_and_spheres_follow_set_params(device):
 # Beyond the report's model: heat, the air (wind, gusts, turbulence), dissipation
 
 
+def assert_step_matches_reference(got, pos, vel, p, dt, temperature, time=0.0):
+    """A step's velocities and positions against the float64 reference's (velocities to 2e-4
+    of the largest, positions to 2 um); returns its (rho, force, x, v)."""
+    rho = ref.density(pos, p)
+    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
+    x, v = ref.integrate(pos, vel, rho, force, p, dt, temperature, time=time)
+    np.testing.assert_allclose(got["velocity"], v, rtol=0, atol=2e-4 * np.abs(v).max())
+    np.testing.assert_allclose(got["position"], x, rtol=0, atol=2e-6)
+    return rho, force, x, v
+
+
 @pytest.mark.parametrize("path", PATHS)
 def test_extensions_against_reference(device, path):
     # Every term at once, at a moment inside a gust and between two noise fields, beside a
@@ -134,11 +145,7 @@ def test_extensions_against_reference(device, path):
     sim.step(dt=dt)
     got = by_slot(sim.read_particles())
     p = sim.params
-    rho = ref.density(pos, p)
-    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
-    x, v = ref.integrate(pos, vel, rho, force, p, dt, temperature, time=3.7)
-    np.testing.assert_allclose(got["velocity"], v, rtol=0, atol=2e-4 * np.abs(v).max())
-    np.testing.assert_allclose(got["position"], x, rtol=0, atol=2e-6)
+    rho, force, x, v = assert_step_matches_reference(got, pos, vel, p, dt, temperature, 3.7)
     np.testing.assert_allclose(got["temperature"], temperature * np.exp(-0.7 * dt), rtol=1e-6)
     np.testing.assert_allclose(got["smoke"], smoke * np.exp(-0.5 * dt), rtol=1e-6)
     np.testing.assert_allclose(got["age"], dt, rtol=1e-6)
@@ -162,11 +169,7 @@ def test_stratified_ambient_against_reference(device, path):
     sim.step(dt=dt)
     got = by_slot(sim.read_particles())
     p = sim.params
-    rho = ref.density(pos, p)
-    force = ref.internal_force(pos, vel, rho, ref.pressure(rho, p), p)
-    x, v = ref.integrate(pos, vel, rho, force, p, dt, temperature)
-    np.testing.assert_allclose(got["velocity"], v, rtol=0, atol=2e-4 * np.abs(v).max())
-    np.testing.assert_allclose(got["position"], x, rtol=0, atol=2e-6)
+    rho, force, x, v = assert_step_matches_reference(got, pos, vel, p, dt, temperature)
     np.testing.assert_allclose(got["temperature"], ref.cooled(temperature, pos, p, dt),
                                rtol=1e-5, atol=1e-4)
     ambient = ref.ambient_temperature(pos[:, 1], p)
