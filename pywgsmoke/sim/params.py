@@ -79,13 +79,13 @@ MAX_SEED = (1 << 32) - 1
 #: particle count from 1/64 to 64 times.
 RESOLUTION_RANGE = (0.25, 4.0)
 #: The resolution a scene without one (SimParams.resolution None) runs at on a GPU adapter. A
-#: GPU has the throughput a CPU adapter (lavapipe) lacks, so it runs the scene finer: h / 1.75
-#: and 1.75^3 = 5.36 times the particles (the default pool of 32768 becomes 175616, its
+#: GPU has the throughput a CPU adapter (lavapipe) lacks, so it runs the scene finer: h / 1.8
+#: and 1.8^3 = 5.83 times the particles (the default pool of 32768 becomes 191103, its
 #: steady smoke of about 20k particles over 100k), for smaller eddies and wisps in the same
 #: smoke. A CPU adapter runs the scene as written (1.0), where a step of 50k particles already
-#: takes 15-50 ms (README, "Limits"). 1.75 keeps the default dt of 5 ms inside the step limits
+#: takes 15-50 ms (README, "Limits"). 1.8 keeps the default dt of 5 ms inside the step limits
 #: that shrink with h, which it passes near 2.3 (docs/physics.md, "The resolution knob").
-GPU_RESOLUTION = 1.75
+GPU_RESOLUTION = 1.8
 
 
 def is_cpu_adapter(adapter_type: str | None) -> bool:
@@ -346,7 +346,7 @@ class SimParams(Params):
                                unit="count", low=1, high=1 << 26, change="rebuild")
     resolution: float | None = param(None, doc="r: h / r, particle_mass / r^3, the pool and "
                                      "the emission rates x r^3, the same smoke in finer "
-                                     "particles (default: 1 on a CPU adapter, 1.75 on a GPU; "
+                                     "particles (default: 1 on a CPU adapter, 1.8 on a GPU; "
                                      "docs/physics.md)", unit="dimensionless",
                                      low=RESOLUTION_RANGE[0], high=RESOLUTION_RANGE[1],
                                      change="rebuild")
