@@ -198,7 +198,7 @@ def test_the_lone_fade_takes_particles_with_few_neighbours_and_keeps_the_plume(d
     faded, whole = factor < 0.5, factor > 0.99
     assert faded.any() and whole.any()
     assert neighbours[faded].mean() < 0.7 * neighbours[whole].mean()
-    # 0.58 measured: the open-air plume's eddies (0.6 m/s) throw a good share of its edge out
+    # 0.57 measured: the open-air plume's eddies (0.65 m/s) throw a good share of its edge out
     # to fewer than a neighbour or two, and those the fade takes.
     assert factor.mean() > 0.5
 
@@ -596,7 +596,7 @@ def test_the_default_shot_is_back_lit_against_a_dark_backdrop(default_frames):
     smoke = _smoke_mask(img, eye_buffer, 0.6)
     clear = ~_smoke_mask(img, eye_buffer, 0.02)
     # The back wall just beside the plume, 1 m to its right (its far end, 4 m left, faces the
-    # sun's side light and is lighter): 128 against the smoke's 200 measured.
+    # sun's side light and is lighter): 129 against the smoke's 199 measured.
     centre = np.asarray(world_to_pixel(camera, img.shape[1::-1], (1.0, 1.5, lo[2]))[:2])
     wall_px = (int(centre[1]), int(centre[0]))
     ys, xs = np.ogrid[: img.shape[0], : img.shape[1]]
@@ -626,7 +626,7 @@ def test_inscattering_shows_the_shadows_in_the_air(default_frames, device):
     open_ = (eye_buffer[..., 3] < 0.01) & (clear_air > 0.2 * clear_air.max())
     assert open_.sum() > 100
     ratio = air[open_] / clear_air[open_]
-    # 1st percentile 0.81, 5th 0.89 measured: the open-air plume, spread by its eddies, is
+    # 1st percentile 0.81, 5th 0.88 measured: the open-air plume, spread by its eddies, is
     # thinner than the boxed one was and shadows the air less deeply.
     assert np.percentile(ratio, 1) < 0.85 and np.median(ratio) > 0.5
     # A cloud between the sun and the air in front of the camera: the air it shadows, off the
@@ -814,13 +814,13 @@ def test_a_finer_resolution_keeps_the_smokes_optical_depth_and_look(device):
         frames[r] = (sim.alive_count, img, eye(renderer))
     (n1, img1, eye1), (n2, img2, eye2) = frames[1.0], frames[1.5]
     assert n1 > 1500 and abs(n2 / n1 / 1.5**3 - 1.0) < 0.2, (n1, n2)
-    # The integrated optical depth: 1.149 measured on lavapipe (1.004 with the report's
+    # The integrated optical depth: 1.180 measured on lavapipe (1.004 with the report's
     # viscosity and eddies of half the speed and 0.7 times the size). What differs is where
     # the particles fall, how many the lone fade takes, and how the eye buffer's texels sample
     # smaller sprites.
     depth = optical_depth(eye2[..., 3]) / optical_depth(eye1[..., 3])
     assert abs(depth - 1.0) < 0.2, depth
-    # The mean coverage (eye opacity over the frame): 1.068 measured (0.94 with the gentler
+    # The mean coverage (eye opacity over the frame): 1.085 measured (0.94 with the gentler
     # eddies and the report's viscosity). The same optical depth
     # covers a little less, as the plume's soft fringe is sprite_size h wide and h is 1 / 1.5
     # of the first (the fraction of the frame more than 5 % opaque: 0.87 of the first); the
@@ -829,7 +829,7 @@ def test_a_finer_resolution_keeps_the_smokes_optical_depth_and_look(device):
     coverage = eye2[..., 3].mean() / eye1[..., 3].mean()
     assert abs(coverage - 1.0) < 0.12, coverage
     # The smoke's brightness: the mean luminance of the pixels either frame has smoke in,
-    # 176.7 and 176.7 (1.00) measured (171.2 and 164.5 with the gentler eddies); 0.92 of the
+    # 175.1 and 174.6 (1.00) measured (171.2 and 164.5 with the gentler eddies); 0.92 of the
     # first without the per-particle factor.
     smoke = _smoke_mask(img1, eye1, 0.05) | _smoke_mask(img2, eye2, 0.05)
     assert smoke.mean() > 0.1

@@ -65,9 +65,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 #: The fields of the default scene's extensions beyond the report's model that cost work per
 #: particle (``--extensions``): the drag toward the air, its gusts and turbulence, the heat's
-#: cooling and the smoke's dissipation.
-EXTENSION_FIELDS = ("air_drag", "cooling", "gust", "gust_period", "turbulence",
-                    "turbulence_scale", "turbulence_period", "dissipation")
+#: mixing between neighbours (a load and a term a neighbour) and its cooling, the smoke's
+#: dissipation.
+EXTENSION_FIELDS = ("air_drag", "cooling", "heat_mixing", "entrainment", "gust",
+                    "gust_period", "turbulence", "turbulence_scale", "turbulence_period",
+                    "dissipation")
 
 
 def scenario(n: int, seed: int = 0, grid_sort: str = "counting", extensions: bool = False):

@@ -79,13 +79,13 @@ MAX_SEED = (1 << 32) - 1
 #: particle count from 1/64 to 64 times.
 RESOLUTION_RANGE = (0.25, 4.0)
 #: The resolution a scene without one (SimParams.resolution None) runs at on a GPU adapter. A
-#: GPU has the throughput a CPU adapter (lavapipe) lacks, so it runs the scene finer: h / 1.8
-#: and 1.8^3 = 5.83 times the particles (the default pool of 32768 becomes 191103, its
-#: steady smoke of about 20k particles over 100k), for smaller eddies and wisps in the same
+#: GPU has the throughput a CPU adapter (lavapipe) lacks, so it runs the scene finer: h / 1.9
+#: and 1.9^3 = 6.86 times the particles (the default pool of 32768 becomes 224756, its
+#: steady smoke of about 15k particles over 100k), for smaller eddies and wisps in the same
 #: smoke. A CPU adapter runs the scene as written (1.0), where a step of 50k particles already
-#: takes 15-50 ms (README, "Limits"). 1.8 keeps the default dt of 5 ms inside the step limits
-#: that shrink with h, which it passes near 2.3 (docs/physics.md, "The resolution knob").
-GPU_RESOLUTION = 1.8
+#: takes 15-50 ms (README, "Limits"). The default dt of 5 ms stays inside the step limits
+#: that shrink with h at 1.9 and up to 3 at least (docs/physics.md, "The resolution knob").
+GPU_RESOLUTION = 1.9
 
 
 def is_cpu_adapter(adapter_type: str | None) -> bool:
@@ -346,7 +346,7 @@ class SimParams(Params):
                                unit="count", low=1, high=1 << 26, change="rebuild")
     resolution: float | None = param(None, doc="r: h / r, particle_mass / r^3, the pool and "
                                      "the emission rates x r^3, the same smoke in finer "
-                                     "particles (default: 1 on a CPU adapter, 1.8 on a GPU; "
+                                     "particles (default: 1 on a CPU adapter, 1.9 on a GPU; "
                                      "docs/physics.md)", unit="dimensionless",
                                      low=RESOLUTION_RANGE[0], high=RESOLUTION_RANGE[1],
                                      change="rebuild")
@@ -400,7 +400,7 @@ class SimParams(Params):
                                     "(hot smoke rises by Boussinesq buoyancy)", unit="K",
                                     low=-200.0, high=5000.0, key="emitter.temperature",
                                     panel=(-50.0, 300.0))
-    cooling: float = param(0.09, doc="rate the smoke's heat decays toward the ambient air "
+    cooling: float = param(0.07, doc="rate the smoke's heat decays toward the ambient air "
                            "where it is, T' - T_a ~ exp(-cooling t)", unit="1/s", low=0.0,
                            high=1000.0, panel=(0.0, 5.0))
     heat_mixing: float = param(0.01, doc="alpha, the eddy diffusivity that mixes heat between "
@@ -430,7 +430,7 @@ class SimParams(Params):
                         key="wind.gust", panel=(0.0, 2.0))
     gust_period: float = param(5.0, doc="typical time between gusts", unit="s", low=0.0,
                                low_open=True, key="wind.gust_period")
-    turbulence: float = param(0.6, doc="speed of the curl-noise turbulence added to the air "
+    turbulence: float = param(0.65, doc="speed of the curl-noise turbulence added to the air "
                               "(0: none)", unit="m/s", low=0.0, high=100.0,
                               key="turbulence.amplitude", change="pipeline", panel=(0.0, 2.0))
     turbulence_scale: float = param(0.5, doc="size of the eddies", unit="m", low=1e-3,

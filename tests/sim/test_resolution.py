@@ -59,16 +59,16 @@ def test_a_coarser_resolution_keeps_bursts_of_one_and_no_spacing():
 
 def test_without_a_resolution_a_cpu_adapter_runs_1_and_a_gpu_gpu_resolution():
     p = SimParams()
-    assert p.resolution is None and GPU_RESOLUTION == 1.8
+    assert p.resolution is None and GPU_RESOLUTION == 1.9
     assert is_cpu_adapter("CPU") and not any(is_cpu_adapter(kind) for kind in GPUS)
     assert p.resolution_for("CPU") == 1.0
     assert p.resolved("CPU") == p.replace(resolution=1.0)
     for kind in GPUS:
         assert p.resolution_for(kind) == GPU_RESOLUTION
         q = p.resolved(kind)
-        assert q.smoothing_radius == 0.06 / 1.8
-        assert q.max_particles == 191103  # ceil(32768 x 5.832)
-        assert q.emit_rate == 1300.0 * 1.8**3
+        assert q.smoothing_radius == 0.06 / 1.9
+        assert q.max_particles == 224756  # ceil(32768 x 6.859)
+        assert q.emit_rate == 1300.0 * 1.9**3
     # An explicit resolution is the scene's on every adapter.
     assert SimParams(resolution=1.0).resolved("DiscreteGPU") == SimParams(resolution=1.0)
 
@@ -129,7 +129,7 @@ def test_the_gpu_default_is_checked_where_it_is_resolved():
     p = SimParams(max_particles=20_000_000)  # fine as written and on a CPU adapter
     assert p.resolved("CPU").max_particles == 20_000_000
     with pytest.raises(ParameterError, match=r"^resolution=None: the default on a GPU adapter, "
-                       r"1.8, makes max_particles=116640001 \(from 20000000\): allowed range"):
+                       r"1.9, makes max_particles=137180000 \(from 20000000\): allowed range"):
         p.resolved("DiscreteGPU")
 
 
