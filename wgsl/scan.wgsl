@@ -59,6 +59,27 @@ fn scan_blocks(@builtin(workgroup_id) wid: vec3<u32>,
     }
 }
 
+// The plan of a scan over the first n elements, n read on the GPU (PrefixScan.count_from):
+// each level's length into `plan_levels` (copied into the levels' uniforms after) and its
+// workgroups into `plan_args`, the indirect dispatch of both its passes. The first level holds
+// n on entry and the number of levels the scan was made with in its first pad.
+@group(0) @binding(4) var<storage, read_write> plan_levels: array<ScanLevel>;
+@group(0) @binding(5) var<storage, read_write> plan_args: array<u32>;
+
+@compute @workgroup_size(1)
+fn scan_plan() {
+    let depth = plan_levels[0]._pad0;
+    var n = max(plan_levels[0].n, 1u);
+    for (var k = 0u; k < depth; k++) {
+        plan_levels[k].n = n;
+        let groups = max((n + SCAN_BLOCK - 1u) / SCAN_BLOCK, 1u);
+        plan_args[3u * k] = groups;
+        plan_args[3u * k + 1u] = 1u;
+        plan_args[3u * k + 2u] = 1u;
+        n = groups;
+    }
+}
+
 // Adds the scanned total of all earlier blocks (sums, after its own scan) to a block.
 @compute @workgroup_size(SCAN_THREADS)
 fn scan_add(@builtin(workgroup_id) wid: vec3<u32>,
