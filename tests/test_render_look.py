@@ -835,3 +835,30 @@ def test_a_finer_resolution_keeps_the_smokes_optical_depth_and_look(device):
     assert smoke.mean() > 0.1
     bright = luma(img2)[smoke].mean() / luma(img1)[smoke].mean()
     assert abs(bright - 1.0) < 0.06, bright
+
+
+def test_each_wall_is_drawn_only_where_the_scene_has_one(device):
+    # The box seen from its front (outside the open front face), pitched down: the back wall's
+    # middle, a side wall's, and the floor's in front of the back wall. Each face changes its
+    # pixels only when the walls name it.
+    camera = OrbitCamera(target=(0.0, 1.0, 0.0), yaw=0.0, pitch=20.0, distance=4.0)
+    empty = ParticleSet(device, np.zeros((0, 3)), capacity=4)
+    world = OPEN_WORLD.replace(spheres=())
+    frames = {walls: luma(draw(device, empty, camera, OPEN_AIR, PLAIN,
+                               world=world.replace(walls=walls))[0])
+              for walls in ("box", "open-top", "floor-back", "floor", "none")}
+    size = frames["box"].shape[1::-1]
+
+    def at(point):
+        x, y = world_to_pixel(camera, size, point)[:2]
+        return np.s_[int(y) - 2:int(y) + 3, int(x) - 2:int(x) + 3]
+
+    def differ(a, b, where):
+        return abs(frames[a][where].mean() - frames[b][where].mean()) > 3.0
+
+    back, floor = at((0.0, 2.0, -0.99)), at((0.0, 0.0, -0.6))
+    side = at((-0.99, 1.5, -0.5))
+    assert differ("floor-back", "floor", back) and not differ("floor", "none", back)
+    assert differ("floor", "none", floor)
+    assert differ("open-top", "floor-back", side) and not differ("floor-back", "floor", side)
+    assert not differ("box", "open-top", back)  # the lid is not drawn: the case is cut away

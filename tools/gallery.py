@@ -22,7 +22,7 @@ EXAMPLES = ROOT / "examples"
 MOMENTS = {
     "default": (8.0, 5.0), "explosion": (1.5, 0.3), "fog": (8.0, 4.0),
     "campfire": (6.0, 3.0), "steam": (4.0, 2.0), "chimney": (6.0, 3.0), "windy": (6.0, 3.0),
-    "sunset": (8.0, 5.0), "report": (8.0, 5.0),
+    "sunset": (8.0, 5.0), "inversion": (8.0, 5.0), "report": (8.0, 5.0),
 }
 CLIP_S = 4.0
 CLIP_FPS = 15.0
