@@ -26,7 +26,7 @@ MOMENTS = {
 }
 CLIP_S = 4.0
 CLIP_FPS = 15.0
-COLUMNS = 3
+COLUMNS = 5
 
 
 def render(scene: Path, output: Path, frames: int, start: float, size: str,
