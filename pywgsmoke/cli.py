@@ -250,11 +250,14 @@ def cmd_render(args) -> int:
     width, height = parse_size(args.size)
     if not (math.isfinite(args.start) and 0 <= args.start <= 3600):
         raise UserError(f"--start={args.start}: allowed range 0..3600 s")
-    kind = check_output(args.output, need_bytes=frame_bytes(width, height))
+    kind = check_output(args.output, need_bytes=frame_bytes(width, height) * (2 if args.matte
+                                                                           else 1))
     if kind == "mp4" and (width % 2 or height % 2):
         raise UserError(f"--size={args.size}: mp4 (H.264) needs an even width and height")
     config = load_scene(args)
     fps = frame_rate("--fps", args.fps, config.sim.dt)
+    # Checks the output and the matte against it; no file is made before the first frame.
+    sink = FrameSink(args.output, fps, matte=args.matte)
 
     from .render.renderer import Renderer
     from .sim import Simulation
@@ -270,13 +273,13 @@ def cmd_render(args) -> int:
         sim.advance(args.start)
     progress = Progress(frames, "render", enabled=not args.quiet)
     with StopRequests() as stop:
-        sink = FrameSink(args.output, fps)
         try:
             for frame in range(frames):
                 if stop.requested:
                     break
                 sim.advance(1.0 / fps)
-                sink.add(renderer.render(sim, config.camera))
+                image = renderer.render(sim, config.camera)
+                sink.add(image, renderer.matte() if args.matte else None)
                 progress(frame + 1)
             # Still inside StopRequests: a second Ctrl-C cannot cut the file's finishing.
             written = sink.close(keep=True)
@@ -419,6 +422,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default 30); also the video's frame rate")
     render.add_argument("--start", type=float, default=0.0, metavar="SECONDS",
                         help="simulated time before the first frame (default 0)")
+    render.add_argument("--matte", action="store_true",
+                        help="also write the smoke's coverage (the eye buffer's alpha at the "
+                        "output size) beside each PNG frame as NAME_matte.png, 16-bit grey")
     render.add_argument("--quiet", action="store_true", help="no progress on stderr")
     render.set_defaults(func=cmd_render)
 

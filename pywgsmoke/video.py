@@ -61,6 +61,19 @@ def check_output(path: str, need_bytes: int = 0) -> str:
     return kind
 
 
+def matte_path(path: str) -> str:
+    """Where a frame's matte goes: ``NAME_matte.png`` beside ``NAME.png`` (a pattern's
+    ``%d`` field kept)."""
+    p = Path(path)
+    return str(p.with_name(f"{p.stem}_matte{p.suffix}"))
+
+
+def matte_image(coverage: np.ndarray) -> np.ndarray:
+    """A coverage (H x W, 0 to 1) as the 16-bit grey a matte PNG holds: 0 clear, 65535
+    opaque."""
+    return np.round(np.clip(coverage, 0.0, 1.0) * 65535.0).astype(np.uint16)
+
+
 def frame_bytes(width: int, height: int) -> int:
     """Room for one frame of any kind (uncompressed RGB and headers), bytes."""
     return width * height * 3 + 64 * 1024
@@ -103,7 +116,7 @@ def _save_image(out: AtomicFile, frames, **options) -> None:
     """One PNG, or an animated GIF of several frames, into ``out``'s temporary file."""
     from PIL import Image
 
-    images = [Image.fromarray(f) for f in frames]
+    images = [Image.fromarray(f) for f in frames]  # uint16 H x W: 16-bit grey
     extra = {"save_all": True, "append_images": images[1:]} if len(images) > 1 else {}
     try:
         images[0].save(out.path, format=out.final.suffix[1:].upper(), **extra, **options)
@@ -196,11 +209,18 @@ class _Mp4:
 
 
 class FrameSink:
-    """Collects H x W x 4 uint8 frames into ``path`` (see :func:`check_output`)."""
+    """Collects H x W x 4 uint8 frames into ``path`` (see :func:`check_output`); with
+    ``matte``, each PNG frame's smoke coverage (H x W, 0 to 1) beside it as a 16-bit grey
+    ``NAME_matte.png`` (:func:`matte_path`), finished and moved into place with its frame."""
 
-    def __init__(self, path: str, fps: float):
+    def __init__(self, path: str, fps: float, matte: bool = False):
         self.path = path
         self.kind = check_output(path)
+        if matte and self.kind not in ("png", "pattern"):
+            raise ParameterError(f"--output={path}: --matte writes a PNG matte beside each PNG "
+                                 "frame; give file.png or a frames_%04d.png pattern")
+        self.matte = matte
+        self._last_matte: np.ndarray | None = None
         self.fps = fps
         self.count = 0
         self._last: np.ndarray | None = None
@@ -208,16 +228,25 @@ class FrameSink:
         self._pending: list[AtomicFile] = []  # pattern frames, renamed together by close()
         self._mp4: _Mp4 | None = None
 
-    def add(self, frame: np.ndarray) -> None:
+    def add(self, frame: np.ndarray, coverage: np.ndarray | None = None) -> None:
+        """One frame; its smoke ``coverage`` where the sink writes mattes."""
         rgb = np.ascontiguousarray(frame[..., :3])
+        if self.matte and (coverage is None or coverage.shape != rgb.shape[:2]):
+            raise ValueError("a sink writing mattes needs each frame's coverage at its size")
+        first = len(self._pending)  # this frame's files (its matte's too) start here
         try:
             if self.kind == "png":
                 self._last = rgb
+                self._last_matte = matte_image(coverage) if self.matte else None
             elif self.kind == "pattern":
-                out = AtomicFile(self.path % self.count)
-                self._pending.append(out)
-                _save_image(out, [rgb])
-                out.finish(_verify_image(out.final, (rgb.shape[1], rgb.shape[0])))
+                images = [(self.path % self.count, rgb)]
+                if self.matte:
+                    images.append((matte_path(self.path) % self.count, matte_image(coverage)))
+                for name, image in images:
+                    out = AtomicFile(name)
+                    self._pending.append(out)
+                    _save_image(out, [image])
+                    out.finish(_verify_image(out.final, (rgb.shape[1], rgb.shape[0])))
             elif self.kind == "mp4":
                 if self._mp4 is None:
                     self._mp4 = _Mp4(AtomicFile(self.path), self.fps, rgb.shape[1],
@@ -230,8 +259,10 @@ class FrameSink:
             self.discard()
             raise
         except BaseException:
-            if self.kind == "pattern" and not self._pending[-1].finished:
-                self._pending.pop().discard()  # only the frame in progress
+            if self.kind == "pattern" and any(not o.finished for o in self._pending[first:]):
+                for out in self._pending[first:]:  # only the frame in progress, matte and all
+                    out.discard()
+                del self._pending[first:]
             raise
         self.count += 1
 
@@ -243,10 +274,20 @@ class FrameSink:
                 self.discard()
                 return []
             if self.kind == "png":
-                out = AtomicFile(self.path)
-                _save_image(out, [self._last])
                 h, w = self._last.shape[:2]
-                return [out.commit(_verify_image(out.final, (w, h)))]
+                images = [(self.path, self._last)]
+                if self._last_matte is not None:
+                    images.append((matte_path(self.path), self._last_matte))
+                outs = []
+                for name, image in images:
+                    out = AtomicFile(name)
+                    self._pending.append(out)
+                    _save_image(out, [image])
+                    out.finish(_verify_image(out.final, (w, h)))
+                    outs.append(out)
+                done = [out.commit() for out in outs]
+                self._pending = []
+                return done
             if self.kind == "pattern":
                 done = [out.commit() for out in self._pending]
                 self._pending = []

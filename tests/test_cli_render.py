@@ -115,3 +115,35 @@ def test_ctrl_c_leaves_a_playable_video(tmp_path, device):
     assert "interrupted after" in err and "Traceback" not in err
     frames = imageio.get_reader(out).count_frames()
     assert frames >= 1
+
+
+def test_matte_beside_each_frame(tmp_path, device):
+    # The smoke's coverage as 16-bit grey beside each frame: clear air 0, the plume's core
+    # near opaque, the same picture at the frame's size.
+    from PIL import Image
+
+    r = run_cli_here("render", "--frames", "2", "--start", "1.5", "--matte",
+                     "--output", str(tmp_path / "f_%02d.png"), *SMALL)
+    assert r.returncode == 0, r.stderr
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["f_00.png", "f_00_matte.png", "f_01.png", "f_01_matte.png"]
+    with Image.open(tmp_path / "f_01_matte.png") as im:
+        assert im.mode in ("I;16", "I;16B", "I") and im.size == (96, 64)
+        matte = np.asarray(im).astype(np.float64) / 65535.0
+    assert matte[0, 0] == 0.0 and matte[:, :5].max() < 0.05  # the sky above and beside
+    assert matte.max() > 0.5 and 0.005 < (matte > 0.3).mean() < 0.5
+    frame = imageio.imread(tmp_path / "f_01.png").astype(np.float64).mean(axis=2)
+    sky = frame[matte < 0.01].std()
+    assert frame[matte > 0.3].mean() > frame[matte < 0.01].mean() - 3 * sky  # smoke is there
+    r = run_cli_here("render", "--frames", "1", "--matte", "--output",
+                     str(tmp_path / "one.png"), *SMALL)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "one_matte.png").is_file()
+
+
+def test_matte_needs_png_frames(tmp_path, device):
+    r = run_cli_here("render", "--frames", "1", "--matte", "--output", str(tmp_path / "c.mp4"),
+                     *SMALL)
+    assert r.returncode == 2
+    assert r.stderr.strip().count("\n") == 0 and "--matte" in r.stderr and "c.mp4" in r.stderr
+    assert not list(tmp_path.iterdir())

@@ -164,6 +164,14 @@ class Renderer:
     def size(self) -> tuple[int, int]:
         return self.graph.size
 
+    def matte(self) -> np.ndarray:
+        """The smoke's coverage in the last frame: the eye buffer's alpha (0 clear to 1
+        opaque), resampled bilinearly to the output size; H x W float32 (waits for the GPU)."""
+        from .readback import read_texture, resample
+
+        alpha = read_texture(self.device, self.graph.eye_buffer.texture)[..., 3]
+        return np.clip(resample(alpha, self.size), 0.0, 1.0)
+
     def resize(self, size) -> None:
         """New output size (width, height) px."""
         self.graph.resize(size)
