@@ -66,3 +66,33 @@ def test_every_tool_answers_help(script):
                          text=True, timeout=300, cwd=TOOLS.parent)
     assert out.returncode == 0, out.stderr
     assert "usage:" in out.stdout
+
+
+def load_tool(name: str):
+    spec = importlib.util.spec_from_file_location(name, TOOLS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_look_targets_reads_a_known_picture():
+    # A disc of smoke with an edge ramping over 6 px, a small detached disc, a dark wall.
+    import numpy as np
+
+    targets = load_tool("look_targets")
+    h, w = 120, 200
+    yy, xx = np.mgrid[:h, :w]
+    r = np.hypot(xx - 70, yy - 60)
+    matte = np.clip((40 - r) / 7.5 + 0.5, 0, 1)  # 0.1 to 0.9 over 6 px
+
+    def picture(matte):
+        return np.repeat((60 + 150 * matte).astype(np.uint8)[..., None], 3, axis=2)
+
+    assert abs(targets.measure(picture(matte), matte)["edge_width_px"] - 6.0) < 0.5
+    matte = np.maximum(matte, (np.hypot(xx - 160, yy - 60) < 8).astype(float))
+    rgb = picture(matte)
+    m = targets.measure(rgb, matte)
+    assert len(m["blobs"]) == 1 and 0.85 < m["blobs"][0]["circularity"] < 1.15
+    assert m["local_rms"] < 2.5  # smooth (a ramp of 20 levels a px at the edge): no detail
+    assert abs(m["smoke_share"] - (np.pi * 41.5**2 + np.pi * 8**2) / (h * w)) < 0.002
+    assert m["share_at_235"] == 0.0 and m["luma_percentiles"][2] <= 210
