@@ -862,3 +862,24 @@ def test_each_wall_is_drawn_only_where_the_scene_has_one(device):
     assert differ("floor", "none", floor)
     assert differ("open-top", "floor-back", side) and not differ("floor-back", "floor", side)
     assert not differ("box", "open-top", back)  # the lid is not drawn: the case is cut away
+
+
+def test_the_ground_fades_into_the_sky_before_it_ends(device):
+    # Far beyond the box the ground plane ends (40 m out): with the fade, the ground there is
+    # the sky's colour in its direction and no second horizon shows between the horizon and
+    # the near ground; without it (the report's scene) a seam runs across the frame.
+    camera = OrbitCamera(target=(0.0, 1.0, 0.0), yaw=90.0, pitch=4.0, distance=6.0)
+    empty = ParticleSet(device, np.zeros((0, 3)), capacity=4)
+    world = OPEN_WORLD.replace(spheres=(), walls="floor")
+    rows = {}
+    for fade in (True, False):
+        img, _ = draw(device, empty, camera, OPEN_AIR.replace(ground_fade=fade), PLAIN,
+                      size=(320, 180), world=world)
+        rows[fade] = np.diff(luma(img).mean(axis=1))
+    horizon = int(np.argmax(np.abs(rows[True])))  # the sky's own step, in both
+    assert horizon == int(np.argmax(np.abs(rows[False])))
+    # Below the horizon the ground darkens steadily toward the camera (about -1.2 a row); where
+    # it ends, without the fade, it is lighter than the sky beyond it: a step up (+2.1
+    # measured), gone with the fade (+0.07).
+    seam = {fade: float(r[horizon + 1:].max()) for fade, r in rows.items()}
+    assert seam[False] > 1.5 and seam[True] < 0.5, seam

@@ -59,7 +59,7 @@ def particle_opacity(mass: float, rest_density: float, smoothing_radius: float) 
 TECHNIQUES = (
     "smooth_falloff", "smoke_amount", "soft_particles", "unified_extinction",
     "per_pixel_light", "ambient_occlusion", "depth_upsample", "ground_tiles", "shafts_march",
-    "shafts_radial", "materials",
+    "shafts_radial", "materials", "ground_fade",
 )
 FLAGS = {name: 1 << i for i, name in enumerate(TECHNIQUES)}
 
@@ -175,6 +175,8 @@ def technique_flags(scene, params) -> int:
             flags |= FLAGS[name]
     if scene.ground_tiles:
         flags |= FLAGS["ground_tiles"]
+    if scene.ground_fade:
+        flags |= FLAGS["ground_fade"]
     if params.shafts == "march":
         flags |= FLAGS["shafts_march"]
     elif params.shafts == "radial":

@@ -70,6 +70,10 @@ class Scene(Params):
                              "absorbing")
     ground_tiles: bool = param(False, key="materials.floor_tiles", unit="switch",
                                doc="10 cm tiles on the box's floor (to measure shadows)")
+    ground_fade: bool = param(True, key="materials.ground_fade", unit="switch",
+                              doc="the far ground fades all the way into the sky before the "
+                              "ground plane ends, so no second horizon shows (the report's "
+                              "scene: off)")
     def _check(self) -> None:
         norm = math.sqrt(sum(x * x for x in self.light_direction))
         if not norm > 1e-12:
@@ -88,7 +92,7 @@ class Scene(Params):
         """The report's scene (around its box and spheres, ``SimParams.report_model()``): the
         sun about 38 degrees off its camera's back axis, light grey walls, a tiled floor."""
         report = dict(fog_start=4.0, light_direction=(0.8, 0.36, 0.3),
-                      wall_color=(0.50, 0.52, 0.56), ground_tiles=True)
+                      wall_color=(0.50, 0.52, 0.56), ground_tiles=True, ground_fade=False)
         return cls(**{**report, **changes})
 
     @classmethod

@@ -93,8 +93,17 @@ fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
     // The sky light is dimmed by the smoke above and around the point (the smoke volume).
     let ambient = ambient_light(n.y) * sky_visibility(frame, switches, volume, linear_sampler, p + n * 0.02);
     var c = albedo(hit, p) * (direct + ambient);
-    // Aerial perspective: far ground fades into the horizon.
-    let fog = 1.0 - exp(-max(hit.t - frame.fog_start, 0.0) * 0.06);
-    c = mix(c, frame.sky_horizon, fog);
+    // Aerial perspective: far ground fades into the horizon, and all the way into the sky seen
+    // in its direction before the ground ends (GROUND_EXTENT), so no second horizon shows
+    // where the plane stops.
+    var fog = 1.0 - exp(-max(hit.t - frame.fog_start, 0.0) * 0.06);
+    var haze = frame.sky_horizon;
+    if (hit.material == MAT_GROUND && has_flag(switches, FLAG_GROUND_FADE)) {
+        let from_center = length(p.xz - 0.5 * (frame.box_min.xz + frame.box_max.xz));
+        let edge = smoothstep(0.5 * GROUND_EXTENT, GROUND_EXTENT, from_center);
+        haze = mix(haze, sky_color(ray[1]), edge);
+        fog = max(fog, edge);
+    }
+    c = mix(c, haze, fog);
     return vec4<f32>(c, dot(p - frame.camera_pos, frame.camera_forward));
 }
