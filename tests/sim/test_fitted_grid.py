@@ -200,3 +200,26 @@ def test_thinned_smoke_is_released(device):
     sim.step(dt=0.005)
     assert len(sim.read_particles()) == 0
     assert int(sim.read_counters()["killed"]) == 50
+
+
+def test_a_long_thin_spread_coarsens_enough(device):
+    # Two particles 19.8 km apart along x at h = 2 cm (the release region holds a million
+    # cells of h, nearly MAX_SPAN_CELLS): a grid of 990,000 finest cells in x and a few in y
+    # and z needs cells of about 140 h to fit the table's 65,536; every cell index stays
+    # inside it. (A guess from the span's volume, its cube root, is 20 times too fine here.)
+    sim = make(device, walls="none", release_distance=10_000.0, smoothing_radius=0.02,
+               max_particles=64)
+    p = sim.params
+    pos = np.array([[-9_900.0, 0.5, 0.0], [9_900.0, 0.5, 0.0], [0.0, 0.5, 0.0],
+                    [0.005, 0.5, 0.0]], np.float32)
+    sim.set_particles(pos, np.zeros((4, 3)), np.ones(4))
+    sim.step(dt=1e-4)
+    grid = sim.read_grid()
+    assert grid.num_cells <= p.max_cells
+    assert grid.coarsening > 100
+    assert grid.dims[0] * 3 * 3 > p.max_cells / 2  # the smallest that fits, about
+    assert len(sim.read_particles()) == 4
+    # The near pair still sees each other: each has its neighbour in its density.
+    s = by_slot(sim.read_particles())
+    rho_pair = ref.density(pos[2:], p)
+    np.testing.assert_allclose(s["density"][2:], rho_pair, rtol=2e-5)

@@ -73,10 +73,19 @@ fn grid_at(lo: vec3<i32>, hi: vec3<i32>, s: i32) -> GridFrame {
     return GridFrame(first, u.base_cell * f32(s), dims, dims.x * dims.y * dims.z);
 }
 
+// Whether the grid at coarsening s fits the table of max_cells cells (the product in f32:
+// the spans are bounded by MAX_SPAN_CELLS, the product is not by i32).
+fn fits(lo: vec3<i32>, hi: vec3<i32>, s: i32) -> bool {
+    let d = vec3<f32>(grid_at(lo, hi, s).grid_dims);
+    return d.x * d.y * d.z <= f32(u.max_cells);
+}
+
 // One invocation: the grid over this step's bounds. Bounds that would not fit the table at
-// the finest cells coarsen the grid by the smallest whole factor that fits: exact (the
-// search still reaches h: cell_reach cells of at least h / cell_reach) and slower only for
-// as long as the particles spread that far.
+// the finest cells coarsen the grid by the smallest whole factor that fits, found by doubling
+// and then halving the interval (at most about 40 tries for spans up to MAX_SPAN_CELLS, whose
+// grid at s = MAX_SPAN_CELLS has at most 5 cells an axis): exact (the search still reaches h:
+// cell_reach cells of at least h / cell_reach) and slower only for as long as the particles
+// spread that far.
 @compute @workgroup_size(1)
 fn grid_fit() {
     var lo = vec3<i32>(atomicLoad(&fit.lo_x), atomicLoad(&fit.lo_y), atomicLoad(&fit.lo_z));
@@ -86,21 +95,23 @@ fn grid_fit() {
         lo = vec3<i32>(0);
         hi = vec3<i32>(0);
     }
-    // Spans in f32 against i32 overflow of the product; the release region bounds each
-    // span to MAX_SPAN_CELLS (SimParams).
-    let span = vec3<f32>(hi - lo) + vec3<f32>(4.0);
-    let volume = span.x * span.y * span.z;
-    var s = max(1, i32(floor(pow(volume / f32(u.max_cells), 1.0 / 3.0))));
-    var frame = grid_at(lo, hi, s);
-    let limit = vec3<f32>(f32(u.max_cells));
-    for (var k = 0; k < 64; k++) {
-        let d = vec3<f32>(frame.grid_dims);
-        if (d.x * d.y * d.z <= limit.x) {
-            break;
-        }
-        s += 1;
-        frame = grid_at(lo, hi, s);
+    var s = 1;
+    for (var k = 0; k < 24 && !fits(lo, hi, s); k++) {
+        s *= 2;
     }
+    if (s > 1) {
+        // s / 2 does not fit, s does: the smallest that fits lies in (s / 2, s].
+        var below = s / 2;
+        for (var k = 0; k < 24 && s - below > 1; k++) {
+            let mid = (below + s) / 2;
+            if (fits(lo, hi, mid)) {
+                s = mid;
+            } else {
+                below = mid;
+            }
+        }
+    }
+    let frame = grid_at(lo, hi, s);
     fit.frame = frame;
     fit.coarsening = u32(s);
     fit.scan_count = frame.num_cells + 1u;
