@@ -883,3 +883,34 @@ def test_the_ground_fades_into_the_sky_before_it_ends(device):
     # measured), gone with the fade (+0.07).
     seam = {fade: float(r[horizon + 1:].max()) for fade, r in rows.items()}
     assert seam[False] > 1.5 and seam[True] < 0.5, seam
+
+
+def test_the_opaque_scene_is_anti_aliased(device):
+    # A sphere against the back wall, no smoke: the switch changes only the pixels on its
+    # silhouette (and the scene's other edges), each to a blend of the surfaces around it; the
+    # depth the smoke is tested against stays the centre's.
+    camera = OrbitCamera(target=(0.0, 0.5, 0.0), yaw=0.0, pitch=0.0, distance=2.0)
+    empty = ParticleSet(device, np.zeros((0, 3)), capacity=4)
+    world = OPEN_WORLD.replace(spheres=(((0.0, 0.5, 0.0), 0.2),), walls="floor-back")
+    frames, depths = {}, {}
+    for on in (True, False):
+        img, renderer = draw(device, empty, camera, OPEN_AIR, PLAIN.replace(scene_antialias=on),
+                             size=(160, 90), world=world)
+        frames[on] = luma(img)
+        depths[on] = read_texture(device, renderer.graph.scene_depth.texture)
+    np.testing.assert_array_equal(depths[True], depths[False])
+    x, y = world_to_pixel(camera, (160, 90), (0.0, 0.5, 0.0))[:2]
+    top = world_to_pixel(camera, (160, 90), (0.0, 0.7, 0.0))[1]
+    radius = abs(y - top)  # the silhouette's radius, px (about)
+    ys, xs = np.mgrid[:90, :160]
+    r = np.hypot(xs + 0.5 - x, ys + 0.5 - y)
+    near = r < 1.6 * radius
+    changed = (np.abs(frames[True] - frames[False]) > 1.0) & near
+    assert changed.sum() > 2 * radius  # a good part of the ring of 2 pi r pixels
+    assert (np.abs(r[changed] - radius) < 1.5).all()  # on the silhouette only
+    # Each a blend: between the darkest and lightest of the hard pixels around it.
+    off = np.pad(frames[False], 1, mode="edge")
+    around = np.stack([off[dy:dy + 90, dx:dx + 160] for dy in range(3) for dx in range(3)])
+    v = frames[True][changed]
+    assert (v >= around.min(axis=0)[changed] - 1).all()
+    assert (v <= around.max(axis=0)[changed] + 1).all()

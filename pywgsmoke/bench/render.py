@@ -82,7 +82,7 @@ TECHNIQUES = {
     "soft_particles": False,
     "unified_extinction": False, "per_pixel_light": False, "phase_g": 0.0,
     "scattering_octaves": 1, "ambient_occlusion": False, "depth_upsample": False,
-    "shafts": "off", "tone_map": "aces",
+    "shafts": "off", "tone_map": "aces", "scene_antialias": False,
 }
 
 

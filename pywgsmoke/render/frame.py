@@ -59,13 +59,14 @@ def particle_opacity(mass: float, rest_density: float, smoothing_radius: float) 
 TECHNIQUES = (
     "smooth_falloff", "smoke_amount", "soft_particles", "unified_extinction",
     "per_pixel_light", "ambient_occlusion", "depth_upsample", "ground_tiles", "shafts_march",
-    "shafts_radial", "materials", "ground_fade",
+    "shafts_radial", "materials", "ground_fade", "scene_antialias",
 )
 FLAGS = {name: 1 << i for i, name in enumerate(TECHNIQUES)}
 
 #: Techniques that are a RenderParams switch of the same name.
 _PARAM_SWITCHES = ("smooth_falloff", "smoke_amount", "soft_particles", "unified_extinction",
-                   "per_pixel_light", "ambient_occlusion", "depth_upsample", "materials")
+                   "per_pixel_light", "ambient_occlusion", "depth_upsample", "materials",
+                   "scene_antialias")
 
 FRAME = HostStruct("Frame", [
     ("view_proj", "mat4x4<f32>", "world -> eye clip"),

@@ -185,6 +185,10 @@ class RenderParams(Params):
         doc="multiple-scattering octaves")
     ambient_occlusion: bool = param(True, unit="switch", panel=True,
                                     doc="sky light dimmed by the smoke around")
+    scene_antialias: bool = param(True, unit="switch", panel=True,
+                                  doc="the opaque scene's edges (spheres, walls, the horizon) "
+                                  "anti-aliased: four rays a pixel, their mean where they meet "
+                                  "another surface or a jump in distance")
     volume_resolution: int = param(
         40, unit="count", low=8, high=128, change="rebuild",
         doc="smoke volume cells along the box's longest side")
@@ -262,6 +266,7 @@ class RenderParams(Params):
             shutter=0.0, soft_particles=False, unified_extinction=False,
             per_pixel_light=False, phase_g=0.0, phase_back=0.0, scattering_octaves=1,
             ambient_occlusion=False, light_blur=0.0, depth_upsample=False, shafts="radial",
+            scene_antialias=False,
             shaft_samples=64, tone_map="aces", exposure=1.0, materials=False,
         )
         return cls(**{**report, **changes})

@@ -71,10 +71,9 @@ fn albedo(hit: Hit, p: vec3<f32>) -> vec3<f32> {
     return frame.ground_color * 0.85;
 }
 
-@fragment
-fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
-    let ray = ndc_ray(frame.inv_view_proj, v.ndc);
-    let hit = trace_scene(frame, ray[0], ray[1], true);
+// The colour of the scene along one eye ray (origin ray[0], unit direction ray[1]) whose
+// nearest hit is `hit`, and its eye depth (m).
+fn shade(ray: array<vec3<f32>, 2>, hit: Hit) -> vec4<f32> {
     if (hit.t >= NO_HIT) {
         return vec4<f32>(sky_color(ray[1]), frame.far);
     }
@@ -106,4 +105,45 @@ fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
     }
     c = mix(c, haze, fog);
     return vec4<f32>(c, dot(p - frame.camera_pos, frame.camera_forward));
+}
+
+// Sub-pixel offsets of the anti-aliased edge: a rotated grid of four (px).
+const EDGE_SAMPLES = array<vec2<f32>, 4>(vec2<f32>(-0.125, -0.375), vec2<f32>(0.375, -0.125),
+                                         vec2<f32>(0.125, 0.375), vec2<f32>(-0.375, 0.125));
+
+@fragment
+fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
+    let ray = ndc_ray(frame.inv_view_proj, v.ndc);
+    let hit = trace_scene(frame, ray[0], ray[1], true);
+    let centre = shade(ray, hit);
+    if (!has_flag(switches, FLAG_SCENE_ANTIALIAS)) {
+        return centre;
+    }
+    // Four rays inside the pixel, traced (cheap: a plane, the walls, the spheres); where one
+    // meets another surface or a jump in distance (a sphere's or a wall's silhouette, the
+    // horizon), the colour is their mean: the edge's coverage instead of a stair-step.
+    // Elsewhere the centre's shading stands. The depth stays the centre's (the smoke's depth
+    // test and soft particles read it). Derivatives in uniform control flow, before any
+    // branch on the rays.
+    let ndc_x = dpdx(v.ndc);
+    let ndc_y = dpdy(v.ndc);
+    let depth = min(hit.t, frame.far);
+    var rays: array<array<vec3<f32>, 2>, 4>;
+    var hits: array<Hit, 4>;
+    var edge = false;
+    for (var k = 0u; k < 4u; k++) {
+        let o = EDGE_SAMPLES[k];
+        rays[k] = ndc_ray(frame.inv_view_proj, v.ndc + o.x * ndc_x + o.y * ndc_y);
+        hits[k] = trace_scene(frame, rays[k][0], rays[k][1], true);
+        edge = edge || hits[k].material != hit.material
+            || abs(min(hits[k].t, frame.far) - depth) > 0.05 * depth;
+    }
+    if (!edge) {
+        return centre;
+    }
+    var sum = vec3<f32>(0.0);
+    for (var k = 0u; k < 4u; k++) {
+        sum += shade(rays[k], hits[k]).rgb;
+    }
+    return vec4<f32>(0.25 * sum, centre.a);
 }
