@@ -103,7 +103,7 @@ class PrefixScan:
         pipeline, group = self._plan
         recorder.dispatch(self.label, pipeline, group, (1, 1, 1))
         for k, uniform in enumerate(self._uniforms):
-            recorder.copy_buffer_to_buffer(self._plan_levels, 16 * k + 0, uniform, 0, 4)
+            recorder.copy_buffer_to_buffer(self._plan_levels, 16 * k, uniform, 0, 4)
         self._planned = True
 
     def encode(self, recorder) -> None:

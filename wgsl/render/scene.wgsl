@@ -71,8 +71,16 @@ fn albedo(hit: Hit, p: vec3<f32>) -> vec3<f32> {
     return frame.ground_color * 0.85;
 }
 
-// The colour of the scene along one eye ray (origin ray[0], unit direction ray[1]) whose
-// nearest hit is `hit`, and its eye depth (m).
+// The view depth (m) of an eye ray's (origin ray[0], unit direction ray[1]) nearest hit
+// `hit`: the far plane's for the sky.
+fn view_depth(ray: array<vec3<f32>, 2>, hit: Hit) -> f32 {
+    if (hit.t >= NO_HIT) {
+        return frame.far;
+    }
+    return dot(ray[0] + hit.t * ray[1] - frame.camera_pos, frame.camera_forward);
+}
+
+// The colour of the scene along one eye ray whose nearest hit is `hit`, and its view depth.
 fn shade(ray: array<vec3<f32>, 2>, hit: Hit) -> vec4<f32> {
     if (hit.t >= NO_HIT) {
         return vec4<f32>(sky_color(ray[1]), frame.far);
@@ -99,12 +107,14 @@ fn shade(ray: array<vec3<f32>, 2>, hit: Hit) -> vec4<f32> {
     var haze = frame.sky_horizon;
     if (hit.material == MAT_GROUND && has_flag(switches, FLAG_GROUND_FADE)) {
         let from_center = length(p.xz - 0.5 * (frame.box_min.xz + frame.box_max.xz));
-        let edge = smoothstep(0.5 * GROUND_EXTENT, GROUND_EXTENT, from_center);
-        haze = mix(haze, sky_color(ray[1]), edge);
-        fog = max(fog, edge);
+        let beyond = smoothstep(0.5 * GROUND_EXTENT, GROUND_EXTENT, from_center);
+        if (beyond > 0.0) {
+            haze = mix(haze, sky_color(ray[1]), beyond);
+            fog = max(fog, beyond);
+        }
     }
     c = mix(c, haze, fog);
-    return vec4<f32>(c, dot(p - frame.camera_pos, frame.camera_forward));
+    return vec4<f32>(c, view_depth(ray, hit));
 }
 
 // Sub-pixel offsets of the anti-aliased edge: a rotated grid of four (px).
@@ -115,18 +125,17 @@ const EDGE_SAMPLES = array<vec2<f32>, 4>(vec2<f32>(-0.125, -0.375), vec2<f32>(0.
 fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
     let ray = ndc_ray(frame.inv_view_proj, v.ndc);
     let hit = trace_scene(frame, ray[0], ray[1], true);
-    let centre = shade(ray, hit);
+    // The pixel's extent in NDC, here in uniform control flow (before any branch).
+    let ndc_x = dpdx(v.ndc);
+    let ndc_y = dpdy(v.ndc);
     if (!has_flag(switches, FLAG_SCENE_ANTIALIAS)) {
-        return centre;
+        return shade(ray, hit);
     }
     // Four rays inside the pixel, traced (cheap: a plane, the walls, the spheres); where one
     // meets another surface or a jump in distance (a sphere's or a wall's silhouette, the
     // horizon), the colour is their mean: the edge's coverage instead of a stair-step.
     // Elsewhere the centre's shading stands. The depth stays the centre's (the smoke's depth
-    // test and soft particles read it). Derivatives in uniform control flow, before any
-    // branch on the rays.
-    let ndc_x = dpdx(v.ndc);
-    let ndc_y = dpdy(v.ndc);
+    // test and soft particles read it).
     let depth = min(hit.t, frame.far);
     var rays: array<array<vec3<f32>, 2>, 4>;
     var hits: array<Hit, 4>;
@@ -139,11 +148,11 @@ fn fs_color(v: Fullscreen) -> @location(0) vec4<f32> {
             || abs(min(hits[k].t, frame.far) - depth) > 0.05 * depth;
     }
     if (!edge) {
-        return centre;
+        return shade(ray, hit);
     }
     var sum = vec3<f32>(0.0);
     for (var k = 0u; k < 4u; k++) {
         sum += shade(rays[k], hits[k]).rgb;
     }
-    return vec4<f32>(0.25 * sum, centre.a);
+    return vec4<f32>(0.25 * sum, view_depth(ray, hit));
 }
