@@ -135,6 +135,15 @@ def test_matte_beside_each_frame(tmp_path, device):
     frame = imageio.imread(tmp_path / "f_01.png").astype(np.float64).mean(axis=2)
     sky = frame[matte < 0.01].std()
     assert frame[matte > 0.3].mean() > frame[matte < 0.01].mean() - 3 * sky  # smoke is there
+    # Where the frame has it: the young plume stands on the emitter's image and rises from it
+    # (a matte flipped or shifted would not).
+    from pywgsmoke import scenefile
+    from pywgsmoke.render.frame import world_to_pixel
+
+    config = scenefile.default()
+    x, y = world_to_pixel(config.camera, (96, 64), config.sim.emitter_position)[:2]
+    rows, cols = np.nonzero(matte > 0.3)
+    assert abs(rows.max() - y) <= 2 and abs(cols.mean() - x) <= 3 and rows.mean() < y - 4
     r = run_cli_here("render", "--frames", "1", "--matte", "--output",
                      str(tmp_path / "one.png"), *SMALL)
     assert r.returncode == 0, r.stderr
