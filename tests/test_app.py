@@ -6,6 +6,7 @@ import pytest
 
 from pywgsmoke import scenefile
 from pywgsmoke.app import HELP_ROWS, HELP_TITLE, MAX_SIM_PER_FRAME, VIEWS, SmokeApp
+from pywgsmoke.app.interaction import MAX_SPHERE_SPEED
 
 
 class FakeClock:
@@ -351,7 +352,8 @@ def test_ctrl_drag_moves_a_sphere_through_the_smoke(app):
     # It moves at the speed that got it there within the frame, and is drawn there (the
     # renderer draws the simulation's world).
     velocity = app.sim._spheres[0]["velocity"]
-    assert 0 < np.linalg.norm(velocity) <= 6.0
+    # At most the drag's speed limit (float32's rounding of it).
+    assert 0 < np.linalg.norm(velocity) <= MAX_SPHERE_SPEED * (1 + 1e-6)
     assert app.renderer.world.spheres[0][0] == moved
     submit(app, event_type="pointer_up", x=x + 12, y=y, button=1)
     frame(app)

@@ -22,11 +22,15 @@ from pywgsmoke.render.scene import Scene
 from pywgsmoke.sim.world import World
 
 SIZE = (192, 108)
-#: The sprite studies: one technique at a time, no noise, motion or dissipation in the way.
+#: The sprite studies: one technique at a time, no noise, motion, dissipation or form in the
+#: way.
 PLAIN = RenderParams(slices=16, noise_erosion=0.0, shutter=0.0, sprite_growth=0.0,
                      fade_in=0.0, shafts="off", ambient_occlusion=False, sprite_size=1.7,
-                     sprite_alpha=0.3, noise_scale=0.8)
-OPEN_AIR = Scene.default()
+                     sprite_alpha=0.3, noise_scale=0.8, edge_detail=0.0, self_shadow=0.0,
+                     sky_from_above=False, powder=0.0, tone_contrast=1.0, exposure=1.0)
+#: The default scene under a fixed sun, low from the left and a little behind (the studies'
+#: geometry does not follow the default's light).
+OPEN_AIR = Scene.default().replace(light_direction=(-0.908, 0.342, -0.243))
 #: The default box, closed, with no spheres.
 OPEN_WORLD = World(box_min=(-1.0, 0.0, -1.0), box_max=(1.0, 3.0, 1.0), walls="box",
                    spheres=())
@@ -591,18 +595,24 @@ def test_the_default_shot_is_back_lit_against_a_dark_backdrop(default_frames):
         inward = np.zeros(3)
         inward[axis] = 1.0 if far == lo[axis] else -1.0
         assert inward @ light <= 0.0
-    # The smoke is much brighter than the wall behind it.
-    img, eye_buffer, _, scene_colour = frames[0]
-    smoke = _smoke_mask(img, eye_buffer, 0.6)
-    clear = ~_smoke_mask(img, eye_buffer, 0.02)
-    # The back wall just beside the plume, 1 m to its right (its far end, 4 m left, faces the
-    # sun's side light and is lighter): 129 against the smoke's 199 measured.
+    # Back-lit: the thin smoke glows against the wall behind it, the dense core it lights
+    # from behind stays darker than the thin parts (the form the light shows). At 3 s, 256 x
+    # 144: the wall 1 m right of the plume 149, the thin smoke (coverage 0.5 to 0.8) 184, its
+    # 90th percentile 204; the core (above 0.9) 0.73 of the thin smoke.
+    coverage = renderer.matte()  # of the last of the three frames
+    img = frames[2][0]
+    clear = coverage < 0.02
     centre = np.asarray(world_to_pixel(camera, img.shape[1::-1], (1.0, 1.5, lo[2]))[:2])
     wall_px = (int(centre[1]), int(centre[0]))
     ys, xs = np.ogrid[: img.shape[0], : img.shape[1]]
     near_corner = (np.abs(ys - wall_px[0]) < 15) & (np.abs(xs - wall_px[1]) < 30) & clear
     assert near_corner.sum() > 20
-    assert np.median(luma(img)[smoke]) > luma(img)[near_corner].mean() + 45
+    wall = luma(img)[near_corner].mean()
+    thin = luma(img)[(coverage >= 0.5) & (coverage <= 0.8)]
+    core = luma(img)[coverage > 0.9]
+    assert thin.size > 100 and core.size > 100
+    assert thin.mean() > wall + 20 and np.percentile(luma(img)[coverage > 0.6], 90) > wall + 45
+    assert core.mean() < 0.85 * thin.mean()
 
 
 def test_the_floor_is_plain_unless_tiles_are_asked_for(device):

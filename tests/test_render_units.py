@@ -48,7 +48,7 @@ def test_every_frame_field_is_written_by_frame_state():
                           light_blur=1.0, phase_back_g=-0.3, phase_back=0.2)
     state.set_scene(Scene.default(), World.default(), params, 0.06)
     state.set_view(OrbitCamera(), (64, 36), 128)
-    state.set_source(100, 10.0, 0.5)
+    state.set_source(100, 10.0, 0.5, time=0.3)
     forgotten = [name for name in FRAME.dtype.names if not np.any(state.record[name])]
     assert forgotten == []
 

@@ -43,8 +43,11 @@ PLUME = ((0.0, 1.2, 0.0), 0.4)
 LOWER_SPHERE = ((0.12, 0.85, 0.0), 0.25)
 UPPER_SPHERE_EDGE = ((-0.45, 1.6, 0.2), 0.125)
 LOOKS = [
-    Look("sprites", dict(smooth_falloff=False, noise_erosion=0.0, sprite_growth=0.0),
-         crop=PLUME),
+    Look("sprites", dict(smooth_falloff=False, noise_erosion=0.0, sprite_growth=0.0,
+                         edge_detail=0.0), crop=PLUME),
+    Look("detail", dict(edge_detail=0.0, noise_erosion=0.75), crop=PLUME),
+    Look("form", dict(self_shadow=0.0, sky_from_above=False, powder=0.0, scattering_octaves=3,
+                      scattering_weight=0.5, tone_contrast=1.0, exposure=1.0)),
     Look("soft_particles", dict(soft_particles=False), floor_cloud=True,
          camera=dict(target=(0.1, 0.35, 0.0), distance=2.6, pitch=18.0)),
     Look("per_pixel_light", dict(per_pixel_light=False), crop=PLUME),

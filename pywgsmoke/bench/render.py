@@ -77,11 +77,13 @@ def _parse(args) -> tuple[int, tuple[int, int], list[int], int]:
 
 #: What --techniques switches off, one at a time: RenderParams field -> its "off" value.
 TECHNIQUES = {
-    "smooth_falloff": False, "noise_erosion": 0.0, "sprite_growth": 0.0, "fade_in": 0.0,
+    "smooth_falloff": False, "edge_detail": 0.0, "fine_edge": False, "sprite_growth": 0.0,
+    "fade_in": 0.0,
     "top_fade": 0.0, "lone_fade": 0.0, "smoke_amount": False, "shutter": 0.0,
     "soft_particles": False,
     "unified_extinction": False, "per_pixel_light": False, "phase_g": 0.0,
-    "scattering_octaves": 1, "ambient_occlusion": False, "depth_upsample": False,
+    "scattering_octaves": 1, "self_shadow": 0.0, "sky_from_above": False, "powder": 0.0,
+    "ambient_occlusion": False, "depth_upsample": False, "tone_contrast": 1.0,
     "shafts": "off", "tone_map": "aces", "scene_antialias": False,
 }
 

@@ -112,6 +112,9 @@ TABLES: dict[str, dict[str, Binding]] = {
         "view_color": Binding(7, _COLOR, "", "view"),
         "scene_depth": Binding(8, _DEPTH),
         "inscatter": Binding(9, _COLOR),
+        "noise": Binding(10, "texture_3d<f32>"),
+        "noise_sampler": Binding(11, "sampler"),
+        "eye_place": Binding(12, _COLOR),
     },
 }
 

@@ -31,11 +31,11 @@ class OrbitCamera(Params):
 
     SECTION = "camera"
 
-    target: tuple[float, float, float] = param((0.0, 1.4, 0.0), unit="m",
+    target: tuple[float, float, float] = param((0.0, 2.3, 0.0), unit="m",
                                                doc="the point the camera circles, world space")
-    distance: float = param(6.6, unit="m", low=0.0, low_open=True, doc="from the target")
+    distance: float = param(6.5, unit="m", low=0.0, low_open=True, doc="from the target")
     yaw: float = param(30.0, unit="degrees", doc="about +y; 0 puts the camera on the +z side")
-    pitch: float = param(8.0, unit="degrees", low=-PITCH_LIMIT, high=PITCH_LIMIT,
+    pitch: float = param(6.0, unit="degrees", low=-PITCH_LIMIT, high=PITCH_LIMIT,
                          doc="above the target's horizontal plane")
     fov: float = param(45.0, unit="degrees", low=1.0, high=170.0,
                        doc="vertical field of view")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from .fullscreen import FullscreenPass, color_pass
 from .graph import HDR_FORMAT, color_target
+from .noise import NOISE_SIZE
 
 #: Renderer.view names: what the target shows. "final" is the frame; the others show one of the
 #: graph's textures (diagnostics): the shadow map, the light buffer (transmitted light), the
@@ -23,31 +24,44 @@ class CompositePass(FullscreenPass):
     SHADER = "render/composite.wgsl"
     VARIABLES = {
         "fs_composite": ("frame", "switches", "scene_color", "eye_buffer", "shafts",
-                         "linear_sampler", "scene_depth", "inscatter"),
+                         "linear_sampler", "scene_depth", "inscatter", "noise",
+                         "noise_sampler", "eye_place"),
         "fs_tonemap": ("hdr_image",),
         "fs_view_depth": ("view_depth",),
         "fs_view_color": ("view_color",),
     }
-    reads = ("scene_color", "eye_buffer", "shafts", "scene_depth", "inscatter", "shadow_map",
-             "light_buffer", "occlusion")
+    reads = ("scene_color", "eye_buffer", "eye_place", "noise", "shafts", "scene_depth",
+             "inscatter", "shadow_map", "light_buffer", "occlusion")
     writes = ("hdr", "target")
 
     #: RenderParams.tone_map -> the shader's TONE_MAP constant
     TONE_MAPS = {"aces": 0, "agx": 1}
 
-    def __init__(self, device, graph, exposure: float, tone_map: str = "agx"):
+    def __init__(self, device, graph, exposure: float, tone_map: str = "agx",
+                 contrast: float = 1.0, detail_octaves: int = 1):
         super().__init__(device, graph)
         self.exposure = float(exposure)
         self.tone_map = tone_map
-        self.composite_pipeline = self.pipeline("fs_composite", [color_target(HDR_FORMAT)])
+        self.contrast = float(contrast)
+        self.set_detail_octaves(detail_octaves)
         self._tonemap: dict[str, tuple] = {}
         self._target_descs: dict[int, tuple] = {}
 
-    def set_exposure(self, exposure: float, tone_map: str | None = None) -> None:
-        """New exposure and tone curve (pipeline constants of the tone map): its pipelines
-        are made again."""
+    def set_detail_octaves(self, octaves: int) -> None:
+        """The detail noise's octaves (RenderParams.detail_octaves), a pipeline constant of the
+        composite's fine edge. Bind again after a change."""
+        self.detail_octaves = octaves
+        self.composite_pipeline = self.pipeline(
+            "fs_composite", [color_target(HDR_FORMAT)],
+            constants={"NOISE_TEXELS": NOISE_SIZE, "DETAIL_OCTAVES": octaves})
+
+    def set_exposure(self, exposure: float, tone_map: str | None = None,
+                     contrast: float | None = None) -> None:
+        """New exposure, tone curve and contrast (pipeline constants of the tone map): its
+        pipelines are made again."""
         self.exposure = float(exposure)
         self.tone_map = tone_map or self.tone_map
+        self.contrast = self.contrast if contrast is None else float(contrast)
         self._tonemap.clear()
 
     def bind(self, frame) -> None:
@@ -65,7 +79,8 @@ class CompositePass(FullscreenPass):
             pipeline = self.pipeline(
                 "fs_tonemap", [color_target(fmt)],
                 constants={"TARGET_IS_SRGB": srgb, "EXPOSURE": self.exposure,
-                           "TONE_MAP": self.TONE_MAPS[self.tone_map]},
+                           "TONE_MAP": self.TONE_MAPS[self.tone_map],
+                           "TONE_CONTRAST": self.contrast},
             )
             hit = (pipeline, self.bind_group(pipeline, "fs_tonemap"))
             self._tonemap[fmt] = hit

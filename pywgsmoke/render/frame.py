@@ -59,14 +59,15 @@ def particle_opacity(mass: float, rest_density: float, smoothing_radius: float) 
 TECHNIQUES = (
     "smooth_falloff", "smoke_amount", "soft_particles", "unified_extinction",
     "per_pixel_light", "ambient_occlusion", "depth_upsample", "ground_tiles", "shafts_march",
-    "shafts_radial", "materials", "ground_fade", "scene_antialias",
+    "shafts_radial", "materials", "ground_fade", "scene_antialias", "sky_from_above",
+    "fine_edge",
 )
 FLAGS = {name: 1 << i for i, name in enumerate(TECHNIQUES)}
 
 #: Techniques that are a RenderParams switch of the same name.
 _PARAM_SWITCHES = ("smooth_falloff", "smoke_amount", "soft_particles", "unified_extinction",
                    "per_pixel_light", "ambient_occlusion", "depth_upsample", "materials",
-                   "scene_antialias")
+                   "scene_antialias", "sky_from_above")
 
 FRAME = HostStruct("Frame", [
     ("view_proj", "mat4x4<f32>", "world -> eye clip"),
@@ -129,6 +130,14 @@ FRAME = HostStruct("Frame", [
     ("noise_erosion", "f32", "0..1 of a sprite the detail noise may cut away"),
     ("noise_scale", "f32", "noise periods across a sprite's radius"),
     ("noise_speed", "f32", "noise drift, periods/s"),
+    ("edge_detail", "f32", "0..1 of a sprite's edge the world-space detail may cut (0: off)"),
+    ("detail_tiles", "f32", "the detail's first octave, noise tiles per m"),
+    ("detail_phase", "f32", "0..1 through the detail's flow cycle"),
+    ("detail_period", "f32", "the detail's flow cycle, s"),
+    ("edge_sharpness", "f32", "a sprite's density is scaled by this, then clamped to 1"),
+    ("self_shadow", "f32", "a particle's shadow on itself, times its optical depth (0: off)"),
+    ("scattering_weight", "f32", "each multiple-scattering octave's weight over the one before"),
+    ("powder", "f32", "0..1 of the beer-powder darkening away from the sun (0: off)"),
     ("shutter", "f32", "motion blur exposure, s"),
     ("extinction", "f32", "optical depth of a newborn sprite's centre"),
     ("light_blur", "f32", "light buffer blur radius, texels"),
@@ -168,6 +177,12 @@ def wgsl_include() -> str:
     )
 
 
+def fine_edge_on(params) -> bool:
+    """Whether the composite puts back the detail finer than the eye buffer
+    (RenderParams.fine_edge): there is none at eye_scale 1, or without the detail."""
+    return params.fine_edge and params.eye_scale < 1.0 and params.edge_detail > 0.0
+
+
 def technique_flags(scene, params) -> int:
     """Frame.flags for a scene and its render parameters."""
     flags = 0
@@ -178,6 +193,8 @@ def technique_flags(scene, params) -> int:
         flags |= FLAGS["ground_tiles"]
     if scene.ground_fade:
         flags |= FLAGS["ground_fade"]
+    if fine_edge_on(params):
+        flags |= FLAGS["fine_edge"]
     if params.shafts == "march":
         flags |= FLAGS["shafts_march"]
     elif params.shafts == "radial":
@@ -348,6 +365,13 @@ class FrameState:
         r["noise_erosion"] = params.noise_erosion
         r["noise_scale"] = params.noise_scale
         r["noise_speed"] = params.noise_speed
+        r["edge_detail"] = params.edge_detail
+        r["detail_tiles"] = 1.0 / (params.detail_size * smoothing_radius)
+        r["detail_period"] = params.detail_period
+        r["edge_sharpness"] = params.edge_sharpness
+        r["self_shadow"] = params.self_shadow
+        r["powder"] = params.powder
+        r["scattering_weight"] = params.scattering_weight
         r["shutter"] = params.shutter
         r["extinction"] = params.extinction
         r["light_blur"] = params.light_blur
@@ -405,10 +429,14 @@ class FrameState:
         r["shaft_visibility"] = vis
 
     def set_source(self, capacity: int, lifetime: float, self_density: float = 0.0,
-                   opacity: float = 1.0) -> None:
+                   opacity: float = 1.0, time: float = 0.0) -> None:
         """The particle pool's size, the particles' initial lifetime (s), the density a
-        particle alone has (its kernel's self term, kg/m^3; 0: unknown, no lone fade) and a
-        particle's opacity over the reference particle's (:func:`particle_opacity`)."""
+        particle alone has (its kernel's self term, kg/m^3; 0: unknown, no lone fade), a
+        particle's opacity over the reference particle's (:func:`particle_opacity`) and the
+        source's simulated time (s), which the detail's flow cycle follows (its phase is taken
+        in float64 here, so it keeps its precision over any run)."""
+        period = float(self.record["detail_period"])
+        self.record["detail_phase"] = math.fmod(time / period, 1.0) % 1.0 if period > 0 else 0.0
         self.record["capacity"] = capacity
         self.record["lifetime"] = lifetime
         self.record["lone_density"] = self_density

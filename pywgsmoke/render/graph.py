@@ -66,7 +66,9 @@ class RenderGraph:
       blur between slices (RenderParams.light_blur), copied back.
     - ``scene_depth``: depth32float at ``eye_size``, eye NDC depth of the opaque scene.
     - ``eye_buffer``: rgba16float at ``eye_size`` (``eye_scale`` times the output size),
-      premultiplied linear HDR smoke.
+      premultiplied linear HDR smoke; ``eye_place``: its twin, where that smoke is (r: view
+      depth m times the opacity, a: the opacity) for the composite's fine edge
+      (RenderParams.fine_edge).
     - ``scene_color``, ``hdr``: rgba16float at the output size (linear HDR).
     - ``inscatter``: rgba16float at ``eye_size``, sunlight scattered by the air toward the
       eye (linear HDR).
@@ -171,6 +173,7 @@ class RenderGraph:
         self.scene_depth = self._texture("scene_depth", self.eye_size, DEPTH_FORMAT)
         self.scene_color = self._texture("scene_color", size, HDR_FORMAT)
         self.eye_buffer = self._texture("eye_buffer", self.eye_size, HDR_FORMAT)
+        self.eye_place = self._texture("eye_place", self.eye_size, HDR_FORMAT)
         self.inscatter = self._texture("inscatter", self.eye_size, HDR_FORMAT)
         self.hdr = self._texture("hdr", size, HDR_FORMAT)
         self.output = self._texture("output", size, OUTPUT_FORMAT)

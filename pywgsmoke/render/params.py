@@ -48,6 +48,24 @@ class RenderParams(Params):
       ``noise_scale``: noise periods across a sprite's radius. ``noise_speed``: how fast each
       particle's noise drifts through the field (noise periods per second), so the wisps
       evolve instead of sliding.
+    - ``edge_detail``: detail at the smoke's edge from one 3D noise field in world space that
+      every sprite samples where its fragment lies, so overlapping sprites cut the same holes
+      and the detail survives their sum (a particle's own noise averages away under its
+      neighbours'): its fBm (``detail_octaves`` octaves, the first with a tile of
+      ``detail_size`` h) eats up to this much of a sprite's density where the noise is high, so
+      no sprite keeps a round outline. The field follows the flow: each sprite samples it
+      displaced against its particle's velocity over a cycle of ``detail_period`` s, two
+      cycles half a period apart blended (flow noise), so the detail moves with the smoke
+      instead of the smoke sliding through it. ``edge_sharpness`` scales a sprite's density
+      (after the falloff and the erosion), clamped to 1: a flatter middle and a harder edge.
+      ``fine_edge``: where the eye buffer is smaller than the output (``eye_scale`` < 1), it
+      cannot hold the detail's finest octaves; the eye pass also writes where the smoke it
+      draws is (its mean view depth, weighted as its colour is) and the composite evaluates
+      the detail there for each output pixel and for the eye buffer's texel, and scales the
+      smoke's optical depth by their ratio where it is partly clear: its edge at the output's
+      resolution, at a quarter of the fill a full-size eye buffer costs. That finest band is
+      read on the plane facing the camera and does not follow the flow (a pixel's mean depth
+      and velocity jump as particles enter and leave it, and it would flicker).
     - ``sprite_alpha``: opacity of a newborn particle at its sprite's centre.
     - ``smoke_amount``: the opacity follows the particle's ``smoke`` (the simulation's
       dissipation; 1 at emission); False ignores it.
@@ -80,9 +98,20 @@ class RenderParams(Params):
       forward: backlit thin smoke glows). ``phase_back`` of the light goes to a second lobe
       of asymmetry ``phase_back_g`` (backward when negative), so front-lit smoke is not dull.
     - ``scattering_octaves``: multiple scattering approximated by this many octaves of the
-      single-scattering term (Wrenninge 2015), each with half the extinction, half the
-      asymmetry and half the weight of the one before: thick smoke gets a soft bright core
-      instead of a black one; 1 is single scattering.
+      single-scattering term (Wrenninge 2015), each with half the extinction and half the
+      asymmetry of the one before and ``scattering_weight`` times its weight: thick smoke
+      gets a soft bright core instead of a black one, the less the lower the weight (so a
+      side-lit core can stay darker than its thin parts); 1 is single scattering.
+    - ``self_shadow``, ``sky_from_above``, ``powder``: light with form. A slice does not
+      shadow itself, so a particle's own smoke never darkens its far side: ``self_shadow``
+      dims the sun at each fragment by the particle's optical depth along the chord of its
+      sphere toward the sun (times this factor), so each puff has a lit and a shaded side.
+      ``sky_from_above``: the sky light falls on the sphere's surface facing the camera from
+      above (zenith-blue on top, the horizon's colour at the sides) and the sunlit ground's
+      bounce from below, so the undersides of the smoke are darker than its tops.
+      ``powder``: beer-powder (Schneider 2015), ``1 - exp(-2 d)`` at optical depth d toward
+      the sun, blended in by this much as the view turns away from the sun: smoke just inside
+      its sunlit surface is darker than deeper in, so creases and billows read.
     - ``ambient_occlusion``: the sky light reaching the smoke (and the floor, spheres and
       walls) is darkened by the smoke above and around it, from a coarse volume of the
       smoke's extinction (``volume_resolution`` cells along the box's longest side); False
@@ -105,7 +134,9 @@ class RenderParams(Params):
       ``shaft_decay``, ``shaft_exposure``. ``"off"``: none.
     - ``tone_map``: ``"agx"`` (a log-encoded sigmoid with a long shoulder: lit smoke keeps its
       gradation) or ``"aces"`` (the report's Narkowicz fit). ``exposure`` multiplies the HDR
-      image before it.
+      image before it. ``tone_contrast``: the curve's display-encoded output raised to this
+      power (as AgX's "punchy" look): above 1 the mid-tones darken while black and white stay,
+      so nothing clips.
     """
 
     slices: int = param(
@@ -115,7 +146,7 @@ class RenderParams(Params):
         2.6, unit="smoothing radii", low=0.05, high=50.0, panel=(0.2, 5.0),
         doc="a newborn particle's sprite radius (world size: this times h)")
     sprite_alpha: float = param(
-        0.15, unit="dimensionless", low=0.0, high=1.0, panel=(0.0, 1.0),
+        0.5, unit="dimensionless", low=0.0, high=1.0, panel=(0.0, 1.0),
         doc="a newborn particle's opacity at its sprite's centre; with unified_extinction also the"
             " light's")
     shadow_alpha: float = param(
@@ -145,7 +176,7 @@ class RenderParams(Params):
         True, unit="switch",
         doc="(1 - r^2)^2 across a sprite; false: 1 - r^2")
     noise_erosion: float = param(
-        0.75, unit="dimensionless", low=0.0, high=0.95,
+        0.0, unit="dimensionless", low=0.0, high=0.95,
         doc="how much noise eats the sprites' thin parts", panel=(0.0, 0.95))
     noise_scale: float = param(
         0.5, unit="dimensionless", low=0.05, high=20.0,
@@ -153,6 +184,24 @@ class RenderParams(Params):
     noise_speed: float = param(
         0.1, unit="1/s", low=0.0, high=10.0,
         doc="noise periods a second the wisps drift")
+    edge_detail: float = param(
+        0.55, unit="dimensionless", low=0.0, high=0.98, panel=(0.0, 0.98),
+        doc="how much of a sprite's edge the world-space detail noise cuts away (0: off)")
+    detail_size: float = param(
+        16.0, unit="smoothing radii", low=0.5, high=1000.0,
+        doc="the detail noise tile's side, its features 1/2 to 1/16 of it")
+    detail_octaves: int = param(
+        3, unit="count", low=1, high=4, change="pipeline",
+        doc="octaves of the detail noise, each 1/2.9 the size and half the weight")
+    detail_period: float = param(
+        0.5, unit="s", low=0.01, high=100.0,
+        doc="the detail noise's flow cycle: it follows each particle's motion over this")
+    fine_edge: bool = param(
+        True, unit="switch", panel=True, change="pipeline",
+        doc="the detail finer than a smaller eye buffer put back at the output's pixels")
+    edge_sharpness: float = param(
+        1.0, unit="dimensionless", low=1.0, high=20.0, panel=(1.0, 8.0),
+        doc="a sprite's density times this, clamped to 1: a flatter middle and a harder edge")
     smoke_amount: bool = param(
         True, unit="switch",
         doc="opacity follows the simulation's smoke amount")
@@ -172,7 +221,7 @@ class RenderParams(Params):
         True, unit="switch",
         doc="light looked up per fragment; false: per particle")
     phase_g: float = param(
-        0.6, unit="dimensionless", low=-0.95, high=0.95,
+        0.45, unit="dimensionless", low=-0.95, high=0.95,
         doc="Henyey-Greenstein asymmetry (> 0 forward)", panel=(-0.9, 0.9))
     phase_back_g: float = param(
         -0.3, unit="dimensionless", low=-0.95, high=0.95,
@@ -181,8 +230,20 @@ class RenderParams(Params):
         0.3, unit="dimensionless", low=0.0, high=1.0,
         doc="weight of the second lobe")
     scattering_octaves: int = param(
-        3, unit="count", low=1, high=4, change="pipeline",
+        2, unit="count", low=1, high=4, change="pipeline",
         doc="multiple-scattering octaves")
+    self_shadow: float = param(
+        4.0, unit="dimensionless", low=0.0, high=20.0, panel=(0.0, 8.0),
+        doc="a particle's shadow on its own far side, times its optical depth (0: off)")
+    sky_from_above: bool = param(True, unit="switch", panel=True,
+                                 doc="sky light from above, the ground's bounce from below, on "
+                                 "each sprite's sphere")
+    powder: float = param(
+        0.5, unit="dimensionless", low=0.0, high=1.0, panel=(0.0, 1.0),
+        doc="beer-powder darkening of smoke just inside its sunlit side, away from the sun")
+    scattering_weight: float = param(
+        0.3, unit="dimensionless", low=0.0, high=1.0, panel=(0.0, 1.0),
+        doc="each multiple-scattering octave's weight over the one before")
     ambient_occlusion: bool = param(True, unit="switch", panel=True,
                                     doc="sky light dimmed by the smoke around")
     scene_antialias: bool = param(True, unit="switch", panel=True,
@@ -238,8 +299,11 @@ class RenderParams(Params):
         "agx", unit="choice", choices=("agx", "aces"), change="pipeline",
         doc="\"agx\" or \"aces\"", panel=True)
     exposure: float = param(
-        1.0, unit="dimensionless", low=0.0, high=100.0, panel=(0.1, 5.0), change="pipeline",
+        1.1, unit="dimensionless", low=0.0, high=100.0, panel=(0.1, 5.0), change="pipeline",
         doc="multiplies the HDR image before tone mapping")
+    tone_contrast: float = param(
+        1.3, unit="dimensionless", low=0.5, high=3.0, panel=(0.5, 2.5), change="pipeline",
+        doc="a power of the tone curve's display values: mid-tones darker above 1, no clipping")
     materials: bool = param(
         True, unit="switch",
         doc="particles drawn as their material (steam, soot, fire)", panel=True)
@@ -262,12 +326,13 @@ class RenderParams(Params):
             slices=32, sprite_size=1.6, sprite_alpha=0.12, shadow_alpha=0.08,
             color_attenuation=(0.5, 0.75, 1.0), fade_start=0.5, fade_in=0.0, top_fade=0.0,
             lone_fade=0.0, sprite_growth=0.0, smooth_falloff=False, noise_erosion=0.0,
-            smoke_amount=False,
+            edge_detail=0.0, edge_sharpness=1.0, fine_edge=False, self_shadow=0.0,
+            sky_from_above=False, powder=0.0, smoke_amount=False,
             shutter=0.0, soft_particles=False, unified_extinction=False,
             per_pixel_light=False, phase_g=0.0, phase_back=0.0, scattering_octaves=1,
             ambient_occlusion=False, light_blur=0.0, depth_upsample=False, shafts="radial",
             scene_antialias=False,
-            shaft_samples=64, tone_map="aces", exposure=1.0, materials=False,
+            shaft_samples=64, tone_map="aces", exposure=1.0, materials=False, tone_contrast=1.0,
         )
         return cls(**{**report, **changes})
 

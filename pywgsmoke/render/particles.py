@@ -41,13 +41,14 @@ class ParticleSet:
     0..1) to 1; ``densities`` (kg/m^3, the SPH density the renderer's lone fade reads) to
     ``DENSITY``, a particle among neighbours at rest. ``world``: the box and spheres drawn
     around them (default ``World.default()``, the default scene's); an attribute that may be
-    set.
+    set. ``time``: the simulated time (s) the set stands for, which the renderer's detail noise
+    follows (RenderParams.edge_detail); an attribute too.
     """
 
     def __init__(self, device, positions, lifetimes=None, *, capacity: int | None = None,
                  lifetime: float = 10.0, smoothing_radius: float = 0.06, ages=None,
                  velocities=None, smoke=None, materials=None, temperatures=None,
-                 densities=None, world: World | None = None):
+                 densities=None, world: World | None = None, time: float = 0.0):
         positions = np.asarray(positions, dtype=np.float32).reshape(-1, 3)
         n = len(positions)
         if lifetimes is None:
@@ -59,6 +60,7 @@ class ParticleSet:
         if capacity < n:
             raise ValueError(f"capacity={capacity} below the {n} particles given")
         self.device = device
+        self.time = float(time)
         self.world = World.default() if world is None else world
         self.capacity = capacity
         self.params = ParticleSetParams(float(lifetime), float(smoothing_radius))

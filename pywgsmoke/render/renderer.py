@@ -23,7 +23,7 @@ from ..sim.uniforms import self_density
 from ..sim.world import World
 from ..spec import specs
 from .composite import VIEWS, CompositePass
-from .frame import FrameState, particle_opacity, volume_grid
+from .frame import FrameState, fine_edge_on, particle_opacity, volume_grid
 from .graph import OUTPUT_FORMAT, RenderGraph, check_size
 from .inscatter import InScatterPass
 from .opaque import SceneColorPass, SceneDepthPass
@@ -82,6 +82,17 @@ def _check_source(device, source) -> tuple[int, float, float, float, float]:
     return int(capacity), lifetime, radius, alone, opacity
 
 
+def _source_time(source) -> float:
+    """The source's simulated time (s; 0 where it has none), or ValueError."""
+    t = getattr(source, "time", 0.0)
+    if isinstance(t, bool) or not isinstance(t, int | float | np.integer | np.floating):
+        raise ValueError(f"particle source time={t!r} must be a number of seconds")
+    t = float(t)
+    if not math.isfinite(t):
+        raise ValueError(f"particle source time={t!r} must be finite")
+    return t
+
+
 def _target_view(target) -> tuple[object, tuple[int, int], str]:
     """(view, (width, height), format) of a GPUTexture or GPUTextureView."""
     if isinstance(target, wgpu.GPUTexture):
@@ -138,11 +149,14 @@ class Renderer:
         self.volume = SmokeVolumePass(device, self.graph)
         self.scene_depth = SceneDepthPass(device, self.graph, spheres)
         self.slices = SlicePass(device, self.graph, self.scene.light_color, fast=fast_encode,
-                                octaves=params.scattering_octaves)
+                                octaves=params.scattering_octaves,
+                                detail_octaves=params.detail_octaves,
+                                fine_edge=fine_edge_on(params))
         self.scene_color = SceneColorPass(device, self.graph, spheres)
         self.inscatter = InScatterPass(device, self.graph, params.shaft_samples)
         self.shafts = SunShaftsPass(device, self.graph, params.shaft_samples)
-        self.composite = CompositePass(device, self.graph, params.exposure, params.tone_map)
+        self.composite = CompositePass(device, self.graph, params.exposure, params.tone_map,
+                                      params.tone_contrast, params.detail_octaves)
         #: One frame, in order.
         self.passes = (self.sort, self.shadow, self.volume, self.scene_depth, self.slices,
                        self.scene_color, self.inscatter, self.shafts, self.composite)
@@ -165,12 +179,12 @@ class Renderer:
         return self.graph.size
 
     def matte(self) -> np.ndarray:
-        """The smoke's coverage in the last frame: the eye buffer's alpha (0 clear to 1
-        opaque), resampled bilinearly to the output size; H x W float32 (waits for the GPU)."""
-        from .readback import read_texture, resample
+        """The smoke's coverage in the last frame (0 clear to 1 opaque) at the output size, as
+        the composite drew it (brought up from the eye buffer, with the fine edge): H x W
+        float32 (waits for the GPU)."""
+        from .readback import read_texture
 
-        alpha = read_texture(self.device, self.graph.eye_buffer.texture)[..., 3]
-        return np.clip(resample(alpha, self.size), 0.0, 1.0)
+        return np.clip(read_texture(self.device, self.graph.hdr.texture)[..., 3], 0.0, 1.0)
 
     def resize(self, size) -> None:
         """New output size (width, height) px."""
@@ -215,11 +229,14 @@ class Renderer:
             self.shafts.set_samples(params.shaft_samples)
             self.inscatter.set_steps(params.shaft_samples)
             self._bound = None
-        if params.scattering_octaves != old.scattering_octaves:
-            self.slices.set_octaves(params.scattering_octaves)
+        variant = (params.scattering_octaves, params.detail_octaves, fine_edge_on(params))
+        if variant != (self.slices.octaves, self.slices.detail_octaves, self.slices.fine_edge):
+            self.slices.set_octaves(*variant)
+            self.composite.set_detail_octaves(params.detail_octaves)
             self._bound = None
-        if (params.exposure, params.tone_map) != (old.exposure, old.tone_map):
-            self.composite.set_exposure(params.exposure, params.tone_map)
+        if ((params.exposure, params.tone_map, params.tone_contrast)
+                != (old.exposure, old.tone_map, old.tone_contrast)):
+            self.composite.set_exposure(params.exposure, params.tone_map, params.tone_contrast)
         self._frame_dirty = True
         return True
 
@@ -262,7 +279,7 @@ class Renderer:
             self._frame_dirty = False
         self.frame.set_view(camera, self.graph.size, params.light_buffer_size,
                             self.graph.eye_size)
-        self.frame.set_source(capacity, lifetime, self_density, opacity)
+        self.frame.set_source(capacity, lifetime, self_density, opacity, _source_time(source))
         self.last_front_to_back = self.frame.front_to_back
         self.device.queue.write_buffer(self.graph.uniforms, 0, self.frame.tobytes())
 

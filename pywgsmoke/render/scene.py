@@ -34,7 +34,7 @@ class Scene(Params):
     CHECKS = {Vec3: _vec3}
     SECTION = "light"
 
-    light_direction: Vec3 = param((-0.908, 0.342, -0.243), key="light.direction",
+    light_direction: Vec3 = param((-0.537, 0.447, -0.716), key="light.direction",
                                   unit="dimensionless",
                                   doc="toward the sun, world space, any length")
     light_color: Vec3 = param((1.0, 0.93, 0.8), key="light.color", unit="linear RGB", low=0.0,

@@ -49,17 +49,20 @@ BLEND_LIGHT = {
 }
 
 
-def _sprite_pipeline(device, module, vs: str, fs: str, blend: dict, octaves: int):
-    constants = {"SCATTERING_OCTAVES": octaves, "NOISE_TEXELS": NOISE_SIZE}
+def _sprite_pipeline(device, module, vs: str, fs: str, blend: dict, octaves: int,
+                     detail_octaves: int, targets: int = 1):
+    constants = {"SCATTERING_OCTAVES": octaves, "NOISE_TEXELS": NOISE_SIZE,
+                 "DETAIL_OCTAVES": detail_octaves}
     return gpu.render_pipeline(
-        device, (SHADER, vs, fs, repr(blend), octaves),
+        device, (SHADER, vs, fs, repr(blend), octaves, detail_octaves, targets),
         label=f"{vs}/{fs}",
         layout="auto",
         vertex={"module": module, "entry_point": vs, "buffers": [], "constants": constants},
         primitive={"topology": "triangle-list", "cull_mode": "none"},
         multisample={"count": 1},
         fragment={
-            "module": module, "entry_point": fs, "targets": [color_target(HDR_FORMAT, blend)],
+            "module": module, "entry_point": fs,
+            "targets": [color_target(HDR_FORMAT, blend)] * targets,
             "constants": constants,
         },
     )
@@ -76,29 +79,35 @@ class SlicePass(RenderPass):
     }
     reads = ("particles", "draw_order", "slice_draws", "light_buffer", "shadow_map",
              "scene_depth", "noise", "volume")
-    writes = ("eye_buffer", "light_buffer", "light_blurred")
+    writes = ("eye_buffer", "eye_place", "light_buffer", "light_blurred")
 
-    def __init__(self, device, graph, light_color, fast: bool = True, octaves: int = 1):
+    def __init__(self, device, graph, light_color, fast: bool = True, octaves: int = 1,
+                 detail_octaves: int = 1, fine_edge: bool = False):
         self.device = device
         self.graph = graph
         # Record with pre-built C descriptors (fastpass) unless timed or unavailable.
         self.fast = fast and fastpass.available()
         self._fast_passes = None
         self.blur = LightBlurPass(device, graph)
-        self.set_octaves(octaves)
+        self.set_octaves(octaves, detail_octaves, fine_edge)
         self.light_clear = (*(1.0 - c for c in light_color), 1.0)
 
-    def set_octaves(self, octaves: int) -> None:
+    def set_octaves(self, octaves: int, detail_octaves: int, fine_edge: bool = False) -> None:
         """The multiple-scattering octaves (RenderParams.scattering_octaves), a pipeline
-        constant of the eye pass."""
+        constant of the eye pass, the detail noise's (RenderParams.detail_octaves), of both
+        passes, and whether the eye pass also writes ``eye_place`` (RenderParams.fine_edge:
+        a second target). Bind again after a change."""
         module = gpu.shader_module(self.device, SHADER)
-        self.octaves = octaves
+        self.octaves, self.detail_octaves, self.fine_edge = octaves, detail_octaves, fine_edge
+        fs, targets = ("fs_eye_fine", 2) if fine_edge else ("fs_eye", 1)
         self.eye_front_to_back = _sprite_pipeline(
-            self.device, module, "vs_eye", "fs_eye", BLEND_FRONT_TO_BACK, octaves)
+            self.device, module, "vs_eye", fs, BLEND_FRONT_TO_BACK, octaves, detail_octaves,
+            targets)
         self.eye_back_to_front = _sprite_pipeline(
-            self.device, module, "vs_eye", "fs_eye", BLEND_BACK_TO_FRONT, octaves)
+            self.device, module, "vs_eye", fs, BLEND_BACK_TO_FRONT, octaves, detail_octaves,
+            targets)
         self.light_pipeline = _sprite_pipeline(
-            self.device, module, "vs_light", "fs_light", BLEND_LIGHT, 1)
+            self.device, module, "vs_light", "fs_light", BLEND_LIGHT, 1, detail_octaves)
 
     def set_light_color(self, light_color) -> bool:
         """The sun's colour, which the light buffer is cleared to the complement of. True
@@ -125,13 +134,15 @@ class SlicePass(RenderPass):
         }
         self.light_group = self._group(self.light_pipeline, "vs_light", frame)
 
+        targets = (g.eye_buffer, g.eye_place) if self.fine_edge else (g.eye_buffer,)
+
         def eye(load: str) -> dict:
             return {
                 "label": "slice eye",
                 "color_attachments": [{
-                    "view": g.eye_buffer.view, "load_op": load, "store_op": "store",
+                    "view": t.view, "load_op": load, "store_op": "store",
                     "clear_value": (0.0, 0.0, 0.0, 0.0),
-                }],
+                } for t in targets],
             }
 
         def light(load: str) -> dict:

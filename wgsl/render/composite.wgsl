@@ -18,6 +18,11 @@
 @group(0) @binding(5) var hdr_image: texture_2d<f32>;
 @group(0) @binding(8) var scene_depth: texture_depth_2d;  // eye buffer size, NDC depth
 @group(0) @binding(9) var inscatter: texture_2d<f32>;
+@group(0) @binding(10) var noise: texture_3d<f32>;
+@group(0) @binding(11) var noise_sampler: sampler;
+@group(0) @binding(12) var eye_place: texture_2d<f32>;  // eye buffer size (slices.wgsl)
+
+#include "render/detail.wgsl"
 
 // 1.0 when the target is an -srgb format (the hardware encodes), 0.0 for a linear unorm one.
 override TARGET_IS_SRGB: f32 = 1.0;
@@ -25,6 +30,9 @@ override TARGET_IS_SRGB: f32 = 1.0;
 override EXPOSURE: f32 = 1.0;
 // Tone curve (RenderParams.tone_map): 0 ACES (Narkowicz's fit), 1 AgX.
 override TONE_MAP: u32 = 1u;
+// Contrast of the display image (RenderParams.tone_contrast): a power of the tone curve's
+// 0..1 output, so black and white stay where they are and nothing clips.
+override TONE_CONTRAST: f32 = 1.0;
 
 // Relative depth difference at which a low-resolution texel's weight falls to 1/e: a few
 // percent separates a silhouette from its background, while a floor seen at a grazing angle
@@ -72,6 +80,48 @@ fn upsampled(uv: vec2<f32>, z: f32) -> array<vec4<f32>, 2> {
                                textureLoad(inscatter, nearest, 0));
 }
 
+// Output texels per m at world point `at`, on a target `height` texels high.
+fn texels_per_m(at: vec3<f32>, height: f32) -> f32 {
+    let c0 = frame.view_proj * vec4<f32>(at, 1.0);
+    let c1 = frame.view_proj * vec4<f32>(at + frame.camera_up, 1.0);
+    return length(c1.xy / c1.w - c0.xy / c0.w) * 0.5 * height;
+}
+
+// The smoke (premultiplied) at output uv with the detail finer than the eye buffer put back
+// (RenderParams.fine_edge). Where the smoke is partly clear it stands at the view depth
+// eye_place says (the mean over what the eye sees there); the detail field evaluated there for
+// the output's pixels and for the eye buffer's texels gives the part of the density the eye
+// buffer could not show, and the smoke's optical depth is scaled by their keeps' ratio, the
+// more the clearer it is (a dense core is many layers at many depths, which one point does not
+// stand for), its colour with its opacity. The field is read on the plane through that point
+// facing the camera (the point's depth along the view left out) and without the flow's
+// displacement: the mean depth and a mean velocity over a pixel jump as particles enter and
+// leave it, and the finest octaves would flicker with them.
+fn fine_edge(uv: vec2<f32>, smoke: vec4<f32>) -> vec4<f32> {
+    let a = smoke.a;
+    if (a <= 1e-3 || a >= 0.999) {
+        return smoke;
+    }
+    let place = textureSampleLevel(eye_place, linear_sampler, uv, 0.0);
+    if (place.w <= 1e-4) {
+        return smoke;
+    }
+    let ndc = vec2<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
+    let far = frame.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+    let dir = normalize(far.xyz / far.w - frame.camera_pos);
+    let depth = place.x / place.w;
+    let at = frame.camera_pos + dir * (depth / max(dot(dir, frame.camera_forward), 1e-3));
+    let plane = at - frame.camera_forward * depth;
+    let still = vec3<f32>(0.0);
+    let height = f32(textureDimensions(scene_color).y);
+    let per_m = texels_per_m(at, height);
+    let fine = detail_noise(plane, still, still, 1.0, per_m);
+    let coarse = detail_noise(plane, still, still, 1.0, per_m * frame.eye_height / height);
+    let ratio = min(detail_keep(fine) / max(detail_keep(coarse), 0.05), 4.0);
+    let tau = -log(1.0 - a) * mix(1.0, ratio, sqrt(1.0 - a));
+    return smoke * ((1.0 - exp(-tau)) / a);
+}
+
 @fragment
 fn fs_composite(v: Fullscreen) -> @location(0) vec4<f32> {
     let texel = vec2<i32>(v.position.xy);
@@ -88,6 +138,9 @@ fn fs_composite(v: Fullscreen) -> @location(0) vec4<f32> {
         smoke = textureSampleLevel(eye_buffer, linear_sampler, uv, 0.0);
         air = textureSampleLevel(inscatter, linear_sampler, uv, 0.0).rgb;
     }
+    if (has_flag(switches, FLAG_FINE_EDGE)) {
+        smoke = fine_edge(uv, smoke);
+    }
     var c = scene.rgb * (1.0 - clamp(smoke.a, 0.0, 1.0)) + smoke.rgb;
     if (has_flag(switches, FLAG_SHAFTS_MARCH)) {
         c = c + air;
@@ -96,7 +149,8 @@ fn fs_composite(v: Fullscreen) -> @location(0) vec4<f32> {
         let rays = textureSampleLevel(shafts, linear_sampler, uv, 0.0).rgb;
         c = c + rays * (frame.light_color * frame.sun_intensity);
     }
-    return vec4<f32>(c, 1.0);
+    // The smoke's coverage at the output size rides along in alpha: Renderer.matte reads it.
+    return vec4<f32>(c, clamp(smoke.a, 0.0, 1.0));
 }
 
 fn aces(x: vec3<f32>) -> vec3<f32> {
@@ -153,6 +207,11 @@ fn fs_tonemap(v: Fullscreen) -> @location(0) vec4<f32> {
     var mapped = aces(hdr * EXPOSURE);
     if (TONE_MAP == 1u) {
         mapped = agx(hdr * EXPOSURE);
+    }
+    if (TONE_CONTRAST != 1.0) {
+        // On the display-encoded values (as AgX's "punchy" look): the mid-tones move, the
+        // ends hold.
+        mapped = pow(pow(mapped, vec3<f32>(1.0 / 2.2)), vec3<f32>(TONE_CONTRAST * 2.2));
     }
     let out = select(srgb_encode(mapped), mapped, TARGET_IS_SRGB > 0.5);
     return vec4<f32>(out, 1.0);
