@@ -6,7 +6,7 @@ import re
 
 import numpy as np
 import pytest
-from wgsl_layout import type_layout
+from wgsl_layout import type_layout, wgsl_struct_layouts
 
 from pywgsmoke import gpu
 from pywgsmoke.gpu import WEBGPU_DEFAULT_LIMITS
@@ -63,11 +63,12 @@ def test_workgroup_size_and_memory_within_defaults(file, entry, size):
     invocations = int(np.prod(dims))
     assert invocations <= WEBGPU_DEFAULT_LIMITS["max-compute-invocations-per-workgroup"]
     total = 0
+    structs = wgsl_struct_layouts(code)
     for match in re.finditer(r"var<workgroup>\s+\w+\s*:\s*(.+?);", code):
         ty = match.group(1)
         for name, value in consts.items():
             ty = re.sub(rf"\b{name}\b", str(value), ty)
-        total += type_layout(ty, {})[1]
+        total += type_layout(ty, structs)[1]
     # Counted for the whole module: an upper bound on what any one entry point uses.
     assert total <= WEBGPU_DEFAULT_LIMITS["max-compute-workgroup-storage-size"], total
 

@@ -87,14 +87,16 @@ def test_passes_bind_declared_variables_on_what_they_read_or_write(renderer):
 def test_every_named_resource_exists(renderer):
     known = set(renderer.graph.textures) | {"particles", "sort_keys", "sort_count",
                                            "draw_order", "slice_draws", "volume_cells",
-                                           "volume_table", "target"}
+                                           "volume_table", "target", "fire_partials",
+                                           "fire_lights"}
     for p in _passes(renderer):
         assert set(p.reads + p.writes) <= known, type(p).__name__
         for variables in p.VARIABLES.values():
             for variable in variables:
                 resource = bindings.resource_of(p.SHADER, variable)
                 if resource not in ("particles", "view", "sort_keys", "sort_count",
-                                    "draw_order", "slice_draws"):
+                                    "draw_order", "slice_draws", "fire_partials",
+                                    "fire_lights"):
                     renderer.graph.resource(resource)
 
 

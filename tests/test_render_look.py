@@ -753,9 +753,11 @@ def switch_scene(device):
     pos = rng.normal(0.0, 0.15, (n, 3)) + (0.0, 0.55, 0.0)
     pos[:, 1] = np.abs(pos[:, 1] - 0.55) * 3 + 0.05  # reaching the floor and the top
     ages = rng.uniform(0.0, 9.0, n)
+    fire = rng.uniform(0.0, 1.0, n) < 0.03  # a few glowing, for the fire's light
     src = ParticleSet(device, pos, lifetimes=10.0 - ages, ages=ages, lifetime=10.0,
                       velocities=rng.normal(0.0, 1.0, (n, 3)), smoke=rng.uniform(0.3, 1.0, n),
                       densities=rng.uniform(0.36, 0.7, n),  # some alone, some among others
+                      materials=np.where(fire, 3, 0), temperatures=np.where(fire, 200.0, 0.0),
                       world=world)
     camera = OrbitCamera(target=(0.0, 0.6, 0.0), yaw=20.0, pitch=5.0, distance=2.6)
     return scene, src, camera

@@ -13,6 +13,7 @@ from pywgsmoke.render import ParticleSet, Renderer, RenderParams
 from pywgsmoke.render.camera import OrbitCamera
 from pywgsmoke.render.frame import (
     FRAME,
+    GPU_WRITTEN,
     REFERENCE_PARTICLE,
     FrameState,
     half_angle,
@@ -49,8 +50,12 @@ def test_every_frame_field_is_written_by_frame_state():
     state.set_scene(Scene.default(), World.default(), params, 0.06)
     state.set_view(OrbitCamera(), (64, 36), 128)
     state.set_source(100, 10.0, 0.5, time=0.3)
-    forgotten = [name for name in FRAME.dtype.names if not np.any(state.record[name])]
+    state.set_fires([(0.0, 0.1, 0.0)], 1.0)
+    # The fire's lights are the GPU's to write (copied in each frame), not the frame state's.
+    forgotten = [name for name in FRAME.dtype.names
+                 if not any(state.record[name].tobytes()) and name not in GPU_WRITTEN]
     assert forgotten == []
+    assert set(GPU_WRITTEN) <= set(FRAME.dtype.names)
 
 
 def test_the_reference_particle_is_the_default_and_the_reports():

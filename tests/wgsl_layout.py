@@ -84,3 +84,21 @@ def wgsl_struct_layout(code: str, name: str) -> tuple[int, dict[str, tuple[int, 
     if name not in structs:
         raise KeyError(f"struct {name} not found in WGSL source")
     return sizes[name], fields_of[name]
+
+
+def wgsl_struct_layouts(code: str) -> dict[str, tuple[int, int]]:
+    """(align, size) of each struct declared in WGSL source ``code`` that this reading can lay
+    out (scalars, vectors, matrices, fixed arrays of literal length, structs before it)."""
+    stripped = re.sub(r"//[^\n]*", "", code)
+    out = {}
+    for name in re.findall(r"struct\s+(\w+)\s*\{", stripped):
+        body = re.search(rf"struct\s+{name}\s*\{{(.*?)\}}", stripped, re.S).group(1)
+        try:
+            size, fields = wgsl_struct_layout(code, name)
+            align = max((type_layout(part.split(":", 1)[1], out)[0]
+                         for part in re.sub(r"@\w+\([^)]*\)", "", body).split(",")
+                         if ":" in part), default=4)
+        except (KeyError, ValueError):
+            continue
+        out[name] = (align, size)
+    return out

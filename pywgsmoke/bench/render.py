@@ -84,7 +84,7 @@ TECHNIQUES = {
     "unified_extinction": False, "per_pixel_light": False, "phase_g": 0.0,
     "scattering_octaves": 1, "self_shadow": 0.0, "sky_from_above": False, "powder": 0.0,
     "ambient_occlusion": False, "depth_upsample": False, "tone_contrast": 1.0,
-    "shafts": "off", "tone_map": "aces", "scene_antialias": False,
+    "shafts": "off", "tone_map": "aces", "scene_antialias": False, "fire_light": 0.0,
 }
 
 

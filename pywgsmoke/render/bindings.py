@@ -80,6 +80,15 @@ TABLES: dict[str, dict[str, Binding]] = {
         "noise_sampler": Binding(9, "sampler"),
         "volume": Binding(10, "texture_3d<f32>"),
     },
+    "render/fire_light.wgsl": {
+        **FRAME_VIEWS,
+        "particles": Binding(1, "array<Particle>", _READ),
+        "partials": Binding(2, "array<FireSum>", _WRITE, "fire_partials"),
+        "partial_sums": Binding(3, "array<FireSum>", _READ, "fire_partials"),
+        "lights": Binding(4, "array<FireLight>", _WRITE, "fire_lights"),
+        "volume": Binding(5, "texture_3d<f32>"),
+        "linear_sampler": Binding(6, "sampler"),
+    },
     "render/light_blur.wgsl": {
         "frame": FRAME_VIEWS["frame"],
         "light_buffer": Binding(1, _COLOR),

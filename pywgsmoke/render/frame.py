@@ -69,6 +69,22 @@ _PARAM_SWITCHES = ("smooth_falloff", "smoke_amount", "soft_particles", "unified_
                    "per_pixel_light", "ambient_occlusion", "depth_upsample", "materials",
                    "scene_antialias", "sky_from_above")
 
+#: Most point lights the fire's glow is reduced to (RenderParams.fire_light).
+MAX_FIRE_LIGHTS = 4
+
+FIRE_LIGHT = HostStruct("FireLight", [
+    ("position", "vec3<f32>", "the glow's centre, weighted by its light, world m"),
+    ("spread", "f32", "the glow's rms distance from it, m"),
+    ("intensity", "vec3<f32>", "rgb radiant intensity: the irradiance at 1 m, HDR"),
+    ("power", "f32", "its luminance (0: no light)"),
+], doc="One light of the fire's glow, reduced on the GPU (wgsl/render/fire_light.wgsl).")
+
+FIRE_SUM = HostStruct("FireSum", [
+    ("moment", "vec4<f32>", "xyz sum of w (x - anchor) m, w sum of w |x - anchor|^2"),
+    ("light", "vec4<f32>", "rgb sum of intensities, w sum of the weights w"),
+    ("area", "vec4<f32>", "x sum of the particles' opaque areas, m^2"),
+], doc="A workgroup's sums toward one FireLight (w: a particle's luminance times its area).")
+
 FRAME = HostStruct("Frame", [
     ("view_proj", "mat4x4<f32>", "world -> eye clip"),
     ("inv_view_proj", "mat4x4<f32>", "eye clip -> world"),
@@ -158,7 +174,15 @@ FRAME = HostStruct("Frame", [
     # Per particle material (params.MATERIALS: smoke, steam, soot, fire).
     ("materials", "array<vec4<f32>, 4>", "rgb albedo, w extinction over the smoke's"),
     ("spheres", f"array<vec4<f32>, {MAX_SPHERES}>", "xyz centre world m, w radius m"),
-], doc="The renderer's per-frame block (pywgsmoke.render.frame.FRAME).")
+    # The fire's light: anchors from the CPU, the lights reduced and copied in on the GPU.
+    ("fire_light", "f32", "the fire's light over its glow's radiant intensity (0: off)"),
+    ("fire_count", "u32", "fire anchors (and lights) in use, 0..MAX_FIRE_LIGHTS"),
+    ("fire_anchors", f"array<vec4<f32>, {MAX_FIRE_LIGHTS}>", "xyz a fire's place, world m"),
+    ("fire_lights", f"array<FireLight, {MAX_FIRE_LIGHTS}>", "written on the GPU each frame"),
+], doc="The renderer's per-frame block (pywgsmoke.render.frame.FRAME).", nested=(FIRE_LIGHT,))
+
+#: Frame fields the GPU writes (copied in before the passes that read them), not FrameState.
+GPU_WRITTEN = ("fire_lights",)
 
 def wgsl_include() -> str:
     """``gen/frame.wgsl``: the Frame struct and the constants the shaders share with Python."""
@@ -170,10 +194,12 @@ def wgsl_include() -> str:
         Const("SHADOW_BIAS", SHADOW_BIAS, "f32", "Depth bias of shadow-map lookups, light NDC."),
         Const("FIRE_EXTINCTION", FIRE_EXTINCTION, "f32",
               "A glowing fire particle's extinction over the smoke's."),
+        Const("MAX_FIRE_LIGHTS", MAX_FIRE_LIGHTS, doc="Most lights of the fire's glow "
+              "(pywgsmoke.render.frame.MAX_FIRE_LIGHTS)."),
         *(Const(f"FLAG_{name.upper()}", bit,
                 doc="Frame.flags bits (pywgsmoke.render.frame.TECHNIQUES)." if bit == 1 else "")
           for name, bit in FLAGS.items()),
-        FRAME,
+        FIRE_LIGHT, FIRE_SUM, FRAME,
     )
 
 
@@ -427,6 +453,17 @@ class FrameState:
         u, v, vis = sun_screen(vp, self.light_dir, forward)
         r["sun_uv"] = (u, v)
         r["shaft_visibility"] = vis
+
+    def set_fires(self, anchors, scale: float) -> None:
+        """The fire anchors (world m, at most MAX_FIRE_LIGHTS: each glowing particle joins the
+        light of the nearest) and RenderParams.fire_light; no anchors, no fire light."""
+        anchors = list(anchors)[:MAX_FIRE_LIGHTS]
+        r = self.record
+        r["fire_light"] = scale
+        r["fire_count"] = len(anchors) if scale > 0 else 0
+        r["fire_anchors"] = 0.0
+        for i, a in enumerate(anchors):
+            r["fire_anchors"][i] = (*a, 1.0)
 
     def set_source(self, capacity: int, lifetime: float, self_density: float = 0.0,
                    opacity: float = 1.0, time: float = 0.0) -> None:

@@ -33,7 +33,7 @@ class SceneColorPass(RayCastPass):
     TARGETS = (color_target(HDR_FORMAT),)
     VARIABLES = {"fs_color": ("frame", "switches", "shadow_map", "shadow_sampler",
                               "light_buffer", "linear_sampler", "volume")}
-    reads = ("shadow_map", "light_buffer", "volume")
+    reads = ("shadow_map", "light_buffer", "volume", "fire_lights")
     writes = ("scene_color",)
 
     def descriptor(self) -> dict:

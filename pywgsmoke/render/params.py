@@ -121,7 +121,12 @@ class RenderParams(Params):
       smoke. A fire particle glows while it is hot, with a blackbody-like colour and the
       radiance ``fire_brightness`` (HDR, times the sun's scale) at ``fire_temperature`` K
       above the ambient air (falling as the fourth power of its temperature below that), and
-      turns into soot as it cools.
+      turns into soot as it cools. ``fire_light``: the glowing particles light the scene and
+      the smoke: every frame the GPU reduces them to a point light per fire (the nearest of
+      the source's fire emitters takes each; at most four), at their glow's centre, with its
+      spread and its radiant intensity (each particle's radiance over the opaque part of its
+      sprite, held to what the glow's silhouette can emit where it overlaps itself), times
+      this; it flickers as the glow does. 0 is off.
 
     Post:
 
@@ -310,6 +315,10 @@ class RenderParams(Params):
     fire_temperature: float = param(
         150.0, unit="K", low=1.0, high=5000.0,
         doc="above ambient, where a fire particle glows fully")
+    fire_light: float = param(
+        2.0, unit="dimensionless", low=0.0, high=100.0, panel=(0.0, 4.0),
+        doc="the fire's light on the scene and the smoke, over its glow's radiant intensity "
+            "(0: off)")
     fire_brightness: float = param(
         3.0, unit="dimensionless", low=0.0, high=1000.0,
         doc="a fully glowing particle's radiance, HDR")
@@ -333,6 +342,7 @@ class RenderParams(Params):
             ambient_occlusion=False, light_blur=0.0, depth_upsample=False, shafts="radial",
             scene_antialias=False,
             shaft_samples=64, tone_map="aces", exposure=1.0, materials=False, tone_contrast=1.0,
+            fire_light=0.0,
         )
         return cls(**{**report, **changes})
 

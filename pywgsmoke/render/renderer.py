@@ -19,11 +19,13 @@ import numpy as np
 import wgpu
 
 from ..sim.layout import PARTICLE_DTYPE
+from ..sim.params import MATERIALS
 from ..sim.uniforms import self_density
 from ..sim.world import World
 from ..spec import specs
 from .composite import VIEWS, CompositePass
-from .frame import FrameState, fine_edge_on, particle_opacity, volume_grid
+from .firelight import FireLightPass
+from .frame import MAX_FIRE_LIGHTS, FrameState, fine_edge_on, particle_opacity, volume_grid
 from .graph import OUTPUT_FORMAT, RenderGraph, check_size
 from .inscatter import InScatterPass
 from .opaque import SceneColorPass, SceneDepthPass
@@ -93,6 +95,29 @@ def _source_time(source) -> float:
     return t
 
 
+def _fire_anchors(source) -> list:
+    """Where the source's fires are (world m, each a tuple): its params' fire emitters (two
+    emitters at one place count once), at most MAX_FIRE_LIGHTS; for a source without
+    emitters, the centre of its particles' box when any of its particles is fire (a
+    ParticleSet); else none."""
+    emitters = getattr(source.params, "emitter_list", None)
+    anchors = []
+    if emitters is not None:
+        for e in emitters:
+            if getattr(e, "material", "") == "fire":
+                place = tuple(float(x) for x in e.position)
+                if place not in anchors:
+                    anchors.append(place)
+        return anchors[:MAX_FIRE_LIGHTS]
+    particles = getattr(source, "particles", None)
+    if particles is not None and particles.dtype.names and "material" in particles.dtype.names:
+        alive = particles["lifetime"] > 0
+        fire = alive & (particles["material"] == MATERIALS.index("fire"))
+        if fire.any():
+            return [tuple(float(x) for x in particles["position"][fire].mean(axis=0))]
+    return []
+
+
 def _target_view(target) -> tuple[object, tuple[int, int], str]:
     """(view, (width, height), format) of a GPUTexture or GPUTextureView."""
     if isinstance(target, wgpu.GPUTexture):
@@ -147,6 +172,7 @@ class Renderer:
         self.sort = SortPass()
         self.shadow = ShadowMapPass(device, self.graph, spheres)
         self.volume = SmokeVolumePass(device, self.graph)
+        self.fire = FireLightPass(device, self.graph)
         self.scene_depth = SceneDepthPass(device, self.graph, spheres)
         self.slices = SlicePass(device, self.graph, self.scene.light_color, fast=fast_encode,
                                 octaves=params.scattering_octaves,
@@ -158,7 +184,8 @@ class Renderer:
         self.composite = CompositePass(device, self.graph, params.exposure, params.tone_map,
                                       params.tone_contrast, params.detail_octaves)
         #: One frame, in order.
-        self.passes = (self.sort, self.shadow, self.volume, self.scene_depth, self.slices,
+        self.passes = (self.sort, self.shadow, self.volume, self.fire, self.scene_depth,
+                       self.slices,
                        self.scene_color, self.inscatter, self.shafts, self.composite)
         check_order(self.passes)
         for full_screen in (self.shadow, self.scene_depth, self.scene_color, self.shafts,
@@ -280,6 +307,9 @@ class Renderer:
         self.frame.set_view(camera, self.graph.size, params.light_buffer_size,
                             self.graph.eye_size)
         self.frame.set_source(capacity, lifetime, self_density, opacity, _source_time(source))
+        anchors = _fire_anchors(source) if params.fire_light > 0 and params.materials else []
+        self.frame.set_fires(anchors, params.fire_light)
+        self.fire.active = bool(anchors)
         self.last_front_to_back = self.frame.front_to_back
         self.device.queue.write_buffer(self.graph.uniforms, 0, self.frame.tobytes())
 

@@ -78,7 +78,7 @@ class SlicePass(RenderPass):
         "vs_light": ("frame", "switches", "particles", "order", "noise", "noise_sampler"),
     }
     reads = ("particles", "draw_order", "slice_draws", "light_buffer", "shadow_map",
-             "scene_depth", "noise", "volume")
+             "scene_depth", "noise", "volume", "fire_lights")
     writes = ("eye_buffer", "eye_place", "light_buffer", "light_blurred")
 
     def __init__(self, device, graph, light_color, fast: bool = True, octaves: int = 1,

@@ -85,3 +85,28 @@ fn sky_visibility(frame: Frame, switches: Frame, volume: texture_3d<f32>, linear
     let inward = smoothstep(0.0, 4.0, min(edge.x, min(edge.y, edge.z)));
     return mix(1.0, textureSampleLevel(volume, linear, uvw, 0.0).r, inward);
 }
+
+// The fire's light reaching `world` (rgb irradiance, HDR, on the scale of sun_intensity): each
+// of the frame's fire lights (fire_light.wgsl) gives its intensity over the squared distance
+// plus its spread squared (a glow the size of its spread, not a point), times the cosine to a
+// surface of unit normal `normal`; a point in the smoke (normal 0) takes it from every side
+// alike, and only outside the glow: within its spread the smoke is the glow itself (most of
+// it optically thick), whose light the point model would count again. No shadows: the glow
+// lights what faces it.
+fn fire_irradiance(frame: Frame, switches: Frame, world: vec3<f32>,
+                   normal: vec3<f32>) -> vec3<f32> {
+    var sum = vec3<f32>(0.0);
+    for (var k = 0u; k < switches.fire_count; k = k + 1u) {
+        let light = frame.fire_lights[k];
+        let to = light.position - world;
+        let d2 = dot(to, to);
+        var cosine = 1.0;
+        if (dot(normal, normal) > 0.0) {
+            cosine = max(dot(normal, to) * inverseSqrt(max(d2, 1e-8)), 0.0);
+        } else {
+            cosine = smoothstep(0.5 * light.spread, 1.5 * light.spread, sqrt(d2));
+        }
+        sum = sum + light.intensity * (cosine / (d2 + light.spread * light.spread + 1e-4));
+    }
+    return sum;
+}

@@ -99,6 +99,8 @@ fn shade(ray: array<vec3<f32>, 2>, hit: Hit) -> vec4<f32> {
     }
     // The sky light is dimmed by the smoke above and around the point (the smoke volume).
     let ambient = ambient_light(n.y) * sky_visibility(frame, switches, volume, linear_sampler, p + n * 0.02);
+    // The fire's light (fire_light.wgsl), on what faces it.
+    direct = direct + fire_irradiance(frame, switches, p + n * 0.004, n);
     var c = albedo(hit, p) * (direct + ambient);
     // Aerial perspective: far ground fades into the horizon, and all the way into the sky seen
     // in its direction before the ground ends (GROUND_EXTENT), so no second horizon shows

@@ -192,8 +192,10 @@ fn sprite_form(v: Sprite) -> Form {
 // octaves; plus the sky's light through the smoke around it. `own`: the particle's optical
 // depth toward the sun within its own sphere (self_shadow; 0 without), which the light buffer
 // cannot hold (a slice does not shadow itself). `form.normal.y` turns the sky light toward
-// the sky above and the ground's bounce below (sky_from_above).
-fn smoke_light(world: vec3<f32>, form: Form, own: f32) -> vec3<f32> {
+// the sky above and the ground's bounce below (sky_from_above). `glow`: the particle's own
+// emitted light (HDR rgb): a glowing particle is part of the fire's light, not lit by it, so
+// the fire lights it the less the more it glows.
+fn smoke_light(world: vec3<f32>, form: Form, own: f32, glow: vec3<f32>) -> vec3<f32> {
     let uvz = light_uvz(frame, world);
     let held = light_buffer_at(frame, light_buffer, linear_sampler, uvz.xy).rgb;
     var transmitted = max(1.0 - held, vec3<f32>(0.0));
@@ -241,7 +243,13 @@ fn smoke_light(world: vec3<f32>, form: Form, own: f32) -> vec3<f32> {
         let away = frame.powder * (0.5 - 0.5 * cos_theta);
         sun = sun * mix(1.0, 1.0 - exp(-2.0 * d), away);
     }
-    return sun * (frame.sun_intensity * vis) + ambient * sky;
+    var light = sun * (frame.sun_intensity * vis) + ambient * sky;
+    if (switches.fire_count > 0u) {
+        let full = max(frame.fire_brightness * frame.sun_intensity, 1e-6);
+        let part = 1.0 - clamp(dot(glow, vec3<f32>(0.2126, 0.7152, 0.0722)) / full, 0.0, 1.0);
+        light = light + fire_irradiance(frame, switches, world, vec3<f32>(0.0)) * part;
+    }
+    return light;
 }
 
 @vertex
@@ -257,7 +265,9 @@ fn vs_eye(@builtin(vertex_index) vi: u32) -> Sprite {
     opacity = opacity * look.extinction;
     var rgb = vec3<f32>(0.0);
     if (!has_flag(switches, FLAG_PER_PIXEL_LIGHT)) {
-        rgb = look.albedo * smoke_light(p.position, Form(vec3<f32>(0.0), 0.0), 0.0);  // at the centre
+        // Lit once, at the centre.
+        rgb = look.albedo * smoke_light(p.position, Form(vec3<f32>(0.0), 0.0), 0.0,
+                                        look.emission);
     }
     let per_m = texels_per_m(c, frame.view_proj, frame.camera_up, frame.eye_height);
     let flow = sprite_flow(c, per_m);
@@ -293,7 +303,7 @@ fn eye_fragment(v: Sprite) -> vec4<f32> {
             }
             own = frame.self_shadow * tau * density * 0.5 * form.chord;
         }
-        rgb = v.albedo * smoke_light(v.world, form, own);
+        rgb = v.albedo * smoke_light(v.world, form, own, v.emission);
     }
     // The light the particle emits (fire) comes through its own opacity too.
     return vec4<f32>((rgb + v.emission) * a, a);
