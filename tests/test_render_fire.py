@@ -220,3 +220,43 @@ def _ground_gain(device, sim, config, base, inner, outer) -> float:
     ring = (d > inner) & (d < outer) & (frames[0.0][1] < 0.05)
     assert ring.sum() > 50
     return float(frames[config.render.fire_light][0][ring].mean() / frames[0.0][0][ring].mean())
+
+
+def _outline_radii(matte: np.ndarray, rays: int = 72) -> np.ndarray:
+    """The distance (px) from the centroid of the matte's coverage above 0.5 to its edge,
+    along ``rays`` directions."""
+    ys, xs = np.nonzero(matte > 0.5)
+    cy, cx = ys.mean(), xs.mean()
+    h, w = matte.shape
+    out = []
+    for a in np.linspace(0.0, 2.0 * np.pi, rays, endpoint=False):
+        r = 0
+        for step in range(1, max(h, w)):
+            y, x = int(cy + step * np.sin(a)), int(cx + step * np.cos(a))
+            if not (0 <= y < h and 0 <= x < w) or matte[y, x] < 0.5:
+                break
+            r = step
+        out.append(r)
+    return np.array(out, np.float64)
+
+
+@pytest.mark.slow
+def test_the_explosion_bulges_in_lobes_and_burns_orange(device):
+    from pywgsmoke import scenefile
+    from pywgsmoke.sim import Simulation
+
+    config = scenefile.load("examples/explosion.toml")
+    sim = Simulation(config.sim, device=device)
+    renderer = Renderer(device, (480, 270), config.scene, config.render)
+    sim.advance(0.8)  # 0.3 s after the burst
+    renderer.render(sim, config.camera)
+    radii = _outline_radii(renderer.matte())
+    # Not a ball: its outline's radius varies by 0.23 of its mean (a ball's: 0.06-0.09).
+    assert radii.std() / radii.mean() > 0.2
+    sim.advance(1.0 - sim.time)
+    img = renderer.render(sim, config.camera)[..., :3].astype(np.float64)
+    inside = renderer.matte() > 0.3
+    top, low = img.max(-1), img.min(-1)
+    saturation = (top - low) / np.maximum(top, 1.0)
+    # Fire, not cream: orange and red (0.54 measured at 1.0 s; white-hot 0.29 at 0.6 s).
+    assert np.median(saturation[inside]) > 0.45

@@ -21,6 +21,23 @@ from .lattice import disc_lattice
 from .layout import EMITTER_DTYPE
 from .params import EMITTER_SHAPES, MAX_EMITTERS
 
+#: Bumps of an emitter's lobe field (Emitter.lobes; emit.wgsl's lobe_field), of alternating
+#: sign, and each bump's kappa in exp(kappa (d . a - 1)).
+LOBE_COUNT = 6
+LOBE_SHARPNESS = 3.0
+
+
+def lobe_seed(seed: int, position) -> int:
+    """The hash an emitter's lobe directions are drawn from (emit.wgsl), from the seed and the
+    emitter's place (world m): the same seed gives the same lobes, and emitters at one place
+    (an explosion's core and shell) bulge into the same ones."""
+    from .air import pcg
+
+    h = pcg(int(seed) ^ 0x10BE5)
+    for bits in np.asarray(position, np.float32).view(np.uint32):
+        h = pcg((int(h) ^ int(bits)) & 0xFFFFFFFF)
+    return int(h)
+
 __all__ = ["disc_lattice"]  # its home is .lattice; the emission's users find it here too
 
 
@@ -99,9 +116,10 @@ class StreamEmission:
     interval = math.inf  # no layers
     since_layer = 0.0
 
-    def __init__(self, emitters, capacity: int):
+    def __init__(self, emitters, capacity: int, seed: int = 0):
         self.emitters = tuple(emitters)
         self.capacity = int(capacity)
+        self.seed = int(seed)
         self.reset()
 
     def reset(self) -> None:
@@ -140,6 +158,7 @@ class StreamEmission:
             r["temperature"], r["material"] = e.temperature, e.material_index
             r["lifetime"], r["lifetime_jitter"] = e.lifetime, e.lifetime_jitter
             r["serial"] = self.serials[i]
+            r["lobes"], r["lobe_seed"] = e.lobes, lobe_seed(self.seed, e.position)
             self.serials[i] = (self.serials[i] + count) & 0xFFFFFFFF
             first += count
         return EmissionStep(first, 0, 0.0, math.inf, records, cut)
@@ -150,4 +169,4 @@ def make_clock(params, points_per_layer: int, capacity: int):
     emitter's stream."""
     if params.emit_pattern == "lattice" and not params.emitters:
         return EmissionClock(params.emit_rate, points_per_layer, capacity)
-    return StreamEmission(params.emitter_list, capacity)
+    return StreamEmission(params.emitter_list, capacity, params.seed)

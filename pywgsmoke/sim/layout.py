@@ -204,6 +204,8 @@ EMITTER_STEP = HostStruct("EmitterStep", [
     ("lifetime_jitter", "f32", "s, uniform +-"),
     ("material", "u32"),
     ("serial", "u32", "serial number of its first particle this step (random stream)"),
+    ("lobes", "f32", "0..0.95: the outward speed's and temperature's variation by direction"),
+    ("lobe_seed", "u32", "hash the lobes' directions are drawn from"),
 ], doc="One emitter's share of a step (emitter.StreamEmission fills them, emit.wgsl reads them).")
 
 PARTICLE_DTYPE = PARTICLE.dtype
@@ -245,6 +247,7 @@ def particle_wgsl() -> str:
 
 def sim_layout_wgsl() -> str:
     """``gen/sim_layout.wgsl``: the rest of the simulation's records and its shared consts."""
+    from .emitter import LOBE_COUNT, LOBE_SHARPNESS
     from .params import MAX_EMITTERS, MAX_SPHERES
 
     return wgsl_text(
@@ -255,6 +258,10 @@ def sim_layout_wgsl() -> str:
               "fold into y (WebGPU's per-dimension limit)."),
         Const("MAX_SPHERES", MAX_SPHERES, doc="Most sphere obstacles."),
         Const("MAX_EMITTERS", MAX_EMITTERS, doc="Most emitters."),
+        Const("LOBE_COUNT", LOBE_COUNT, doc="Bumps of an emitter's lobe field "
+              "(pywgsmoke.sim.emitter.LOBE_COUNT)."),
+        Const("LOBE_SHARPNESS", LOBE_SHARPNESS, "f32", doc="kappa of each bump, "
+              "exp(kappa (d . a - 1)): about 35 degrees wide."),
         Const("INVALID", INVALID),
         Const("WALL_GAP", WALL_GAP, "f32", doc="m inside a wall that simulate_particle puts a "
               "particle."),

@@ -209,6 +209,11 @@ class Emitter(Params):
     - ``shape``: "disc" (perpendicular to ``velocity``, of ``radius``), "sphere" (a ball of
       ``radius``) or "box" (half-extents ``size``), centred on ``position``.
     - ``velocity`` (m/s) plus ``outward`` (m/s away from the centre: an explosion's burst),
+      ``lobes`` (0..0.95): the outward speed and the temperature times ``1 + lobes L(d)`` (at
+      least 0.1), ``L`` a smooth random field on the directions ``d`` from the centre
+      (emitter.LOBE_COUNT bumps of alternating sign around directions hashed from the seed and
+      the emitter; emit.wgsl): a burst that bulges into hot fast lobes and lags in cool
+      ones instead of a ball,
       then tilted at random within a cone of half-angle ``spread`` (degrees).
     - ``rate`` particles a second, continuously, and ``bursts``: (time s, count) pairs, each
       emitting ``count`` particles at once at that simulated time (a burst larger than the free
@@ -235,6 +240,9 @@ class Emitter(Params):
                            unit="m/s", low=-100.0, high=100.0)
     spread: float = param(8.0, doc="half-angle of the cone of velocities", unit="degrees",
                           low=0.0, high=180.0)
+    lobes: float = param(0.0, doc="how much the outward speed and the temperature vary with "
+                         "the direction from the centre, in a few random lobes (0: none; an "
+                         "explosion's burst: 0.5)", unit="dimensionless", low=0.0, high=0.95)
     rate: float = param(0.0, doc="continuous emission (0: none)", unit="particles/s", low=0.0,
                         high=1e7)
     bursts: Bursts = param((), doc="[[time, count], ...]: particles emitted at once",

@@ -185,3 +185,51 @@ def test_a_sphere_on_a_path_follows_it_and_pushes_the_smoke(device):
     assert (r >= radius * (1 - 1e-4)).all()
     ahead = (r < radius + 0.04) & (s["position"][:, 0] > center[0] + 0.05)
     assert ahead.sum() > 10 and s["velocity"][ahead, 0].mean() > 0.2
+
+
+def lobe_field(directions, seed):
+    """emit.wgsl's lobe_field in float64: the bumps around the directions hashed from seed."""
+    from pywgsmoke.sim.air import pcg
+    from pywgsmoke.sim.emitter import LOBE_COUNT, LOBE_SHARPNESS
+
+    def unit(h):
+        return float(int(h) >> 8) / 16777216.0
+
+    total = np.zeros(len(directions))
+    for i in range(LOBE_COUNT):
+        h0 = pcg((seed + i) & 0xFFFFFFFF)
+        h1 = pcg(h0)
+        h2 = pcg(h1)
+        a = np.array([unit(h0), unit(h1), unit(h2)]) * 2.0 - 1.0
+        a /= np.linalg.norm(a)
+        total += (-1.0 if i & 1 else 1.0) * np.exp(LOBE_SHARPNESS * (directions @ a - 1.0))
+    return total
+
+
+def test_a_burst_with_lobes_varies_its_speed_and_heat_by_direction(device):
+    from pywgsmoke.sim.emitter import lobe_seed
+
+    lobes = 0.6
+    burst = Emitter(shape="sphere", position=(0.0, 1.0, 0.0), radius=0.2, velocity=(0, 0, 0),
+                    outward=2.0, spread=0.0, bursts=((0.0, 3000),), temperature=300.0,
+                    lobes=lobes, material="fire", lifetime=5.0, lifetime_jitter=0.0)
+    sim = make(device, max_particles=4096, emitters=(burst,), cooling=0.0, seed=3, **quiet())
+    sim.run_stages(["emit_particle"], dt=0.005)
+    s = by_slot(sim.read_particles())
+    assert len(s["index"]) == 3000
+    v = s["velocity"].astype(np.float64)
+    speed = np.linalg.norm(v, axis=1)
+    d = v / speed[:, None]
+    factor = np.maximum(1.0 + lobes * lobe_field(d, lobe_seed(3, burst.position)), 0.1)
+    np.testing.assert_allclose(speed, 2.0 * factor, rtol=1e-4, atol=1e-5)
+    np.testing.assert_allclose(s["temperature"], 300.0 * factor, rtol=1e-4, atol=1e-3)
+    # Lobes, not noise: the speed varies by a good part and smoothly with direction.
+    assert speed.std() / speed.mean() > 0.15
+    near = (d @ d.T) > 0.99
+    spread_near = [speed[row].std() for row in near if row.sum() > 5]
+    assert np.mean(spread_near) < 0.3 * speed.std()
+    # Another seed, other lobes; none is a sphere again.
+    other = make(device, max_particles=4096, emitters=(burst,), cooling=0.0, seed=4, **quiet())
+    other.run_stages(["emit_particle"], dt=0.005)
+    assert not np.allclose(np.sort(np.linalg.norm(by_slot(other.read_particles())["velocity"],
+                                                  axis=1)), np.sort(speed), rtol=1e-2)

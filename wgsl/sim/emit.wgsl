@@ -119,7 +119,16 @@ fn emit_stream(slot: u32, k: u32) {
     // The moving centre where it was at the particle's moment.
     let center = mix(em.center1, em.center0, clamp(age / u.dt, 0.0, 1.0));
     let away = length(offset);
-    let base = em.velocity + em.outward * select(vec3<f32>(0.0), offset / away, away > 0.0);
+    let direction = select(vec3<f32>(0.0), offset / away, away > 0.0);
+    // The lobes: hot fast bulges and cool slow ones by direction from the centre.
+    var lobe = 1.0;
+    if (em.lobes > 0.0) {
+        lobe = max(1.0 + em.lobes * lobe_field(direction, em.lobe_seed), 0.1);
+        // The source itself bulges too: a dense burst's pressure drives it apart evenly, and
+        // keeps the shape it starts from rather than the speeds it is given.
+        offset = offset * lobe;
+    }
+    let base = em.velocity + em.outward * lobe * direction;
     let speed = length(base);
     let axis = base / max(speed, 1e-30);
     // Uniform in the cone around the base direction.
@@ -131,8 +140,25 @@ fn emit_stream(slot: u32, k: u32) {
     let up = cross(axis, side);
     let velocity = speed * (cos_tilt * axis + sin_tilt * (cos(turn) * side + sin(turn) * up));
     let lifetime = em.lifetime + (r.w * 2.0 - 1.0) * em.lifetime_jitter;
-    finish_particle(slot, center + offset + velocity * age, velocity, lifetime, em.temperature,
-                    age, em.material);
+    finish_particle(slot, center + offset + velocity * age, velocity, lifetime,
+                    em.temperature * lobe, age, em.material);
+}
+
+// An emitter's lobe field at unit direction d (about -1..1): LOBE_COUNT bumps
+// exp(LOBE_SHARPNESS (d . a_i - 1)) of alternating sign around directions a_i drawn from
+// `seed` (emitter.lobe_seed): each a_i the normalised (unit(h), unit(h'), unit(h'')) * 2 - 1
+// of the hash chain from pcg(seed + i).
+fn lobe_field(d: vec3<f32>, seed: u32) -> f32 {
+    var sum = 0.0;
+    for (var i = 0u; i < LOBE_COUNT; i++) {
+        let h0 = pcg(seed + i);
+        let h1 = pcg(h0);
+        let h2 = pcg(h1);
+        let a = normalize(vec3<f32>(unit(h0), unit(h1), unit(h2)) * 2.0 - 1.0);
+        let polarity = select(1.0, -1.0, (i & 1u) == 1u);
+        sum += polarity * exp(LOBE_SHARPNESS * (dot(d, a) - 1.0));
+    }
+    return sum;
 }
 
 // A particle emitted `age` before the step's end: it has cooled and thinned for that long.
