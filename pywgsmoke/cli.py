@@ -423,8 +423,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--start", type=float, default=0.0, metavar="SECONDS",
                         help="simulated time before the first frame (default 0)")
     render.add_argument("--matte", action="store_true",
-                        help="also write the smoke's coverage (the eye buffer's alpha at the "
-                        "output size) beside each PNG frame as NAME_matte.png, 16-bit grey")
+                        help="also write the smoke's coverage (as the composite draws it, at "
+                        "the output size) beside each PNG frame as NAME_matte.png, 16-bit grey")
     render.add_argument("--quiet", action="store_true", help="no progress on stderr")
     render.set_defaults(func=cmd_render)
 

@@ -96,3 +96,8 @@ def test_look_targets_reads_a_known_picture():
     assert m["local_rms"] < 2.5  # smooth (a ramp of 20 levels a px at the edge): no detail
     assert abs(m["smoke_share"] - (np.pi * 41.5**2 + np.pi * 8**2) / (h * w)) < 0.002
     assert m["share_at_235"] == 0.0 and m["luma_percentiles"][2] <= 210
+    met = {words: ok for words, _, _, _, ok in targets.check(m)}
+    assert set(met) == {words for _, _, words in targets.TARGETS.values()}
+    # A soft round disc: a sharp enough edge and round blobs, no detail, no dark core.
+    assert met["edge width px"] and not met["luma rms around its 3x3 mean"]
+    assert not met["detached blobs of circularity > 0.7"] and met["smoke share of the frame"]

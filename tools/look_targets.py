@@ -14,7 +14,8 @@ Reads ``shot.png`` and ``shot_matte.png`` and prints, over the smoke (matte abov
   their circularity 4 pi area / perimeter^2 (1 for a disc);
 - the smoke's share of the frame.
 
-Luma is Rec. 709's of the 8-bit sRGB values.
+Luma is Rec. 709's of the 8-bit sRGB values. Each figure is printed beside the default shot's
+target (``TARGETS``, at 960 x 540 after 8 s) and whether it meets it.
 """
 
 from __future__ import annotations
@@ -111,6 +112,31 @@ def measure(rgb: np.ndarray, matte: np.ndarray, smoke: float = 0.3) -> dict:
     }
 
 
+#: The default shot's look targets: figure -> (comparison, bound, in words).
+TARGETS = {
+    "edge_width_px": ("<=", 8.0, "edge width px"),
+    "local_rms": (">=", 2.5, "luma rms around its 3x3 mean"),
+    "luma_p5": ("<=", 90.0, "luma 5th percentile"),
+    "share_at_235": ("<=", 0.01, "share at luma 235 or more"),
+    "core_over_mid": ("<=", 0.75, "dense core over mid-density luma"),
+    "round_blobs": ("<=", 0, "detached blobs of circularity > 0.7"),
+    "smoke_share": (">=", 0.15, "smoke share of the frame"),
+}
+
+
+def check(m: dict) -> list[tuple[str, float, str, float, bool]]:
+    """(words, value, comparison, bound, met) for each of TARGETS, from :func:`measure`."""
+    values = dict(m)
+    values["luma_p5"] = m["luma_percentiles"][0] if m["luma_percentiles"] else float("nan")
+    values["round_blobs"] = sum(b["circularity"] > 0.7 for b in m["blobs"])
+    out = []
+    for key, (op, bound, words) in TARGETS.items():
+        v = float(values[key])
+        met = v <= bound if op == "<=" else v >= bound
+        out.append((words, v, op, bound, bool(met)))
+    return out
+
+
 def read(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """A frame and its matte (``NAME_matte.png`` beside ``NAME.png``) as arrays."""
     from PIL import Image
@@ -154,6 +180,9 @@ def main(argv=None) -> int:
               f"{m['core_over_mid']:.2f}")
     round_ = [b for b in m["blobs"] if b["circularity"] > 0.7]
     print(f"  detached blobs: {len(m['blobs'])} ({len(round_)} with circularity > 0.7)")
+    print("  the default shot's targets:")
+    for words, value, op, bound, met in check(m):
+        print(f"    {words}: {value:.3g} {op} {bound:g}: {'met' if met else 'missed'}")
     sys.stdout.flush()
     return 0
 

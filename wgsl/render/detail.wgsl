@@ -12,6 +12,13 @@ override DETAIL_OCTAVES: u32 = 1u;
 const DETAIL_LACUNARITY: f32 = 2.93;
 // Half the width of the detail's cut, in the noise's values (spread 0..1).
 const DETAIL_EDGE: f32 = 0.2;
+// The detail's stretch along the flow per m/s of a particle's speed (at most 3 times).
+const DETAIL_STRETCH: f32 = 1.0;
+
+fn normalize_or_zero(v: vec3<f32>) -> vec3<f32> {
+    let l2 = dot(v, v);
+    return select(vec3<f32>(0.0), v * inverseSqrt(l2), l2 > 0.0);
+}
 
 // How the field is displaced at a particle: it follows the particle's velocity (world m/s)
 // over two cycles of detail_period, half a period apart, each restarting while its weight is
@@ -25,12 +32,23 @@ fn detail_flow(velocity: vec3<f32>) -> array<vec4<f32>, 2> {
 }
 
 // The detail noise at world point `at` (0..1, spread about as one tile's values): the fBm of
-// DETAIL_OCTAVES octaves of the tile, each flow cycle sampled at its own displacement and the
-// two blended by `weight`; the sum rescaled about 0.5 by its amplitudes' rms, so the blend
+// DETAIL_OCTAVES octaves of the tile, drawn out along the flow by up to 3 times, each flow
+// cycle sampled at its own displacement and the two blended by `weight`; the sum rescaled about 0.5 by its amplitudes' rms, so the blend
 // keeps the contrast. Each octave's mip level matches its texels to a target with `per_m`
 // texels per m there, so detail finer than a texel is filtered away, not aliased.
 fn detail_noise(at: vec3<f32>, shift0: vec3<f32>, shift1: vec3<f32>, weight: f32,
                 per_m: f32) -> f32 {
+    // Stretched along the flow: the field's features drawn out along the particle's motion,
+    // into wisps rather than islands. The cycles' displacements differ by half a period's
+    // travel, whatever the phase: the velocity's direction and its speed.
+    let half = shift0 - shift1;
+    let half2 = dot(half, half);
+    var squeeze = vec3<f32>(0.0);
+    if (half2 > 1e-12) {
+        let speed = 2.0 * sqrt(half2) / max(frame.detail_period, 1e-6);
+        let stretch = 1.0 + min(speed * DETAIL_STRETCH, 2.0);
+        squeeze = half * inverseSqrt(half2) * (1.0 - 1.0 / stretch);
+    }
     var tiles = frame.detail_tiles;
     var amp = 1.0;
     var sum = 0.0;
@@ -38,10 +56,15 @@ fn detail_noise(at: vec3<f32>, shift0: vec3<f32>, shift1: vec3<f32>, weight: f32
     var squares = 0.0;
     for (var k = 0u; k < DETAIL_OCTAVES; k = k + 1u) {
         let lod = max(log2(NOISE_TEXELS * tiles / max(per_m, 1e-6)), 0.0);
-        let a = textureSampleLevel(noise, noise_sampler, (at - shift0) * tiles, lod).r;
+        let p0 = at - shift0;
+        let p1 = at - shift1;
+        let a = textureSampleLevel(noise, noise_sampler,
+                                   (p0 - squeeze * dot(p0, normalize_or_zero(squeeze))) * tiles,
+                                   lod).r;
         // The second cycle reads another part of the tile, so the two are independent.
         let b = textureSampleLevel(noise, noise_sampler,
-                                   (at - shift1) * tiles + vec3<f32>(0.5), lod).r;
+                                   (p1 - squeeze * dot(p1, normalize_or_zero(squeeze))) * tiles
+                                   + vec3<f32>(0.5), lod).r;
         sum = sum + amp * mix(b, a, weight);
         total = total + amp;
         squares = squares + amp * amp;
