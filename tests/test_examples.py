@@ -46,15 +46,29 @@ def test_explosion_bursts_and_spreads(device):
 
 
 @pytest.mark.slow
-def test_fog_stays_low_and_spreads(device):
+def test_fog_stays_low_and_spreads_as_a_thin_layer(device):
     config = scenefile.load(EXAMPLES[[p.stem for p in EXAMPLES].index("fog")])
     sim = Simulation(config.sim, device=device)
-    sim.advance(3.0)
+    sim.advance(4.0)
     s = sim.read_particles()
     assert len(s) > 3000
     assert np.mean(s.position[:, 1] < 0.35) >= 0.9
     xz = s.position[:, [0, 2]]
     assert (np.percentile(xz, 95, axis=0) - np.percentile(xz, 5, axis=0)).max() >= 1.0
+    # Drawn as ground fog: seen from the side, at least 90 % of its optical depth lies below
+    # 0.25 m (0.907 measured); from its camera, nowhere more than 0.6 opaque (0.48).
+    from pywgsmoke.render import Renderer
+    from pywgsmoke.render.camera import OrbitCamera
+    from pywgsmoke.render.frame import world_to_pixel
+
+    renderer = Renderer(device, (480, 270), config.scene, config.render)
+    renderer.render(sim, config.camera)
+    assert 0.05 < renderer.matte().max() <= 0.6
+    side = OrbitCamera(target=(0.0, 0.25, 0.0), yaw=0.0, pitch=0.0, distance=30.0, fov=6.0)
+    renderer.render(sim, side)
+    tau = -np.log1p(-np.clip(renderer.matte().astype(np.float64), 0.0, 0.9999)).sum(axis=1)
+    row = world_to_pixel(side, (480, 270), (0.0, 0.25, 0.0))[1]
+    assert tau[int(round(row)):].sum() >= 0.9 * tau.sum()
 
 
 @pytest.mark.slow

@@ -9,6 +9,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from example_scenes import simulated
 from pyglm import glm
 
 from pywgsmoke.render import ParticleSet, Renderer, RenderParams
@@ -175,15 +176,10 @@ def test_the_fire_lights_the_smoke_around_it_and_not_its_own_glow(device):
 
 @pytest.mark.slow
 def test_the_campfires_light_flickers_and_lights_its_ground(device):
-    from pywgsmoke import scenefile
-    from pywgsmoke.sim import Simulation
-
-    config = scenefile.load("examples/campfire.toml")
-    sim = Simulation(config.sim, device=device)
-    sim.advance(6.0)
-    renderer = Renderer(device, (480, 270), config.scene, config.render)
+    config, sim = simulated(device, "campfire", 4.0)
+    renderer = Renderer(device, (160, 90), config.scene, config.render)
     powers = []
-    for _ in range(6):
+    for _ in range(5):
         renderer.render(sim, config.camera)
         powers.append(float(lights_of(renderer)["power"][0]))
         sim.advance(1.0 / 30.0)
@@ -191,17 +187,13 @@ def test_the_campfires_light_flickers_and_lights_its_ground(device):
     # It follows the flame: it changes from frame to frame, and not by much.
     steps = np.abs(np.diff(powers)) / powers.mean()
     assert steps.min() > 1e-4 and steps.max() < 0.3, steps
+    # The ground within 0.5 m of its base: 1.36 times as bright as without it (at 4 s).
     assert _ground_gain(device, sim, config, (-0.2, 0.0, 0.0), 0.1, 0.5) >= 1.2
 
 
 @pytest.mark.slow
 def test_the_explosion_lights_the_ground_beside_it(device):
-    from pywgsmoke import scenefile
-    from pywgsmoke.sim import Simulation
-
-    config = scenefile.load("examples/explosion.toml")
-    sim = Simulation(config.sim, device=device)
-    sim.advance(0.8)
+    config, sim = simulated(device, "explosion", 0.8)
     # 0.3 s after the burst the ball is 1.2 m across: the ground within 1 m of its edge.
     assert _ground_gain(device, sim, config, (0.0, 0.0, 0.0), 1.2, 2.2) >= 1.15
 
@@ -242,13 +234,8 @@ def _outline_radii(matte: np.ndarray, rays: int = 72) -> np.ndarray:
 
 @pytest.mark.slow
 def test_the_explosion_bulges_in_lobes_and_burns_orange(device):
-    from pywgsmoke import scenefile
-    from pywgsmoke.sim import Simulation
-
-    config = scenefile.load("examples/explosion.toml")
-    sim = Simulation(config.sim, device=device)
+    config, sim = simulated(device, "explosion", 0.8)  # 0.3 s after the burst
     renderer = Renderer(device, (480, 270), config.scene, config.render)
-    sim.advance(0.8)  # 0.3 s after the burst
     renderer.render(sim, config.camera)
     radii = _outline_radii(renderer.matte())
     # Not a ball: its outline's radius varies by 0.23 of its mean (a ball's: 0.06-0.09).

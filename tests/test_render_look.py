@@ -926,24 +926,3 @@ def test_the_opaque_scene_is_anti_aliased(device):
     v = frames[True][changed]
     assert (v >= around.min(axis=0)[changed] - 1).all()
     assert (v <= around.max(axis=0)[changed] + 1).all()
-
-
-@pytest.mark.slow
-def test_the_fog_is_a_thin_layer_over_the_floor(device):
-    # examples/fog.toml after 8 s: seen from the side, at least 90 % of its optical depth lies
-    # below 0.25 m (0.902 measured); from its camera, nowhere more than 0.6 opaque (0.54).
-    from pywgsmoke import scenefile
-    from pywgsmoke.sim import Simulation
-
-    config = scenefile.load("examples/fog.toml")
-    sim = Simulation(config.sim, device=device)
-    sim.advance(8.0)
-    renderer = Renderer(device, (480, 270), config.scene, config.render)
-    renderer.render(sim, config.camera)
-    coverage = renderer.matte()
-    assert 0.05 < coverage.max() <= 0.6
-    side = OrbitCamera(target=(0.0, 0.25, 0.0), yaw=0.0, pitch=0.0, distance=30.0, fov=6.0)
-    renderer.render(sim, side)
-    tau = -np.log1p(-np.clip(renderer.matte().astype(np.float64), 0.0, 0.9999)).sum(axis=1)
-    row = world_to_pixel(side, (480, 270), (0.0, 0.25, 0.0))[1]
-    assert tau[int(round(row)):].sum() >= 0.9 * tau.sum()
