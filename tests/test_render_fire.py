@@ -238,12 +238,12 @@ def test_the_explosion_bulges_in_lobes_and_burns_orange(device):
     renderer = Renderer(device, (480, 270), config.scene, config.render)
     renderer.render(sim, config.camera)
     radii = _outline_radii(renderer.matte())
-    # Not a ball: its outline's radius varies by 0.23 of its mean (a ball's: 0.06-0.09).
+    # Not a ball: its outline's radius varies by 0.22 of its mean (a ball's: 0.06-0.09).
     assert radii.std() / radii.mean() > 0.2
     sim.advance(1.0 - sim.time)
     img = renderer.render(sim, config.camera)[..., :3].astype(np.float64)
     inside = renderer.matte() > 0.3
     top, low = img.max(-1), img.min(-1)
     saturation = (top - low) / np.maximum(top, 1.0)
-    # Fire, not cream: orange and red (0.54 measured at 1.0 s; white-hot 0.29 at 0.6 s).
+    # Fire, not cream: orange and red (0.59 measured at 1.0 s; 0.35 at 0.6 s, white-hot).
     assert np.median(saturation[inside]) > 0.45
