@@ -564,14 +564,3 @@ def test_no_gpu_objects_are_made_per_frame(device, monkeypatch):
         renderer.render(plume, _sun_camera(), target=view)
     assert made == []
 
-
-def test_resample_keeps_the_picture():
-    from pywgsmoke.render.readback import resample
-
-    ramp = np.tile(np.arange(8, dtype=np.float32), (4, 1))  # 8 x 4, x from 0 to 7
-    up = resample(ramp, (16, 8))
-    assert up.shape == (8, 16)
-    assert (np.diff(up, axis=1) >= 0).all() and up.min() == 0.0 and up.max() == 7.0
-    np.testing.assert_allclose(up.mean(), ramp.mean(), atol=1e-6)  # centres aligned
-    np.testing.assert_array_equal(resample(np.full((3, 5), 0.25), (9, 7)), np.full((7, 9), 0.25))
-    np.testing.assert_array_equal(resample(ramp, (8, 4)), ramp)

@@ -42,11 +42,11 @@ class FireLightPass(RenderPass):
                           for entry in self.VARIABLES}
         self.lights = gpu.storage_buffer(device, FIRE_LIGHT.size * MAX_FIRE_LIGHTS,
                                          label="fire lights")
-        self._partials_for = None
-        self.active = False  # set by the renderer each frame: fire anchors and fire_light > 0
+        # Set by the renderer each frame: the source has fire anchors and fire_light > 0.
+        self.active = False
 
     def wanted(self, frame) -> bool:
-        return self.active and frame.params.fire_light > 0.0
+        return self.active
 
     def bind(self, frame) -> None:
         groups = max(1, -(-frame.capacity // GROUP))

@@ -15,27 +15,6 @@ _FORMATS = {
 }
 
 
-def resample(image: np.ndarray, size) -> np.ndarray:
-    """A 2-D float array resampled bilinearly to ``size`` (width, height) px, pixel centres
-    aligned (edges clamped): the same picture at another resolution."""
-    image = np.asarray(image, np.float32)
-    h, w = image.shape
-    width, height = size
-    if (w, h) == (width, height):
-        return image.copy()
-
-    def axis(n_out, n_in):
-        x = np.clip((np.arange(n_out) + 0.5) * (n_in / n_out) - 0.5, 0.0, n_in - 1.0)
-        lo = np.floor(x).astype(int)
-        hi = np.minimum(lo + 1, n_in - 1)
-        return lo, hi, (x - lo).astype(np.float32)
-
-    x0, x1, fx = axis(width, w)
-    y0, y1, fy = axis(height, h)
-    rows = image[y0] * (1 - fy)[:, None] + image[y1] * fy[:, None]
-    return rows[:, x0] * (1 - fx)[None, :] + rows[:, x1] * fx[None, :]
-
-
 def read_texture(device, texture) -> np.ndarray:
     """H x W x C array of mip 0 (float32 for float formats, uint8 for 8-bit ones); waits."""
     fmt = str(texture.format)

@@ -185,8 +185,8 @@ class Renderer:
                                       params.tone_contrast, params.detail_octaves)
         #: One frame, in order.
         self.passes = (self.sort, self.shadow, self.volume, self.fire, self.scene_depth,
-                       self.slices,
-                       self.scene_color, self.inscatter, self.shafts, self.composite)
+                       self.slices, self.scene_color, self.inscatter, self.shafts,
+                       self.composite)
         check_order(self.passes)
         for full_screen in (self.shadow, self.scene_depth, self.scene_color, self.shafts,
                             self.inscatter, self.composite, self.slices.blur):

@@ -119,7 +119,8 @@ class StreamEmission:
     def __init__(self, emitters, capacity: int, seed: int = 0):
         self.emitters = tuple(emitters)
         self.capacity = int(capacity)
-        self.seed = int(seed)
+        # Each emitter's lobe directions: fixed by the seed and its place, hashed once.
+        self.lobe_seeds = [lobe_seed(seed, e.position) for e in self.emitters]
         self.reset()
 
     def reset(self) -> None:
@@ -158,7 +159,7 @@ class StreamEmission:
             r["temperature"], r["material"] = e.temperature, e.material_index
             r["lifetime"], r["lifetime_jitter"] = e.lifetime, e.lifetime_jitter
             r["serial"] = self.serials[i]
-            r["lobes"], r["lobe_seed"] = e.lobes, lobe_seed(self.seed, e.position)
+            r["lobes"], r["lobe_seed"] = e.lobes, self.lobe_seeds[i]
             self.serials[i] = (self.serials[i] + count) & 0xFFFFFFFF
             first += count
         return EmissionStep(first, 0, 0.0, math.inf, records, cut)

@@ -33,8 +33,8 @@ fn detail_flow(velocity: vec3<f32>) -> array<vec4<f32>, 2> {
 
 // The detail noise at world point `at` (0..1, spread about as one tile's values): the fBm of
 // DETAIL_OCTAVES octaves of the tile, drawn out along the flow by up to 3 times, each flow
-// cycle sampled at its own displacement and the two blended by `weight`; the sum rescaled about 0.5 by its amplitudes' rms, so the blend
-// keeps the contrast. Each octave's mip level matches its texels to a target with `per_m`
+// cycle sampled at its own displacement and the two blended by `weight`; the sum rescaled
+// about 0.5 by its amplitudes' rms, so the blend keeps the contrast. Each octave's mip level matches its texels to a target with `per_m`
 // texels per m there, so detail finer than a texel is filtered away, not aliased.
 fn detail_noise(at: vec3<f32>, shift0: vec3<f32>, shift1: vec3<f32>, weight: f32,
                 per_m: f32) -> f32 {
@@ -49,6 +49,12 @@ fn detail_noise(at: vec3<f32>, shift0: vec3<f32>, shift1: vec3<f32>, weight: f32
         let stretch = 1.0 + min(speed * DETAIL_STRETCH, 2.0);
         squeeze = half * inverseSqrt(half2) * (1.0 - 1.0 / stretch);
     }
+    // Each cycle's point in the field, drawn out (the same for every octave).
+    let along = normalize_or_zero(squeeze);
+    let p0 = at - shift0;
+    let p1 = at - shift1;
+    let q0 = p0 - squeeze * dot(p0, along);
+    let q1 = p1 - squeeze * dot(p1, along);
     var tiles = frame.detail_tiles;
     var amp = 1.0;
     var sum = 0.0;
@@ -56,15 +62,9 @@ fn detail_noise(at: vec3<f32>, shift0: vec3<f32>, shift1: vec3<f32>, weight: f32
     var squares = 0.0;
     for (var k = 0u; k < DETAIL_OCTAVES; k = k + 1u) {
         let lod = max(log2(NOISE_TEXELS * tiles / max(per_m, 1e-6)), 0.0);
-        let p0 = at - shift0;
-        let p1 = at - shift1;
-        let a = textureSampleLevel(noise, noise_sampler,
-                                   (p0 - squeeze * dot(p0, normalize_or_zero(squeeze))) * tiles,
-                                   lod).r;
+        let a = textureSampleLevel(noise, noise_sampler, q0 * tiles, lod).r;
         // The second cycle reads another part of the tile, so the two are independent.
-        let b = textureSampleLevel(noise, noise_sampler,
-                                   (p1 - squeeze * dot(p1, normalize_or_zero(squeeze))) * tiles
-                                   + vec3<f32>(0.5), lod).r;
+        let b = textureSampleLevel(noise, noise_sampler, q1 * tiles + vec3<f32>(0.5), lod).r;
         sum = sum + amp * mix(b, a, weight);
         total = total + amp;
         squares = squares + amp * amp;

@@ -36,24 +36,30 @@ fn add(a: FireSum, b: FireSum) -> FireSum {
     return FireSum(a.moment + b.moment, a.light + b.light, a.area + b.area);
 }
 
-// A particle's share of light k: its emitted radiance (HDR) over the opaque part of its sprite
+// A particle's share of its light: its emitted radiance (HDR) over the opaque part of its sprite
 // (radius^2 pi, times its opacity at the centre and the part of the disc its falloff covers)
 // is its radiant intensity, times the part of it that gets out of the smoke around it (the
 // smoke volume's sky visibility there, with ambient occlusion on: a particle deep in a
 // fireball lights the fireball, not the ground); its place relative to the anchor, weighted
-// by the luminance.
-fn contribution(slot: u32, k: u32) -> FireSum {
+// by the luminance. Which light takes it: `Share.light` (the nearest anchor's).
+struct Share {
+    sum: FireSum,
+    light: u32,
+}
+
+fn contribution(slot: u32) -> Share {
+    let none = Share(empty(), 0u);
     if (slot >= frame.capacity) {
-        return empty();
+        return none;
     }
     let p = particles[slot];
     if (!(p.lifetime > 0.0) || p.material != 3u) {
-        return empty();
+        return none;
     }
     let look = particle_look(frame, switches, p);
     let power = luminance(look.emission);
     if (!(power > 0.0)) {
-        return empty();
+        return none;
     }
     // The nearest anchor takes it.
     var nearest = 0u;
@@ -66,18 +72,15 @@ fn contribution(slot: u32, k: u32) -> FireSum {
             nearest = j;
         }
     }
-    if (nearest != k) {
-        return empty();
-    }
     let growth = sprite_growth(frame, p);
     let radius = frame.sprite_radius * growth;
     let tau = frame.extinction * sprite_amount(frame, switches, p, growth) * look.extinction;
     let escape = sky_visibility(frame, switches, volume, linear_sampler, p.position);
     let area = PI * radius * radius * frame.falloff_cover * (1.0 - exp(-tau)) * escape;
-    let x = p.position - frame.fire_anchors[k].xyz;
+    let x = p.position - frame.fire_anchors[nearest].xyz;
     let w = power * area;
-    return FireSum(vec4<f32>(x * w, dot(x, x) * w), vec4<f32>(look.emission * area, w),
-                   vec4<f32>(area, 0.0, 0.0, 0.0));
+    return Share(FireSum(vec4<f32>(x * w, dot(x, x) * w), vec4<f32>(look.emission * area, w),
+                         vec4<f32>(area, 0.0, 0.0, 0.0)), nearest);
 }
 
 // Tree sum of the workgroup's `sums` into sums[0].
@@ -97,8 +100,13 @@ fn partial(@builtin(global_invocation_id) gid: vec3<u32>,
            @builtin(local_invocation_index) local: u32,
            @builtin(workgroup_id) wid: vec3<u32>,
            @builtin(num_workgroups) groups: vec3<u32>) {
+    // Each particle is looked at once; each light's sum takes the particles it owns.
+    let mine = contribution(gid.x);
     for (var k = 0u; k < frame.fire_count; k = k + 1u) {
-        sums[local] = contribution(gid.x, k);
+        sums[local] = empty();
+        if (mine.light == k) {
+            sums[local] = mine.sum;
+        }
         reduce(local);
         if (local == 0u) {
             partials[k * groups.x + wid.x] = sums[0];
